@@ -1,0 +1,48 @@
+# raycheck — set-up, tests, report and benchmarks.
+# `make report` and `make test` each set everything up first (the venv, and libLLVM 19 where possible).
+
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed
+OUT    ?= report
+MODE   ?= --quick
+JOBS   ?= 2
+
+.PHONY: venv llvm test lint report bench clean
+
+venv: $(STAMP)
+
+# Mitsuba's fast CPU variant (llvm_ad_rgb) needs libLLVM >= 16. Install Debian's libllvm19 when we
+# can (root with apt-get); otherwise carry on: raycheck then falls back to scalar_rgb and says so.
+llvm:
+	@if dpkg -s libllvm19 >/dev/null 2>&1; then \
+		echo "libllvm19: present"; \
+	elif [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+		(apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libllvm19) \
+			|| echo "warning: could not install libllvm19; Mitsuba will use scalar_rgb"; \
+	else \
+		echo "warning: not root or no apt-get; skipping libllvm19 (Mitsuba will use scalar_rgb)"; \
+	fi
+
+$(STAMP): pyproject.toml
+	$(MAKE) --no-print-directory llvm
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install -q --upgrade pip
+	$(BIN)/python -m pip install -q -e '.[dev]'
+	touch $@
+
+lint: venv
+	$(BIN)/ruff check .
+
+test: venv lint
+	$(BIN)/python -m pytest -n $(JOBS) -q
+
+report: venv
+	$(BIN)/raycheck report $(MODE) --out $(OUT)
+
+bench: venv
+	@for f in bench/bench_*.py; do echo "== $$f"; $(BIN)/python $$f || exit 1; done
+
+clean:
+	rm -rf $(VENV) $(OUT) .pytest_cache .ruff_cache .hypothesis

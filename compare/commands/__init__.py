@@ -1,0 +1,1 @@
+"""One module per ``raycheck`` subcommand; each defines ``HELP``, ``add_arguments`` and ``run``."""

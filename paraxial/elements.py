@@ -1,0 +1,121 @@
+"""Ray-transfer (ABCD) matrices of single optical elements.
+
+Every function returns a read-only 2×2 ``float64`` array acting on a ray ``(y, θ)``
+(height in metres, angle in radians, light travelling toward +z). Composition follows
+``M = M_N … M_2 M_1``: the first element acts first. With geometric angles, ``det M``
+equals ``n_in / n_out`` (1 in air).
+
+Examples
+--------
+>>> import numpy as np
+>>> from paraxial.elements import free_space, thin_lens
+>>> M = free_space(0.2) @ thin_lens(0.1) @ free_space(0.2)   # 2f–2f imaging
+>>> np.round(M, 12)
+array([[-1.,  0.],
+       [-10., -1.]])
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ._validate import finite_scalar, positive_scalar
+
+Matrix = NDArray[np.float64]
+
+
+def _matrix(a: float, b: float, c: float, d: float) -> Matrix:
+    m = np.array([[a, b], [c, d]], dtype=np.float64)
+    m.flags.writeable = False
+    return m
+
+
+def free_space(d: float) -> Matrix:
+    """Propagation over an axial distance ``d`` (m) in a homogeneous medium.
+
+    Negative ``d`` is allowed (back-propagation, e.g. to find a virtual image).
+    """
+    d = finite_scalar("d", d)
+    return _matrix(1.0, d, 0.0, 1.0)
+
+
+def thin_lens(f: float) -> Matrix:
+    """A thin lens of focal length ``f`` (m); ``f > 0`` converges, ``f < 0`` diverges.
+
+    ``f = ±inf`` is a flat window (the identity). ``f = 0`` is rejected.
+    """
+    f = finite_scalar("f", f, allow_inf=True)
+    if f == 0.0:
+        raise ValueError("f must be non-zero (use ±inf for a flat window), got 0.0")
+    return _matrix(1.0, 0.0, -1.0 / f, 1.0)
+
+
+def interface(n1: float, n2: float, radius: float = np.inf) -> Matrix:
+    """Refraction from index ``n1`` into ``n2`` at a flat or spherical surface.
+
+    ``radius`` (m) is positive when the centre of curvature lies after the surface (+z side);
+    ``±inf`` is a flat surface. ``det = n1 / n2``.
+    """
+    n1 = positive_scalar("n1", n1)
+    n2 = positive_scalar("n2", n2)
+    radius = finite_scalar("radius", radius, allow_inf=True)
+    if radius == 0.0:
+        raise ValueError("radius must be non-zero (use inf for a flat surface), got 0.0")
+    return _matrix(1.0, 0.0, (n1 - n2) / (n2 * radius), n1 / n2)
+
+
+def thick_lens(n: float, r1: float, r2: float, thickness: float, n_outside: float = 1.0) -> Matrix:
+    """A thick lens: two spherical interfaces ``r1``, ``r2`` with ``thickness`` of glass between.
+
+    Radii follow :func:`interface` (a biconvex lens has ``r1 > 0`` and ``r2 < 0``).
+    """
+    thickness = finite_scalar("thickness", thickness)
+    if thickness < 0:
+        raise ValueError(f"thickness must be >= 0, got {thickness!r}")
+    return interface(n, n_outside, r2) @ free_space(thickness) @ interface(n_outside, n, r1)
+
+
+def mirror(radius: float = np.inf) -> Matrix:
+    """A spherical mirror in the unfolded convention: acts like a lens of focal length ``radius/2``.
+
+    ``radius > 0`` is concave (converging), ``radius < 0`` convex, ``±inf`` flat (identity).
+    """
+    radius = finite_scalar("radius", radius, allow_inf=True)
+    if radius == 0.0:
+        raise ValueError("radius must be non-zero (use inf for a flat mirror), got 0.0")
+    return _matrix(1.0, 0.0, -2.0 / radius, 1.0)
+
+
+@dataclass(frozen=True)
+class Aperture:
+    """A circular stop of ``diameter`` (m) at a plane; rays with radius > diameter/2 are dropped.
+
+    In a meridional (single-axis) trace the test is ``|y| <= diameter/2``; in a
+    :class:`~paraxial.bundle.RayBundle` trace it is ``x² + y² <= (diameter/2)²``.
+    """
+
+    diameter: float
+
+    def __post_init__(self) -> None:
+        positive_scalar("diameter", self.diameter, allow_inf=True)
+
+    @property
+    def radius(self) -> float:
+        """Half the diameter (m)."""
+        return 0.5 * float(self.diameter)
+
+
+def as_matrix(m: object, name: str = "M") -> Matrix:
+    """Check that ``m`` is a finite real 2×2 matrix and return it as ``float64``."""
+    arr = np.asarray(m)
+    if arr.shape != (2, 2):
+        raise ValueError(f"{name} must be a 2×2 ray-transfer matrix, got shape {arr.shape}")
+    if arr.dtype.kind not in "fiu":
+        raise TypeError(f"{name} must be real, got dtype {arr.dtype}")
+    arr = arr.astype(np.float64, copy=False)
+    if not np.isfinite(arr).all():
+        raise ValueError(f"{name} has non-finite entries: {arr.tolist()}")
+    return arr
