@@ -24,31 +24,44 @@ from .elements import Matrix, free_space, thin_lens
 FloatOrArray = float | NDArray[np.float64]
 
 
-def _inputs(z1: ArrayLike, f: float) -> tuple[NDArray[np.float64], float]:
-    f = finite_scalar("f", f, allow_inf=True)
-    if f == 0.0:
-        raise ValueError("f must be non-zero (use ±inf for a flat window), got 0.0")
+def _inputs(z1: ArrayLike, f: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Validate and broadcast ``z1`` (finite) and ``f`` (non-zero, ``±inf`` allowed)."""
     z1a = np.asarray(real_array("z1", z1), dtype=np.float64)
-    return z1a, f
+    fa = np.asarray(real_array("f", f, allow_inf=True), dtype=np.float64)
+    if (fa == 0.0).any():
+        raise ValueError("f must be non-zero (use ±inf for a flat window), got 0.0")
+    try:
+        z1b, fb = np.broadcast_arrays(z1a, fa)
+    except ValueError:
+        raise ValueError(
+            f"z1 and f must broadcast together, got shapes {z1a.shape} and {fa.shape}"
+        ) from None
+    return z1b, fb
 
 
 def _out(x: NDArray[np.float64]) -> FloatOrArray:
     return float(x) if x.ndim == 0 else x
 
 
-def image_distance(z1: ArrayLike, f: float) -> FloatOrArray:
+def image_distance(z1: ArrayLike, f: ArrayLike) -> FloatOrArray:
     """Image distance ``z2`` (m) from the thin-lens equation ``1/z1 + 1/z2 = 1/f`` (Eq. 13).
 
-    Computed as ``z2 = f·z1 / (z1 − f)``, which is exact at ``z1 = 0`` (``z2 = 0``) and loses
-    no precision near ``z1 = f`` (the subtraction is exact there). ``z1 == f`` gives ``+inf``;
-    ``f = ±inf`` (a flat window) gives ``z2 = -z1``.
+    Computed as ``z2 = f·z1 / (z1 − f)``: one rounding in the subtraction of the two exact
+    inputs, so the relative error is a few ulp for every ``z1`` (exact ``z2 = 0`` at
+    ``z1 = 0``), even next to the pole. ``z1 == f`` gives ``+inf`` (see the module notes);
+    ``f = ±inf`` (a flat window) gives ``z2 = -z1``. Results beyond the float range are ``±inf``.
 
     Parameters
     ----------
     z1 : float or array_like
-        Object distance(s) (m), finite.
-    f : float
-        Focal length (m), non-zero; ``±inf`` allowed.
+        Object distance(s) (m), finite; ``z1 < 0`` is a virtual object.
+    f : float or array_like
+        Focal length(s) (m), non-zero; ``±inf`` allowed. Broadcasts against ``z1``.
+
+    Returns
+    -------
+    float or ndarray
+        ``z2`` (m), a float for scalar inputs, else an array of the broadcast shape.
 
     Examples
     --------
@@ -57,34 +70,39 @@ def image_distance(z1: ArrayLike, f: float) -> FloatOrArray:
     >>> image_distance(0.1, 0.1)
     inf
     """
-    z1a, f = _inputs(z1, f)
-    if np.isinf(f):
-        return _out(-z1a)
-    denom = z1a - f
-    at_focus = denom == 0.0
-    safe = np.where(at_focus, 1.0, denom)
-    z2 = np.where(at_focus, np.inf, f * z1a / safe)
+    z1a, fa = _inputs(z1, f)
+    flat = np.isinf(fa)
+    f_safe = np.where(flat, 1.0, fa)
+    denom = z1a - f_safe
+    at_focus = (denom == 0.0) & ~flat
+    with np.errstate(over="ignore"):
+        z2 = f_safe * z1a / np.where(at_focus, 1.0, denom)
+    z2 = np.where(at_focus, np.inf, z2)
+    z2 = np.where(flat, -z1a, z2)
     return _out(z2)
 
 
-def magnification(z1: ArrayLike, f: float) -> FloatOrArray:
+def magnification(z1: ArrayLike, f: ArrayLike) -> FloatOrArray:
     """Lateral magnification ``m = −z2/z1 = f / (f − z1)`` (Eq. 15).
 
-    The second form is exact at ``z1 = 0`` (``m = 1``). ``z1 == f`` gives ``-inf`` (see the
-    module notes); ``f = ±inf`` gives ``m = 1``.
+    The second form is exact at ``z1 = 0`` (``m = 1``) and accurate to a few ulp everywhere.
+    ``z1 == f`` gives ``-inf`` (see the module notes); ``f = ±inf`` gives ``m = 1``.
+    Scalars or broadcasting arrays, as :func:`image_distance`.
 
     Examples
     --------
     >>> magnification(0.25, 0.1)
     -0.6666666666666667
     """
-    z1a, f = _inputs(z1, f)
-    if np.isinf(f):
-        return _out(np.ones_like(z1a))
-    denom = f - z1a
-    at_focus = denom == 0.0
-    safe = np.where(at_focus, 1.0, denom)
-    m = np.where(at_focus, -np.inf, f / safe)
+    z1a, fa = _inputs(z1, f)
+    flat = np.isinf(fa)
+    f_safe = np.where(flat, 1.0, fa)
+    denom = f_safe - z1a
+    at_focus = (denom == 0.0) & ~flat
+    with np.errstate(over="ignore"):
+        m = f_safe / np.where(at_focus, 1.0, denom)
+    m = np.where(at_focus, -np.inf, m)
+    m = np.where(flat, 1.0, m)
     return _out(m)
 
 
