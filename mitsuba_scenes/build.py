@@ -1,0 +1,182 @@
+"""A :class:`paraxial.scene.Scene` as a Mitsuba 3 scene dictionary.
+
+Every convention that makes a naive scene silently disagree with the paraxial engine is
+handled here, once (DESIGN.md, "Mitsuba 3.9 thinlens"):
+
+* **Camera.** A ``thinlens`` sensor at the origin looking along world +z with up +y. Its
+  field of view comes from the *sensor distance* ``z2 = scene.sensor_distance``, not from
+  the focal length: ``fov = 2·atan(w / (2·z2))`` (Mitsuba has no focal length). Aperture
+  radius ``a = f / (2N)``, focus plane at ``scene.focus_distance``. When defocus is not
+  needed (EffectPlan), a pinhole ``perspective`` sensor with the same fov is used instead.
+* **Film.** ``hdrfilm`` of ``n × n`` pixels, RGB float32, ``box`` reconstruction filter
+  (the default gaussian adds ≈0.15 px of blur). Mitsuba's film is upright: it equals the
+  real, inverted sensor image rotated by 180°.
+* **Handedness.** This camera shows world +x on the image's *left*. A paraxial picture at
+  offset ``(x, y)`` and distance ``d`` is therefore placed at world ``(−x, y, d)`` — a 180°
+  turn about y, not a mirror — so that the upright film equals ``rot90(paraxial, 2)``.
+* **Pictures.** Each picture is a ``rectangle`` oriented with ``look_at`` toward the lens
+  (its +normal, the only side an area emitter lights, faces the camera; local +x runs to
+  world −x, so the texture is not mirrored), scaled to the picture's width × height. Its
+  ``area`` emitter has a ``bitmap`` radiance equal to RGB × alpha (area emitters ignore
+  mask opacity, so radiance is *premultiplied*), and its BSDF is a ``mask`` of opacity
+  alpha over a black diffuse: where alpha < 1 camera paths pass through to the objects
+  behind, and nothing is ever reflected (there are no lights). Mitsuba puts a bitmap's
+  row 0 at the bottom of the rectangle, so rows are flipped (our row 0 is +y, the top).
+  Textures use nearest-neighbour lookup: a texel is uniform, as in the paraxial engine.
+* **Depth.** Each mask pass-through costs one path bounce, so the ``path`` integrator gets
+  ``max_depth = layers + 1`` and Russian roulette only beyond that.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Literal
+
+import numpy as np
+
+from paraxial._validate import positive_int
+from paraxial.scene import Picture, Scene
+
+Camera = Literal["thinlens", "perspective"]
+
+
+def fov_degrees(scene: Scene) -> float:
+    """Mitsuba's horizontal field of view (degrees) matching ``scene``'s sensor.
+
+    ``fov = 2·atan(w / (2·z2))`` with ``z2`` the lens-to-sensor distance.
+    """
+    return math.degrees(2.0 * math.atan(scene.sensor.width / (2.0 * scene.sensor_distance)))
+
+
+def choose_camera(effects: Any | None) -> Camera:
+    """``"perspective"`` (pinhole) if the effect plan says defocus isn't needed, else thin lens."""
+    if effects is not None and not effects.needed("defocus"):
+        return "perspective"
+    return "thinlens"
+
+
+def _check_camera(camera: str) -> Camera:
+    if camera not in ("thinlens", "perspective"):
+        raise ValueError(f"camera must be 'thinlens' or 'perspective', got {camera!r}")
+    return camera  # type: ignore[return-value]
+
+
+def sensor_dict(scene: Scene, *, spp: int, seed: int = 0, camera: Camera = "thinlens"
+                ) -> dict[str, Any]:
+    """The sensor (camera, film, box filter, independent sampler) for ``scene``."""
+    import mitsuba as mi
+
+    camera = _check_camera(camera)
+    n = scene.sensor.n_pixels
+    d: dict[str, Any] = {
+        "type": camera,
+        "fov": fov_degrees(scene),
+        "fov_axis": "x",
+        "near_clip": min(1e-3, 0.5 * min(o.distance for o in scene.objects)),
+        "far_clip": 10.0 * max(o.distance for o in scene.objects) + 1.0,
+        "to_world": mi.ScalarTransform4f().look_at(origin=[0.0, 0.0, 0.0],
+                                                   target=[0.0, 0.0, 1.0],
+                                                   up=[0.0, 1.0, 0.0]),
+        "film": {
+            "type": "hdrfilm",
+            "width": n,
+            "height": n,
+            "pixel_format": "rgb",
+            "component_format": "float32",
+            "rfilter": {"type": "box"},
+        },
+        "sampler": {"type": "independent", "sample_count": positive_int("spp", spp),
+                    "seed": int(seed)},
+    }
+    if camera == "thinlens":
+        d["aperture_radius"] = scene.lens.aperture_radius
+        d["focus_distance"] = scene.focus_distance
+    return d
+
+
+def _texture(data: np.ndarray) -> dict[str, Any]:
+    import mitsuba as mi
+
+    return {"type": "bitmap", "bitmap": mi.Bitmap(np.ascontiguousarray(data, dtype=np.float32)),
+            "raw": True, "filter_type": "nearest", "wrap_mode": "clamp"}
+
+
+def picture_dict(picture: Picture) -> dict[str, Any]:
+    """One picture as an emissive, alpha-masked ``rectangle`` facing the lens."""
+    import mitsuba as mi
+
+    rgba = np.asarray(picture.rgba, dtype=np.float32)[::-1]  # Mitsuba: bitmap row 0 at bottom
+    alpha = rgba[..., 3:4]
+    radiance = rgba[..., :3] * alpha                         # premultiplied (mask ignored)
+    x, y = picture.offset
+    d = picture.distance
+    to_world = (mi.ScalarTransform4f()
+                .look_at(origin=[-x, y, d], target=[-x, y, 0.0], up=[0.0, 1.0, 0.0])
+                .scale([picture.width / 2.0, picture.height / 2.0, 1.0]))
+    black: dict[str, Any] = {"type": "diffuse", "reflectance": {"type": "rgb", "value": 0.0}}
+    if bool((alpha >= 1.0).all()):
+        bsdf = black
+    else:
+        bsdf = {"type": "mask", "opacity": _texture(alpha), "bsdf": black}
+    return {"type": "rectangle", "to_world": to_world,
+            "emitter": {"type": "area", "radiance": _texture(radiance)},
+            "bsdf": bsdf}
+
+
+def n_layers(scene: Scene) -> int:
+    """Number of pictures a camera path may have to pass (one bounce each)."""
+    return len(scene.objects)
+
+
+def build(scene: Scene, *, spp: int, seed: int = 0, effects: Any | None = None,
+          camera: Camera | None = None) -> dict[str, Any]:
+    """The Mitsuba scene dictionary for ``scene`` (pass it to ``mi.load_dict``).
+
+    A variant must be set first (:func:`mitsuba_scenes.variants.select_variant`).
+
+    Parameters
+    ----------
+    scene : paraxial.scene.Scene
+    spp : int
+        Samples per pixel of the sampler (``mi.render`` may override it).
+    seed : int
+        Sampler seed.
+    effects : paraxial.plan.EffectPlan or None
+        Only ``effects.needed("defocus")`` is consulted here: ``False`` selects a pinhole.
+    camera : {"thinlens", "perspective"} or None
+        Force a camera; ``None`` chooses from ``effects`` (thin lens when unknown).
+
+    Returns
+    -------
+    dict
+    """
+    if not isinstance(scene, Scene):
+        raise TypeError(f"scene must be a paraxial.scene.Scene, got {type(scene).__name__}")
+    cam = choose_camera(effects) if camera is None else _check_camera(camera)
+    depth = n_layers(scene) + 1
+    d: dict[str, Any] = {
+        "type": "scene",
+        "integrator": {"type": "path", "max_depth": depth, "rr_depth": depth + 1,
+                       "hide_emitters": False},
+        "sensor": sensor_dict(scene, spp=spp, seed=seed, camera=cam),
+    }
+    for i, obj in enumerate(scene.objects):
+        d[f"object_{i}"] = picture_dict(obj)
+    return d
+
+
+def scene_metadata(scene: Scene) -> dict[str, Any]:
+    """Scene parameters as flat JSON-able values (for EXR headers and tables)."""
+    return {
+        "scene_name": scene.name,
+        "f": scene.lens.f,
+        "f_number": scene.lens.f_number,
+        "aperture_radius": scene.lens.aperture_radius,
+        "focus_distance": scene.focus_distance,
+        "sensor_distance": scene.sensor_distance,
+        "sensor_width": scene.sensor.width,
+        "n_pixels": scene.sensor.n_pixels,
+        "fov_deg": fov_degrees(scene),
+        "objects": [{"name": o.name, "distance": o.distance, "width": o.width,
+                     "offset": list(o.offset), "shape": list(o.shape)} for o in scene.objects],
+    }

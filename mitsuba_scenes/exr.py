@@ -1,0 +1,125 @@
+"""OpenEXR files for renders: float32 RGB pixels and the render's metadata in the header.
+
+The pixels are stored losslessly (32-bit float, ZIP compression), so :func:`read_exr`
+returns exactly the array that was written. The metadata — spp, variant, seed, seconds,
+the camera, the scene parameters (see :func:`mitsuba_scenes.build.scene_metadata`) and the
+effect plan — go into one JSON string attribute ``raycheck`` (floats survive exactly via
+their ``repr``); a few of them are repeated as plain EXR attributes (``raycheck_spp``,
+``raycheck_variant``, …) for other EXR viewers. Images are stored UPRIGHT.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from paraxial.atomic import atomic_path
+
+_META_KEY = "raycheck"
+
+
+def result_metadata(result: Any) -> dict[str, Any]:
+    """The JSON-able metadata of a Mitsuba or paraxial render result."""
+    from .build import scene_metadata
+
+    meta: dict[str, Any] = {"orientation": "upright"}
+    for key in ("variant", "spp", "seed", "seconds", "load_seconds", "camera", "units", "law",
+                "n_rays", "n_on_sensor"):
+        if hasattr(result, key):
+            v = getattr(result, key)
+            meta[key] = v.item() if isinstance(v, np.generic) else v
+    meta["engine"] = "mitsuba" if hasattr(result, "variant") else "paraxial"
+    scene = getattr(result, "scene", None)
+    if scene is not None:
+        meta["scene"] = scene_metadata(scene)
+    effects = getattr(result, "effects", None)
+    if effects is not None and hasattr(effects, "to_dict"):
+        meta["effects"] = effects.to_dict()
+    return meta
+
+
+def write_exr(path: str | os.PathLike[str], result: Any,
+              metadata: dict[str, Any] | None = None) -> Path:
+    """Write a render to an OpenEXR file atomically.
+
+    Parameters
+    ----------
+    path : path-like
+        Destination (``.exr``); written under a temporary name, then moved into place.
+    result : MitsubaResult, paraxial RenderResult or ndarray (n, m, 3)
+        A result's ``upright`` image is written; a bare array is written as given.
+    metadata : dict or None
+        Extra JSON-able entries merged over the result's own metadata.
+
+    Returns
+    -------
+    Path
+    """
+    import OpenEXR
+
+    if isinstance(result, np.ndarray):
+        image = result
+        meta: dict[str, Any] = {}
+    else:
+        image = np.asarray(result.upright)
+        meta = result_metadata(result)
+    if image.ndim != 3 or image.shape[2] != 3:
+        raise ValueError(f"result image must be (H, W, 3), got shape {image.shape}")
+    if metadata:
+        meta |= metadata
+    pixels = np.ascontiguousarray(image, dtype=np.float32)
+    header: dict[str, Any] = {
+        "compression": OpenEXR.ZIP_COMPRESSION,
+        "type": OpenEXR.scanlineimage,
+        _META_KEY: json.dumps(meta, sort_keys=True, default=_json_default),
+    }
+    for key in ("spp", "variant", "seed", "camera", "engine"):
+        if key in meta and isinstance(meta[key], int | str):
+            header[f"raycheck_{key}"] = meta[key]
+    with atomic_path(path) as tmp:
+        with OpenEXR.File(header, {"RGB": pixels}) as f:
+            f.write(str(tmp))
+    return Path(path)
+
+
+def read_exr(path: str | os.PathLike[str]) -> tuple[NDArray[np.float32], dict[str, Any]]:
+    """Read an image written by :func:`write_exr`.
+
+    Returns
+    -------
+    image : ndarray (H, W, 3) float32
+    metadata : dict
+        The decoded ``raycheck`` JSON attribute (empty for foreign files).
+    """
+    import OpenEXR
+
+    p = Path(path)
+    if not p.is_file():
+        raise FileNotFoundError(f"no EXR file at {p}")
+    with OpenEXR.File(str(p)) as f:
+        header = f.header()
+        channels = f.channels()
+        if "RGB" in channels:
+            image = np.asarray(channels["RGB"].pixels)
+        elif all(c in channels for c in "RGB"):
+            image = np.stack([np.asarray(channels[c].pixels) for c in "RGB"], axis=-1)
+        else:
+            raise ValueError(f"{p} has no RGB channels (found {sorted(channels)})")
+        image = image.copy()  # the file's buffers (and header) are released on close
+        meta = json.loads(header[_META_KEY]) if _META_KEY in header else {}
+    return np.ascontiguousarray(image, dtype=np.float32), meta
+
+
+def _json_default(obj: Any) -> Any:
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, Path):
+        return str(obj)
+    return repr(obj)

@@ -1,0 +1,112 @@
+"""Choosing a Mitsuba variant that actually works on this machine.
+
+Mitsuba lists every variant it was compiled with, but listing is not working: the CUDA
+variants fail to set without a GPU, and the LLVM ones need libLLVM >= 16 (DESIGN.md).
+:func:`select_variant` tries them in order — CUDA, then LLVM, then scalar RGB — sets the
+first one that works and reports why each earlier one was skipped.
+
+Nothing here runs at import time: importing :mod:`mitsuba_scenes` neither imports Mitsuba
+nor sets a variant; only calling :func:`select_variant` does.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field
+
+import numpy as np
+
+log = logging.getLogger(__name__)
+
+#: The order tried when no variant is asked for: fastest first.
+PREFERENCE: tuple[str, ...] = ("cuda_ad_rgb", "llvm_ad_rgb", "scalar_rgb")
+
+
+@dataclass(frozen=True)
+class VariantChoice:
+    """The variant that was set, why, and why the others were not.
+
+    Attributes
+    ----------
+    name : str
+        The Mitsuba variant now active, e.g. ``"llvm_ad_rgb"``.
+    reason : str
+        One sentence: why this one.
+    skipped : dict[str, str]
+        Variant name -> why it was not used (not compiled in, or the error it raised).
+    """
+
+    name: str
+    reason: str
+    skipped: dict[str, str] = field(default_factory=dict)
+
+
+def _try_variant(mi, name: str) -> None:
+    """Set ``name`` and run a tiny smoke test; raise if either fails."""
+    mi.set_variant(name)
+    # A variant can set and still fail on first use (e.g. a JIT backend that cannot
+    # compile); evaluating one small array exercises the backend.
+    import drjit as dr
+
+    total = dr.sum(mi.Float([1.0, 2.0])) if not name.startswith("scalar") else mi.Float(3.0)
+    if float(np.asarray(total).reshape(-1)[0]) != 3.0:
+        raise RuntimeError(f"variant {name} computed a wrong smoke-test sum")
+
+
+def select_variant(preferred: str | None = None) -> VariantChoice:
+    """Set the first Mitsuba variant that works and return which it was.
+
+    Parameters
+    ----------
+    preferred : str or None
+        A variant name to use instead of the default order. If it is given and fails, the
+        call raises (asking for a variant is a promise the caller wants that one).
+
+    Returns
+    -------
+    VariantChoice
+
+    Raises
+    ------
+    TypeError
+        ``preferred`` is not a string.
+    ValueError
+        ``preferred`` is not a variant of the installed Mitsuba.
+    RuntimeError
+        ``preferred`` is compiled in but failed to set, or no candidate worked.
+    """
+    import mitsuba as mi
+
+    available = set(mi.variants())
+    if preferred is not None:
+        if not isinstance(preferred, str):
+            raise TypeError(f"preferred must be a variant name (str), got {preferred!r}")
+        if preferred not in available:
+            raise ValueError(
+                f"preferred variant {preferred!r} is not compiled into this Mitsuba "
+                f"(available: {sorted(available)})"
+            )
+        try:
+            _try_variant(mi, preferred)
+        except Exception as exc:  # report whatever the backend raised
+            raise RuntimeError(f"preferred variant {preferred!r} failed: {exc}") from exc
+        return VariantChoice(preferred, "asked for by the caller", {})
+
+    skipped: dict[str, str] = {}
+    for name in PREFERENCE:
+        if name not in available:
+            skipped[name] = "not compiled into this Mitsuba build"
+            log.info("variant %s skipped: %s", name, skipped[name])
+            continue
+        try:
+            _try_variant(mi, name)
+        except Exception as exc:  # a failing backend may raise anything
+            msg = f"{type(exc).__name__}: {str(exc).strip().splitlines()[0] if str(exc) else ''}"
+            skipped[name] = msg
+            log.info("variant %s skipped: %s", name, msg)
+            continue
+        reason = ("first in the order cuda -> llvm -> scalar that set and ran"
+                  if skipped else "fastest candidate; it set and ran")
+        log.info("using Mitsuba variant %s", name)
+        return VariantChoice(name, reason, skipped)
+    raise RuntimeError(f"no Mitsuba variant worked: {skipped}")
