@@ -1,0 +1,293 @@
+"""Run every part of the study into one staged directory and write the validation report.
+
+:func:`build_report` runs each part runner (``run(out_dir, *, quick, seed, progress) ->
+PartResult``) into a subdirectory of one staging directory, then writes ``index.html`` (a
+self-contained offline page rendered with Jinja2, autoescaping on) and ``metrics.json`` (every
+number the page shows, and more) beside the figures. The staging directory replaces ``out``
+only when everything succeeded (:func:`paraxial.atomic.staged_directory`): an exception in
+any runner leaves ``out`` as it was.
+
+A part whose module cannot be imported shows up as "not available" with a failed
+``available`` check, so the report is useful while parts are being written but never passes
+without all of them.
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path, PurePosixPath
+from typing import Any
+
+from compare.environment import collect_environment, mitsuba_variant
+from compare.parts import Check, PartResult, Runner, _jsonable
+from paraxial.atomic import staged_directory, write_text
+
+from .html import render_html
+
+
+@dataclass(frozen=True)
+class PartSpec:
+    """One section of the report: a part runner and where its outputs go.
+
+    Attributes
+    ----------
+    key : str
+        Subdirectory name and identifier (``"lens"``, ``"dof"``, …).
+    title : str
+        Heading used when the part is not available (a runner's own title wins otherwise).
+    runner : str or callable
+        A module path whose ``run`` function is the runner (imported lazily), or the runner.
+    """
+
+    key: str
+    title: str
+    runner: str | Runner
+
+    def __post_init__(self) -> None:
+        p = PurePosixPath(self.key)
+        if not self.key or p.is_absolute() or len(p.parts) != 1 or self.key in {".", ".."}:
+            raise ValueError(f"key must be a plain directory name, got {self.key!r}")
+
+    def load(self) -> Runner:
+        """The runner callable (raises ImportError/AttributeError if it is missing)."""
+        if callable(self.runner):
+            return self.runner
+        module = importlib.import_module(self.runner)
+        return module.run
+
+
+#: The report's parts in the order they appear.
+DEFAULT_PARTS: tuple[PartSpec, ...] = (
+    PartSpec("lens", "Parts 1–2: single-lens imaging with ray-transfer matrices",
+             "compare.parts.lens"),
+    PartSpec("dof", "Part 3: ray-based image formation and depth of field",
+             "compare.parts.dof"),
+    PartSpec("lightfield", "Part 4: light-field refocusing and the hidden-image finder",
+             "compare.parts.lightfield"),
+    PartSpec("crosscheck", "Mitsuba cross-check: SSIM and measured circle of confusion",
+             "compare.parts.crosscheck"),
+    PartSpec("cost", "Accuracy versus time", "compare.parts.cost"),
+)
+
+
+@dataclass
+class PartEntry:
+    """A part as the report saw it: its result, whether it ran, and its wall-clock time."""
+
+    spec: PartSpec
+    result: PartResult
+    available: bool
+    reason: str = ""
+    wall_seconds: float = 0.0
+    missing_figures: list[str] = field(default_factory=list)
+
+
+@dataclass
+class Report:
+    """What :func:`build_report` produced.
+
+    Attributes
+    ----------
+    out : Path
+        The report directory (``index.html``, ``metrics.json``, one subdirectory per part).
+    parts : list of PartEntry
+    checks : list of (part key, Check)
+        Every check of every part, plus the report's own (figures present, parts available).
+    environment : dict
+    seconds : float
+        Wall-clock time of the whole run (s).
+    """
+
+    out: Path
+    parts: list[PartEntry]
+    checks: list[tuple[str, Check]]
+    environment: dict[str, Any]
+    seconds: float
+
+    @property
+    def passed(self) -> bool:
+        """True when every check passed and every part ran."""
+        return all(c.passed for _, c in self.checks)
+
+    @property
+    def n_failed(self) -> int:
+        """Number of failed checks."""
+        return sum(not c.passed for _, c in self.checks)
+
+
+def _unavailable(spec: PartSpec, reason: str) -> PartResult:
+    check = Check(name="available", description=f"the {spec.key} part is installed and ran",
+                  value=0.0, tolerance="must run (the final report needs every part)",
+                  passed=False)
+    return PartResult(key=spec.key, title=spec.title, checks=[check],
+                      answers=[("Why is this part missing?", reason)])
+
+
+def _safe_relpath(path: str) -> str | None:
+    """``path`` as a clean relative POSIX path inside the part directory, else ``None``."""
+    if not isinstance(path, str) or not path or "\\" in path or ":" in path:
+        return None
+    p = PurePosixPath(path)
+    if p.is_absolute() or any(part in {"..", ""} for part in p.parts):
+        return None
+    return str(p)
+
+
+def run_part(spec: PartSpec, stage: Path, *, quick: bool, seed: int,
+             progress: bool) -> PartEntry:
+    """Run one part into ``stage / spec.key`` and check the figures it lists exist.
+
+    An import failure of the part's module gives a "not available" entry; an exception
+    raised by the runner itself propagates (with a note naming the part).
+    """
+    part_dir = stage / spec.key
+    part_dir.mkdir(parents=True, exist_ok=False)
+    try:
+        runner = spec.load()
+    except (ImportError, AttributeError) as exc:
+        reason = f"{type(exc).__name__}: {exc}"
+        return PartEntry(spec, _unavailable(spec, reason), available=False, reason=reason)
+    t0 = time.perf_counter()
+    try:
+        result = runner(part_dir, quick=quick, seed=seed, progress=progress)
+    except BaseException as exc:
+        exc.add_note(f"raised by the report part {spec.key!r}")
+        raise
+    wall = time.perf_counter() - t0
+    if not isinstance(result, PartResult):
+        raise TypeError(f"part {spec.key!r} returned {type(result).__name__}, "
+                        f"expected a PartResult")
+    result.write_json(part_dir / "result.json")
+    missing = []
+    for fig in result.figures:
+        rel = _safe_relpath(fig.path)
+        if rel is None or not (part_dir / rel).is_file():
+            missing.append(str(fig.path))
+    return PartEntry(spec, result, available=True, wall_seconds=wall, missing_figures=missing)
+
+
+def _report_checks(entries: Sequence[PartEntry]) -> list[tuple[str, Check]]:
+    """The report's own checks: every listed figure exists."""
+    missing = [f"{e.spec.key}/{m}" for e in entries for m in e.missing_figures]
+    desc = "every figure a part lists exists inside its directory"
+    if missing:
+        desc += " (missing: " + ", ".join(missing[:10]) + (" …" if len(missing) > 10 else "") + ")"
+    return [("report", Check(name="figures_present", description=desc,
+                             value=float(len(missing)), tolerance="== 0 missing",
+                             passed=not missing, unit="missing"))]
+
+
+def metrics_document(report: Report, *, quick: bool, seed: int) -> dict[str, Any]:
+    """The JSON document written to ``metrics.json`` (plain JSON values only)."""
+    return _jsonable({
+        "status": "pass" if report.passed else "fail",
+        "n_checks": len(report.checks),
+        "n_failed": report.n_failed,
+        "mode": "quick" if quick else "full",
+        "seed": seed,
+        "seconds": report.seconds,
+        "checks": [{"part": key, **_check_dict(c)} for key, c in report.checks],
+        "parts": {e.spec.key: {**e.result.to_dict(), "available": e.available,
+                               "reason": e.reason, "wall_seconds": e.wall_seconds,
+                               "missing_figures": e.missing_figures}
+                  for e in report.parts},
+        "environment": report.environment,
+    })
+
+
+def _check_dict(c: Check) -> dict[str, Any]:
+    return {"name": c.name, "description": c.description, "value": c.value,
+            "tolerance": c.tolerance, "passed": c.passed, "unit": c.unit}
+
+
+def _variant_from_parts(entries: Sequence[PartEntry]) -> dict[str, Any] | None:
+    """The Mitsuba variant a part recorded in its metrics (``mitsuba_variant``/``variant``)."""
+    for e in entries:
+        m = e.result.metrics
+        for key in ("mitsuba_variant", "variant"):
+            v = m.get(key) if isinstance(m, dict) else None
+            if isinstance(v, dict) and v.get("name"):
+                return {"name": v.get("name"), "reason": v.get("reason", ""),
+                        "skipped": v.get("skipped", {}), "recorded_by": e.spec.key}
+            if isinstance(v, str) and v:
+                return {"name": v, "reason": str(m.get("variant_reason", "")), "skipped": {},
+                        "recorded_by": e.spec.key}
+    return None
+
+
+def build_report(out: str | Path, *, quick: bool = True, seed: int, progress: bool = True,
+                 parts: Sequence[PartSpec] = DEFAULT_PARTS,
+                 environment: Callable[..., dict[str, Any]] = collect_environment) -> Report:
+    """Run every part and write ``out/index.html`` and ``out/metrics.json`` atomically.
+
+    Parameters
+    ----------
+    out : path
+        Report directory; replaced as a whole only if the run succeeds.
+    quick : bool
+        Quick (minutes on 2 cores) or full (study-grade) settings, passed to every part.
+    seed : int
+        Master seed given to every part; the same seed reproduces the numbers (timings
+        aside).
+    progress : bool
+        Show a tqdm bar over the parts and let each part show its own.
+    parts : sequence of PartSpec
+        The sections to run (default: :data:`DEFAULT_PARTS`).
+    environment : callable
+        Collects the environment record (replaceable in tests).
+
+    Returns
+    -------
+    Report
+        Failed checks do not raise; look at :attr:`Report.passed`.
+    """
+    from tqdm.auto import tqdm
+
+    keys = [p.key for p in parts]
+    if len(set(keys)) != len(keys):
+        raise ValueError(f"parts must have distinct keys, got {keys!r}")
+    t0 = time.perf_counter()
+    with staged_directory(out) as stage:
+        entries: list[PartEntry] = []
+        bar = tqdm(parts, desc="report", unit="part", disable=not progress)
+        for spec in bar:
+            bar.set_postfix_str(spec.key)
+            entries.append(run_part(spec, stage, quick=quick, seed=seed, progress=progress))
+        bar.close()
+        checks = [(e.spec.key, c) for e in entries for c in e.result.checks]
+        checks += _report_checks(entries)
+        seconds = time.perf_counter() - t0
+        variant = _variant_from_parts(entries)
+        if variant is None and environment is collect_environment:
+            variant = mitsuba_variant()
+        env = environment(seed=seed, quick=quick, total_seconds=seconds,
+                          part_seconds={e.spec.key: e.wall_seconds for e in entries},
+                          variant=variant)
+        report = Report(out=Path(out), parts=entries, checks=checks, environment=env,
+                        seconds=seconds)
+        doc = metrics_document(report, quick=quick, seed=seed)
+        write_text(stage / "metrics.json", json.dumps(doc, indent=2) + "\n")
+        write_text(stage / "index.html", render_html(report, doc))
+    return report
+
+
+def format_report_summary(report: Report) -> str:
+    """Terminal summary: per-part seconds and check counts, failed checks, overall status."""
+    lines = []
+    for e in report.parts:
+        n_fail = sum(not c.passed for c in e.result.checks)
+        state = "not available" if not e.available else (
+            "PASS" if n_fail == 0 else f"FAIL ({n_fail} of {len(e.result.checks)})")
+        lines.append(f"  {e.spec.key:<11} {e.wall_seconds:7.1f} s  {state}")
+    for key, c in report.checks:
+        if not c.passed:
+            v = "n/a" if not math.isfinite(c.value) else f"{c.value:.4g}"
+            lines.append(f"  [FAIL] {key}.{c.name}: {v} {c.unit} (tolerance {c.tolerance})")
+    status = "PASS" if report.passed else f"FAIL ({report.n_failed} of {len(report.checks)})"
+    lines.append(f"report {status} in {report.seconds:.1f} s")
+    return "\n".join(lines)
