@@ -25,7 +25,7 @@ Examples
 >>> from paraxial.artwork import turkey
 >>> img = turkey(128)
 >>> img.shape, img.dtype
-((84, 128, 4), dtype('float32'))
+((83, 128, 4), dtype('float32'))
 """
 
 from __future__ import annotations
