@@ -200,14 +200,11 @@ def edge_profile(image: NDArray[np.float64], *, rows: slice | None = None
                  ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Average a vertical-edge image over rows: ``(profile, standard error)`` per column.
 
-    ``rows`` defaults to the central half of the rows (away from the picture's top and
-    bottom borders). The standard error is the row-to-row standard deviation over √rows,
-    floored at a small fraction of the contrast so a noiseless image still has weights.
+    ``rows`` defaults to all rows. The standard error is the row-to-row standard deviation
+    over √rows, floored at a tiny fraction of the contrast (a noiseless image has none).
     """
     h = image.shape[0]
-    if rows is None:
-        rows = slice(h // 4, h - h // 4)
-    sub = image[rows]
+    sub = image if rows is None else image[rows]
     if sub.shape[0] < 1:
         raise ValueError(f"rows {rows} selects no rows of an image with {h} rows")
     prof = sub.mean(axis=0)
@@ -216,7 +213,7 @@ def edge_profile(image: NDArray[np.float64], *, rows: slice | None = None
     else:
         se = np.zeros_like(prof)
     contrast = float(np.ptp(prof)) or 1.0
-    return prof, np.maximum(se, 1e-6 * contrast)
+    return prof, np.maximum(se, 1e-9 * contrast)
 
 
 def fit_edge_radius(image_or_result: Any, *, pixel_pitch: float | None = None,
@@ -238,7 +235,7 @@ def fit_edge_radius(image_or_result: Any, *, pixel_pitch: float | None = None,
     axis : {1, 0}
         1: the profile runs along columns (vertical edge); 0: along rows.
     rows : slice or None
-        Lines averaged into the profile (default: the central half).
+        Lines averaged into the profile (default: all).
     window_px : float or None
         Half-width of the fitted window around the edge (pixels); default
         ``2·R_guess + 4`` from a first 10–90 % estimate.
@@ -260,6 +257,7 @@ def fit_edge_radius(image_or_result: Any, *, pixel_pitch: float | None = None,
     if axis == 0:
         img = img.T
     prof, se = edge_profile(img, rows=rows)
+    n_lines = img[rows].shape[0] if rows is not None else img.shape[0]
     n = prof.size
     cols = np.arange(n, dtype=np.float64) + 0.5           # pixel centres, in pixels
     lo0, hi0 = float(np.median(prof[: max(2, n // 8)])), float(np.median(prof[-max(2, n // 8):]))
@@ -282,7 +280,7 @@ def fit_edge_radius(image_or_result: Any, *, pixel_pitch: float | None = None,
         return lo + (hi - lo) * pixel_edge_profile(x, x0, r, 1.0, law=law_)
 
     def resid(p: NDArray[np.float64]) -> NDArray[np.float64]:
-        return (model(p, xs) - ys) / ss
+        return model(p, xs) - ys
 
     p0 = np.array([x50, r_guess, lo0, hi0])
     lower = np.array([xs[0] - 1.0, 0.0, -np.inf, -np.inf])
@@ -297,14 +295,7 @@ def fit_edge_radius(image_or_result: Any, *, pixel_pitch: float | None = None,
         if best is None or sol.cost < best.cost:
             best = sol
     assert best is not None
-    dof = max(xs.size - 4, 1)
-    chi2_red = float(2.0 * best.cost / dof)
-    jac = best.jac
-    try:
-        cov = np.linalg.pinv(jac.T @ jac)
-    except np.linalg.LinAlgError:  # pragma: no cover - pinv rarely fails
-        cov = np.full((4, 4), np.inf)
-    cov *= max(chi2_red, 1.0)
+    cov, chi2_red = _covariance(best.jac, best.fun, ss, noisy=n_lines > 1)
     r_px = float(best.x[1])
     u_px = float(np.sqrt(max(cov[1, 1], 0.0)))
     return EdgeFit(radius=r_px * pitch, uncertainty=u_px * pitch, radius_px=r_px,
@@ -312,6 +303,32 @@ def fit_edge_radius(image_or_result: Any, *, pixel_pitch: float | None = None,
                    high=float(best.x[3]), law=law_, pixel_pitch=pitch, chi2_red=chi2_red,
                    n_points=int(xs.size), profile=ys, sigma=ss, model=model(best.x, xs),
                    columns=np.flatnonzero(sel))
+
+
+def _covariance(jac: NDArray[np.float64], res: NDArray[np.float64], se: NDArray[np.float64],
+                *, noisy: bool) -> tuple[NDArray[np.float64], float]:
+    """Covariance of the unweighted least-squares parameters, and the reduced χ².
+
+    With independent profile errors of variance ``se²`` (measured from the row scatter),
+    the estimate's covariance is the sandwich ``(JᵀJ)⁻¹ Jᵀ diag(se²) J (JᵀJ)⁻¹``. It stays
+    right when the noise differs from column to column (it vanishes on the flat plateaus
+    and peaks at the edge). Without a scatter estimate (one line, or a noiseless image)
+    the residuals give it: ``s²·(JᵀJ)⁻¹`` with ``s² = Σr² / (m − 4)``.
+    """
+    m = jac.shape[0]
+    jtj_inv = np.linalg.pinv(jac.T @ jac)
+    # χ² with the scatter floored at a tenth of its peak: pixels at the foot of the edge,
+    # hit by few samples, have a near-zero scatter that would otherwise dominate χ².
+    sig = np.maximum(se, 0.1 * float(se.max()))
+    chi2_red = float(np.sum((res / sig) ** 2) / max(m - 4, 1))
+    if noisy:
+        meat = jac.T @ (jac * (se * se)[:, None])
+        cov = jtj_inv @ meat @ jtj_inv
+        # residuals larger than the scatter predicts (a model misfit) widen the error bar
+        cov = cov * max(chi2_red, 1.0)
+    else:
+        cov = jtj_inv * float(np.sum(res * res)) / max(m - 4, 1)
+    return cov, chi2_red
 
 
 def _monotone(x: NDArray[np.float64], frac: NDArray[np.float64]
