@@ -2,7 +2,10 @@
 
 Every writer in raycheck goes through these helpers: the data are written to a temporary
 name in the destination's own directory and moved into place with :func:`os.replace`,
-which is atomic on POSIX file systems.
+which is atomic on POSIX file systems. The data are flushed to disk (``fsync``) before the
+move, so a crash leaves either the old file or the complete new one. Files get the usual
+permissions (``0o666`` minus the umask) and directories ``0o777`` minus the umask, not the
+private modes of :mod:`tempfile`.
 """
 
 from __future__ import annotations
@@ -13,6 +16,31 @@ import shutil
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
+
+
+def _umask() -> int:
+    """The process umask, read without changing it where Linux allows (thread-safe)."""
+    with contextlib.suppress(OSError, ValueError):
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("Umask:"):
+                return int(line.split()[1], 8)
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def _fsync_file(path: Path) -> None:
+    with contextlib.suppress(OSError), open(path, "rb") as fh:
+        os.fsync(fh.fileno())
+
+
+def _fsync_dir(path: Path) -> None:
+    with contextlib.suppress(OSError):
+        fd = os.open(path, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
 
 
 @contextlib.contextmanager
@@ -32,7 +60,11 @@ def atomic_path(path: str | os.PathLike[str], suffix: str | None = None) -> Iter
     tmp = Path(tmp_name)
     try:
         yield tmp
+        if tmp.exists():
+            os.chmod(tmp, 0o666 & ~_umask())
+            _fsync_file(tmp)
         os.replace(tmp, target)
+        _fsync_dir(target.parent)
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
             tmp.unlink()
@@ -56,21 +88,33 @@ def staged_directory(out: str | os.PathLike[str]) -> Iterator[Path]:
     """Build a whole output directory under a temporary name, then swap it into place.
 
     Yields an empty directory beside ``out``. If the block succeeds, an existing ``out`` is
-    replaced by it (the old one is removed only after the new one is in place); if the block
-    raises, the staging directory is deleted and ``out`` is left as it was.
+    replaced by it (the old one is removed only after the new one is in place, and put back
+    if the swap fails); if the block raises, the staging directory is deleted and ``out`` is
+    left as it was. POSIX has no atomic exchange of two non-empty directories, so between
+    the two renames ``out`` is briefly absent (never half-written).
     """
     target = Path(out).resolve()
     target.parent.mkdir(parents=True, exist_ok=True)
     stage = Path(tempfile.mkdtemp(prefix=f".{target.name}.staging-", dir=target.parent))
+    os.chmod(stage, 0o777 & ~_umask())
     try:
         yield stage
     except BaseException:
         shutil.rmtree(stage, ignore_errors=True)
         raise
     old = None
-    if target.exists():
-        old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old-", dir=target.parent))
-        os.replace(target, old / "previous")
-    os.replace(stage, target)
+    try:
+        if target.exists() or target.is_symlink():
+            old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old-", dir=target.parent))
+            os.replace(target, old / "previous")
+        os.replace(stage, target)
+    except BaseException:
+        if old is not None and not target.exists() and (old / "previous").exists():
+            os.replace(old / "previous", target)
+        shutil.rmtree(stage, ignore_errors=True)
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+        raise
+    _fsync_dir(target.parent)
     if old is not None:
         shutil.rmtree(old, ignore_errors=True)

@@ -11,8 +11,8 @@ Examples
 >>> from paraxial.elements import free_space, thin_lens
 >>> M = free_space(0.2) @ thin_lens(0.1) @ free_space(0.2)   # 2f–2f imaging
 >>> np.round(M, 12)
-array([[-1.,  0.],
-       [-10., -1.]])
+array([[ -1.,   0.],
+       [-10.,  -1.]])
 """
 
 from __future__ import annotations
@@ -29,6 +29,12 @@ Matrix = NDArray[np.float64]
 
 def _matrix(a: float, b: float, c: float, d: float) -> Matrix:
     m = np.array([[a, b], [c, d]], dtype=np.float64)
+    m.flags.writeable = False
+    return m
+
+
+def _matrix_of(m: Matrix) -> Matrix:
+    m = np.array(m, dtype=np.float64)
     m.flags.writeable = False
     return m
 
@@ -70,12 +76,31 @@ def interface(n1: float, n2: float, radius: float = np.inf) -> Matrix:
 def thick_lens(n: float, r1: float, r2: float, thickness: float, n_outside: float = 1.0) -> Matrix:
     """A thick lens: two spherical interfaces ``r1``, ``r2`` with ``thickness`` of glass between.
 
-    Radii follow :func:`interface` (a biconvex lens has ``r1 > 0`` and ``r2 < 0``).
+    Radii follow :func:`interface` (a biconvex lens has ``r1 > 0`` and ``r2 < 0``); the matrix
+    runs from the first vertex to the second. In air its effective focal length obeys the
+    lensmaker's equation ``1/f = (n−1)·[1/r1 − 1/r2 + (n−1)·t/(n·r1·r2)]``.
+
+    Parameters
+    ----------
+    n : float
+        Refractive index of the glass, > 0.
+    r1, r2 : float
+        Radii of the first and second surface (m), non-zero; ``±inf`` flat.
+    thickness : float
+        Vertex-to-vertex thickness (m), >= 0.
+    n_outside : float
+        Index of the medium on both sides (default air, 1).
     """
+    n = positive_scalar("n", n)
+    n_outside = positive_scalar("n_outside", n_outside)
+    for name, r in (("r1", r1), ("r2", r2)):
+        if finite_scalar(name, r, allow_inf=True) == 0.0:
+            raise ValueError(f"{name} must be non-zero (use inf for a flat surface), got 0.0")
     thickness = finite_scalar("thickness", thickness)
     if thickness < 0:
         raise ValueError(f"thickness must be >= 0, got {thickness!r}")
-    return interface(n, n_outside, r2) @ free_space(thickness) @ interface(n_outside, n, r1)
+    return _matrix_of(interface(n, n_outside, r2) @ free_space(thickness)
+                      @ interface(n_outside, n, r1))
 
 
 def mirror(radius: float = np.inf) -> Matrix:

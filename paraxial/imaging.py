@@ -5,10 +5,15 @@ Sign conventions (see DESIGN.md): the object distance ``z1 > 0`` lies in front o
 lens, ``z2 < 0`` a virtual one in front of it. ``m = y2 / y1``; ``m < 0`` is inverted.
 
 Singular case, handled on purpose: for ``z1 == f`` exactly the rays leave the lens
-parallel and the image is at infinity. :func:`image_distance` then returns ``+inf`` and
-:func:`magnification` ``-inf`` — the limits from the real side (``z1 → f⁺``), which are the
-values a camera focusing toward infinity approaches. From ``z1 → f⁻`` the values run to
-``-inf`` / ``+inf`` (virtual, upright). No ``RuntimeWarning`` is raised anywhere.
+parallel and the image is at infinity. Every function here then returns the limit from
+``z1 → f⁺`` (``z1`` slightly larger than ``f``): ``z2 = +inf`` and ``m = −sign(f)·inf``
+(``-inf`` for a converging lens: real and inverted, the values a camera focusing toward
+infinity approaches; consistent with ``m = −z2/z1``). From ``z1 → f⁻`` the values run to
+``-inf`` / ``+inf`` (virtual, upright) for ``f > 0``. No ``RuntimeWarning`` is raised.
+
+Two independent routes give the conjugates: the closed forms :func:`image_distance` (Eq. 13)
+and :func:`magnification` (Eq. 15), and :func:`solve_conjugates` / :func:`imaging_system`,
+which build the ray-transfer matrices and solve ``B = 0`` for the image plane.
 """
 
 from __future__ import annotations
@@ -86,7 +91,7 @@ def magnification(z1: ArrayLike, f: ArrayLike) -> FloatOrArray:
     """Lateral magnification ``m = −z2/z1 = f / (f − z1)`` (Eq. 15).
 
     The second form is exact at ``z1 = 0`` (``m = 1``) and accurate to a few ulp everywhere.
-    ``z1 == f`` gives ``-inf`` (see the module notes); ``f = ±inf`` gives ``m = 1``.
+    ``z1 == f`` gives ``−sign(f)·inf`` (see the module notes); ``f = ±inf`` gives ``m = 1``.
     Scalars or broadcasting arrays, as :func:`image_distance`.
 
     Examples
@@ -101,7 +106,7 @@ def magnification(z1: ArrayLike, f: ArrayLike) -> FloatOrArray:
     at_focus = (denom == 0.0) & ~flat
     with np.errstate(over="ignore"):
         m = f_safe / np.where(at_focus, 1.0, denom)
-    m = np.where(at_focus, -np.inf, m)
+    m = np.where(at_focus, -np.sign(f_safe) * np.inf, m)
     m = np.where(flat, 1.0, m)
     return _out(m)
 
@@ -131,10 +136,10 @@ class ImagingSolution:
     m : float
         Lateral magnification ``y2 / y1``.
     matrix : ndarray (2, 2)
-        ``M = M_z2 · M_f · M_z1`` (B = 0 when ``z2`` is finite). For an image at infinity it
-        is ``M_f · M_z1`` (the last propagation is undefined).
+        ``M = M_z2 · M_f · M_z1`` (``B ≈ 0``: the planes are conjugate). For an image at
+        infinity it is ``M_f · M_z1`` (the last propagation is undefined).
     real, upright : bool
-        Classification of the image.
+        Classification of the image (``z2 > 0``; ``m > 0``).
     """
 
     z1: float
@@ -151,37 +156,130 @@ class ImagingSolution:
         return f"{'real' if self.real else 'virtual'}, {'upright' if self.upright else 'inverted'}"
 
 
-def solve_image_plane(front: ArrayLike) -> tuple[float, float]:
-    """Distance ``z`` after a system with matrix ``front`` at which ``B`` vanishes, and ``m`` there.
+@dataclass(frozen=True)
+class Conjugates:
+    """Conjugates of many object distances, solved from stacked matrices (arrays of one shape).
 
-    ``free_space(z) @ front`` has ``B + z·D``; the image plane is ``z = -B/D`` and the
-    magnification is the ``A + z·C`` entry (``= 1/D`` in air). ``D = 0`` means the output is
-    collimated and the image is at infinity: returns ``(+inf, -inf)``, the real-side limit, the
-    same convention as :func:`image_distance` and :func:`magnification`.
+    Attributes
+    ----------
+    z1, f, z2, m : ndarray of float64
+        Object distance, focal length, image distance (m) and magnification.
+    real, upright : ndarray of bool
+        ``z2 > 0`` and ``m > 0``.
     """
-    (a, b), (c, d) = np.asarray(front, dtype=np.float64)
-    if d == 0.0:
-        return (np.inf, -np.inf)
-    z = -b / d
-    return (z, a + z * c)
+
+    z1: NDArray[np.float64]
+    f: NDArray[np.float64]
+    z2: NDArray[np.float64]
+    m: NDArray[np.float64]
+    real: NDArray[np.bool_]
+    upright: NDArray[np.bool_]
+
+
+def _front_matrices(z1: NDArray, f: NDArray) -> NDArray[np.float64]:
+    """Stacked ``thin_lens(f) @ free_space(z1)`` for every element, shape (..., 2, 2)."""
+    space = np.zeros((*z1.shape, 2, 2))
+    space[..., 0, 0] = 1.0
+    space[..., 0, 1] = z1
+    space[..., 1, 1] = 1.0
+    lens = np.zeros((*f.shape, 2, 2))
+    lens[..., 0, 0] = 1.0
+    lens[..., 1, 0] = -1.0 / f  # f = ±inf gives −0.0: a flat window
+    lens[..., 1, 1] = 1.0
+    return np.matmul(lens, space)
+
+
+def _solve_b_zero(front: NDArray, det: float | NDArray,
+                  pole: NDArray | None = None) -> tuple[NDArray, NDArray]:
+    """``z`` with ``B(free_space(z) @ front) = 0`` and the magnification there, vectorised.
+
+    ``B + z·D = 0`` gives ``z = −B/D``. With ``B = 0`` the total matrix has ``A·D = det``, so
+    its ``A`` entry (the magnification) is ``det/D`` — read that way because ``A + z·C``
+    cancels badly when ``z·C ≈ −1`` (far objects). ``D = 0`` (collimated output, image at
+    infinity) returns the module's ``z1 → f⁺`` limit: ``z = +inf``, ``m = −sign(B·det)·inf``.
+    ``pole`` marks elements whose exact ``D`` is zero although its rounded value is not.
+    """
+    b, d = front[..., 0, 1], front[..., 1, 1]
+    at_inf = d == 0.0
+    if pole is not None:
+        at_inf = at_inf | pole
+    d_safe = np.where(at_inf, 1.0, d)
+    with np.errstate(over="ignore"):
+        z = np.where(at_inf, np.inf, -b / d_safe)
+        m = np.where(at_inf, -np.sign(b * det) * np.inf, det / d_safe)
+    return z, m
+
+
+def solve_image_plane(front: ArrayLike, *, det: float | None = None) -> tuple[float, float]:
+    """Distance ``z`` after a system with matrix ``front`` where ``B`` vanishes, and ``m`` there.
+
+    ``free_space(z) @ front`` has ``B + z·D``; the image plane is ``z = −B/D`` and the
+    magnification is its ``A`` entry, ``det/D`` (``det = n_in/n_out``; computed from
+    ``front`` unless given). ``D = 0`` means the output is collimated and the image is at
+    infinity: returns ``(+inf, −sign(B·det)·inf)``, the same convention as
+    :func:`image_distance` and :func:`magnification`.
+    """
+    fm = np.asarray(front, dtype=np.float64)
+    if fm.shape != (2, 2) or not np.isfinite(fm).all():
+        raise ValueError(f"front must be a finite 2×2 matrix, got {fm.tolist()!r}")
+    if det is None:
+        det = float(fm[0, 0] * fm[1, 1] - fm[0, 1] * fm[1, 0])
+    z, m = _solve_b_zero(fm, det)
+    return float(z), float(m)
+
+
+def solve_conjugates(z1: ArrayLike, f: ArrayLike) -> Conjugates:
+    """Solve thin-lens imaging for many object distances from the matrices (vectorised).
+
+    For every element builds ``M_f · M_z1`` and solves ``B(M_z2 · M_f · M_z1) = 0``
+    (:func:`_solve_b_zero`; ``det = 1`` for a lens in air). This does not use Eq. 13 or 15 —
+    the tests compare the two routes. Where ``z1 == f`` exactly the exact ``D`` element is 0
+    but the rounded ``−1/f`` may leave ~1e-16; such elements are treated as the pole.
+
+    Accuracy: the rounding of ``1/f`` gives a relative error of about
+    ``2·eps·(1 + |z1/(z1 − f)|)`` in ``z2`` and ``m`` (``eps = 2⁻⁵²``): a few ulp except
+    close to the pole, where the problem itself is ill-conditioned.
+
+    Parameters
+    ----------
+    z1 : float or array_like
+        Object distance(s) (m), finite.
+    f : float or array_like
+        Focal length(s) (m), non-zero, ``±inf`` allowed; broadcasts against ``z1``.
+
+    Examples
+    --------
+    >>> c = solve_conjugates([0.25, 0.045], 0.1)
+    >>> c.real.tolist(), c.upright.tolist()
+    ([True, False], [False, True])
+    """
+    z1a, fa = _inputs(z1, f)
+    front = _front_matrices(z1a, fa)
+    z2, m = _solve_b_zero(front, 1.0, pole=(z1a == fa))
+    return Conjugates(z1=z1a, f=fa, z2=z2, m=m, real=z2 > 0, upright=m > 0)
 
 
 def imaging_system(z1: float, f: float) -> ImagingSolution:
-    """Solve the thin-lens imaging problem from the matrices rather than from Eq. 13.
+    """Solve the thin-lens imaging problem for one object from the matrices, not Eq. 13.
 
     Builds ``M_f · M_z1``, finds ``z2`` where the ``B`` element of ``M_z2 · M_f · M_z1``
-    vanishes (:func:`solve_image_plane`) and reads the magnification from its ``A`` element.
+    vanishes and reads the magnification from its ``A`` element (see
+    :func:`solve_conjugates` for the numerics and the ``z1 == f`` convention).
 
     Examples
     --------
     >>> s = imaging_system(0.045, 0.1)
     >>> s.kind, round(s.z2, 6), round(s.m, 6)
     ('virtual, upright', -0.081818, 1.818182)
+    >>> imaging_system(0.1, 0.1).z2
+    inf
     """
     z1 = finite_scalar("z1", z1)
     f = finite_scalar("f", f, allow_inf=True)
+    sol = solve_conjugates(z1, f)
+    z2, m = float(sol.z2), float(sol.m)
     front = thin_lens(f) @ free_space(z1)
-    z2, m = solve_image_plane(front)
     total = front if np.isinf(z2) else free_space(z2) @ front
-    return ImagingSolution(z1=z1, f=f, z2=float(z2), m=float(m), matrix=total,
-                           real=bool(z2 > 0), upright=bool(m > 0))
+    total.flags.writeable = False
+    return ImagingSolution(z1=z1, f=f, z2=z2, m=m, matrix=total, real=bool(sol.real),
+                           upright=bool(sol.upright))

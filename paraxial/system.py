@@ -17,9 +17,32 @@ if TYPE_CHECKING:
 
 Element = Union[Matrix, Aperture, "System"]
 
+#: Rays per block in :func:`propagate`: four float32 blocks (~1 MiB) stay in cache, so the
+#: rays are read once from memory and the results written once, like a plain copy.
+_BLOCK = 1 << 16
+
+
+def _as_rays(name: str, value: ArrayLike) -> NDArray[np.floating]:
+    """``value`` as float32 (kept) or float64 without a finiteness pass (done blockwise)."""
+    arr = np.asarray(value)
+    if arr.dtype == np.float32 or arr.dtype == np.float64:
+        return arr
+    if arr.dtype.kind not in "fiu":
+        raise TypeError(f"{name} must be a real numeric array, got dtype {arr.dtype}")
+    return arr.astype(np.float64)
+
+
+def _check_block(name: str, block: NDArray, whole: NDArray) -> None:
+    """Raise the :func:`real_array` error for ``whole`` if ``block`` holds NaN or ±inf."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        total = np.add.reduce(block, dtype=block.dtype)
+    if not np.isfinite(total) and not np.isfinite(block).all():
+        real_array(name, whole)  # raises, naming the first bad entry
+
 
 def propagate(
-    M: ArrayLike, y: ArrayLike, theta: ArrayLike, *, check_finite: bool = True
+    M: ArrayLike, y: ArrayLike, theta: ArrayLike, *, check_finite: bool = True,
+    out: tuple[NDArray[np.floating], NDArray[np.floating]] | None = None,
 ) -> tuple[NDArray[np.floating], NDArray[np.floating]]:
     """Apply a ray-transfer matrix to any number of rays in one vectorised step (Eq. 4).
 
@@ -30,16 +53,27 @@ def propagate(
     M : array_like, shape (2, 2)
         Ray-transfer matrix (float64; m and rad).
     y, theta : array_like, same shape, e.g. (N,) or (1, N)
-        Ray heights (m) and angles (rad). ``float32`` inputs stay ``float32`` (the matrix
-        coefficients are rounded to float32; no float64 copy of the rays is made); other
-        dtypes are computed in ``float64``.
+        Ray heights (m) and angles (rad). If both are ``float32`` the computation stays in
+        ``float32``: the matrix coefficients are rounded to float32 (relative error ≤ 2⁻²⁴
+        each) and no float64 copy of the rays is made. Any other real dtype (or a mix) is
+        computed in ``float64``.
     check_finite : bool
-        Refuse NaN/inf rays with a ``ValueError`` (one extra pass over the data).
+        Refuse NaN/inf rays with a ``ValueError`` naming ``y`` or ``theta`` (checked block by
+        block while the data are in cache, so it costs little).
+    out : (ndarray, ndarray), optional
+        Preallocated outputs of the input shape and result dtype (C-contiguous); they must
+        not overlap the inputs.
 
     Returns
     -------
     y_out, theta_out : ndarray
-        New arrays of the input shape and dtype.
+        Arrays of the input shape and result dtype (``out`` if given).
+
+    Notes
+    -----
+    Contiguous inputs are processed in blocks of ``_BLOCK`` rays that stay in cache, so a
+    call moves about as many bytes through memory as copying ``y`` and ``theta`` would
+    (``bench/bench_propagate.py`` measures the ratio).
 
     Examples
     --------
@@ -48,33 +82,85 @@ def propagate(
     array([-0.1, -0.2])
     """
     a, b, c, d = (float(v) for v in as_matrix(M).ravel())
-    if check_finite:
-        y = real_array("y", y)
-        theta = real_array("theta", theta)
-    else:
-        y, theta = np.asarray(y), np.asarray(theta)
+    y = _as_rays("y", y)
+    theta = _as_rays("theta", theta)
     if y.shape != theta.shape:
         raise ValueError(f"y and theta must have the same shape, got {y.shape} and {theta.shape}")
     dtype = np.float32 if (y.dtype == np.float32 and theta.dtype == np.float32) else np.float64
     y = y.astype(dtype, copy=False)
     theta = theta.astype(dtype, copy=False)
-    return _affine(a, y, b, theta, dtype), _affine(c, y, d, theta, dtype)
+    if out is None:
+        y_out, t_out = np.empty(y.shape, dtype), np.empty(y.shape, dtype)
+    else:
+        y_out, t_out = out
+        for name, o in (("out[0]", y_out), ("out[1]", t_out)):
+            if not isinstance(o, np.ndarray) or o.shape != y.shape or o.dtype != dtype \
+                    or not o.flags.c_contiguous or not o.flags.writeable:
+                raise ValueError(f"{name} must be a writeable C-contiguous {np.dtype(dtype)} "
+                                 f"array of shape {y.shape}")
+    coef = [dtype(v) for v in (a, b, c, d)]
+    if y.flags.c_contiguous and theta.flags.c_contiguous:
+        yf, tf = y.reshape(-1), theta.reshape(-1)
+        yo, to = y_out.reshape(-1), t_out.reshape(-1)
+        tmp = np.empty(min(_BLOCK, yf.size), dtype)
+        for i in range(0, yf.size, _BLOCK):
+            j = min(i + _BLOCK, yf.size)
+            ys, ts = yf[i:j], tf[i:j]
+            if check_finite:
+                _check_block("y", ys, y)
+                _check_block("theta", ts, theta)
+            _affine(coef[0], ys, coef[1], ts, yo[i:j], tmp[: j - i])
+            _affine(coef[2], ys, coef[3], ts, to[i:j], tmp[: j - i])
+    else:  # strided views: one pass each, NumPy handles the layout
+        if check_finite:
+            real_array("y", y)
+            real_array("theta", theta)
+        _affine(coef[0], y, coef[1], theta, y_out, np.empty(y.shape, dtype))
+        _affine(coef[2], y, coef[3], theta, t_out, np.empty(y.shape, dtype))
+    return y_out, t_out
 
 
-def _affine(p: float, u: NDArray, q: float, v: NDArray, dtype: type) -> NDArray:
-    """``p·u + q·v`` with at most one temporary, skipping zero and unit coefficients."""
-    out = np.empty(u.shape, dtype=dtype)
+def _affine(p: np.floating, u: NDArray, q: np.floating, v: NDArray, out: NDArray,
+            tmp: NDArray) -> None:
+    """``out = p·u + q·v`` in place, skipping zero and unit coefficients."""
     if p == 0.0:
         out[...] = 0.0
     elif p == 1.0:
-        out[...] = u
+        np.copyto(out, u)
     else:
-        np.multiply(u, dtype(p), out=out)
+        np.multiply(u, p, out=out)
     if q == 1.0:
-        out += v
+        np.add(out, v, out=out)
     elif q != 0.0:
-        out += dtype(q) * v
-    return out
+        np.multiply(v, q, out=tmp)
+        np.add(out, tmp, out=out)
+
+
+def matrix_product(matrices: Iterable[ArrayLike]) -> Matrix:
+    """``M_N … M_2 M_1`` of 2×2 matrices given first-acting first, multiplied pairwise.
+
+    A balanced (tree) product in batched NumPy: ``log2 N`` levels, so the rounding error
+    grows like ``log N`` instead of ``N``, and 1e5 elements take milliseconds.
+
+    Examples
+    --------
+    >>> from paraxial.elements import free_space
+    >>> float(matrix_product([free_space(0.1)] * 10)[0, 1])
+    1.0
+    """
+    mats = [as_matrix(m, name=f"matrices[{i}]") for i, m in enumerate(matrices)]
+    return _tree_product(mats)
+
+
+def _tree_product(mats: list[Matrix]) -> Matrix:
+    if not mats:
+        return np.eye(2)
+    stack = np.asarray(mats, dtype=np.float64).reshape(-1, 2, 2)
+    while stack.shape[0] > 1:
+        if stack.shape[0] % 2:
+            stack = np.concatenate([stack, np.eye(2)[None]], axis=0)
+        stack = np.matmul(stack[1::2], stack[0::2])
+    return stack[0].copy()
 
 
 @dataclass(frozen=True)
@@ -126,7 +212,7 @@ class System:
     --------
     >>> from paraxial.elements import free_space, thin_lens
     >>> s = System([free_space(0.3), thin_lens(0.1), free_space(0.15)])
-    >>> round(s.matrix[0, 1], 12)    # B = 0: the output plane is conjugate to the input
+    >>> round(float(s.matrix[0, 1]), 12)    # B = 0: the output plane is conjugate to the input
     0.0
     >>> round(s.effective_focal_length, 12)
     0.1
@@ -157,10 +243,21 @@ class System:
     def __iter__(self) -> Iterator[Matrix | Aperture]:
         return iter(self._elements)
 
-    def __matmul__(self, other: System) -> System:
-        if not isinstance(other, System):
-            return NotImplemented
-        return System((*other.elements, *self.elements))
+    # NumPy must not treat a System as an array: ``matrix @ system`` then reaches
+    # :meth:`__rmatmul__` instead of failing inside ``np.matmul``.
+    __array_ufunc__ = None
+
+    def __matmul__(self, other: Element) -> System:
+        """``self @ other``: the system "other, then self" (matrix order)."""
+        if isinstance(other, System | Aperture | np.ndarray | list | tuple):
+            return System((other, self))
+        return NotImplemented
+
+    def __rmatmul__(self, other: Element) -> System:
+        """``other @ self``: the system "self, then other" (``other`` a matrix or Aperture)."""
+        if isinstance(other, Aperture | np.ndarray | list | tuple):
+            return System((self, other))
+        return NotImplemented
 
     def __repr__(self) -> str:
         n_ap = sum(isinstance(e, Aperture) for e in self._elements)
@@ -168,30 +265,36 @@ class System:
 
     @property
     def matrix(self) -> Matrix:
-        """The system matrix ``M_N … M_1`` (float64, read-only; apertures count as identity)."""
+        """The system matrix ``M_N … M_1`` (float64, read-only; apertures count as identity).
+
+        Multiplied pairwise (:func:`matrix_product`), so long chains keep their accuracy.
+        """
         if self._matrix is None:
-            m = np.eye(2)
-            for el in self._elements:
-                if not isinstance(el, Aperture):
-                    m = el @ m
+            m = _tree_product([el for el in self._elements if not isinstance(el, Aperture)])
             m.flags.writeable = False
             self._matrix = m
         return self._matrix
 
+    @property
+    def det(self) -> float:
+        """``det M`` (= ``n_in / n_out``; 1 for a system in air)."""
+        (a, b), (c, d) = self.matrix
+        return float(a * d - b * c)
+
     def _segments(self) -> list[Matrix | Aperture]:
         """Runs of consecutive matrices multiplied together, separated by apertures."""
         out: list[Matrix | Aperture] = []
-        run: Matrix | None = None
+        run: list[Matrix] = []
         for el in self._elements:
             if isinstance(el, Aperture):
-                if run is not None:
-                    out.append(run)
-                    run = None
+                if run:
+                    out.append(_tree_product(run))
+                    run = []
                 out.append(el)
             else:
-                run = el if run is None else el @ run
-        if run is not None:
-            out.append(run)
+                run.append(el)
+        if run:
+            out.append(_tree_product(run))
         return out
 
     def trace(self, rays: RayBundle | tuple[ArrayLike, ArrayLike]) -> BundleTrace | MeridionalTrace:
@@ -216,8 +319,7 @@ class System:
             clipped: list[int] = []
             for seg in self._segments():
                 if isinstance(seg, Aperture):
-                    r2 = bundle.x.astype(np.float64) ** 2 + bundle.y.astype(np.float64) ** 2
-                    inside = r2 <= seg.radius**2
+                    inside = np.hypot(bundle.x, bundle.y) <= seg.radius
                     clipped.append(int(inside.size - np.count_nonzero(inside)))
                     if clipped[-1]:
                         bundle, kept = bundle[inside], kept[inside]
