@@ -1,0 +1,164 @@
+"""Figures of the accuracy-versus-time study (drawing only; the numbers come from
+:mod:`compare.cost`)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from compare.cost import Curve, cheapest_meeting
+from paraxial.plotting import new_figure, save_figure
+
+_COLORS = {"paraxial": "tab:blue", "mitsuba": "tab:orange", "lightfield": "tab:green"}
+_MARKERS = {"paraxial": "o", "mitsuba": "s", "lightfield": "^"}
+
+
+def _color(c: Curve) -> str:
+    return _COLORS.get(c.engine, "tab:gray")
+
+
+def _fit_label(c: Curve) -> str:
+    if c.fit is None:
+        return c.label
+    err = "" if not math.isfinite(c.fit.stderr) else f" ± {c.fit.stderr:.2f}"
+    return f"{c.label}: slope {c.fit.slope:.2f}{err}"
+
+
+def _finite_positive(*cols: np.ndarray) -> np.ndarray:
+    ok = np.ones_like(cols[0], dtype=bool)
+    for col in cols:
+        ok &= np.isfinite(col) & (col > 0)
+    return ok
+
+
+def _draw_error_pair(fig: Any, curves: Sequence[Curve], metric: str, tolerance: float,
+                     ylabel: str, tol_label: str) -> None:
+    ax_n, ax_t = fig.subplots(1, 2)
+    for c in curves:
+        n, t, e = c.column("samples"), c.column("seconds"), c.column(metric)
+        ok = _finite_positive(n, e)
+        col, mk = _color(c), _MARKERS.get(c.engine, "o")
+        ax_n.loglog(n[ok], e[ok], mk, color=col, label=_fit_label(c))
+        if c.fit is not None and ok.any():
+            xs = np.geomspace(n[ok].min(), n[ok].max(), 50)
+            ax_n.loglog(xs, [c.fit.predict(x) for x in xs], "-", color=col, alpha=0.6)
+        ok_t = _finite_positive(t, e)
+        ax_t.loglog(t[ok_t], e[ok_t], mk + "-", color=col, label=c.label)
+        best = cheapest_meeting(c, metric, tolerance)
+        if best is not None and best.get(metric, 0) > 0:
+            ax_t.loglog([best["seconds"]], [best[metric]], "*", ms=16, color=col, mec="k",
+                        label=f"cheapest {c.engine} ≤ {tol_label}: {best['seconds']:.3g} s")
+    for ax in (ax_n, ax_t):
+        ax.axhline(tolerance, color="k", ls=":", lw=1)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.set_ylabel(ylabel)
+    ax_n.set_xlabel("rays traced (paraxial: rays; Mitsuba: spp × pixels)")
+    ax_t.set_xlabel("seconds (wall clock, this machine)")
+    ax_n.legend(loc="lower left")
+    ax_t.legend(loc="lower left")
+    ax_n.set_title("convergence (fitted slope)")
+    ax_t.set_title(f"error against time (dotted: tolerance {tol_label})")
+
+
+def plot_image_error(curves: Sequence[Curve], tolerance: float, path: str | Path) -> Path:
+    """Relative RMSE (reference noise removed) against rays and against seconds."""
+    fig = new_figure(figsize=(12.0, 4.8))
+    _draw_error_pair(fig, curves, "rmse_corrected", tolerance,
+                     "relative RMSE to converged reference", f"{tolerance:.0%}")
+    return save_figure(fig, path)
+
+
+def plot_blur_error(curves: Sequence[Curve], tolerance: float, path: str | Path) -> Path:
+    """RMS relative blur-radius error against rays and against seconds."""
+    fig = new_figure(figsize=(12.0, 4.8))
+    _draw_error_pair(fig, curves, "blur_error", tolerance,
+                     "|R_fit − R_pred| / R_pred (RMS over repeats)", f"{tolerance:.0%}")
+    return save_figure(fig, path)
+
+
+def plot_ssim(curves: Sequence[Curve], rows: Sequence[dict[str, Any]], path: str | Path
+              ) -> Path:
+    """1 − SSIM against seconds, the SSIM targets and where each engine reaches them."""
+    fig = new_figure(figsize=(7.5, 5.0))
+    ax = fig.subplots()
+    for c in curves:
+        t, q = c.column("seconds"), 1.0 - c.column("ssim")
+        ok = _finite_positive(t, q)
+        ax.loglog(t[ok], q[ok], _MARKERS.get(c.engine, "o") + "-", color=_color(c),
+                  label=c.label)
+        for row in rows:
+            ts = row.get(f"{c.engine}_seconds")
+            if ts is not None:
+                ax.loglog([ts], [1.0 - row["ssim_target"]], "*", ms=14, color=_color(c),
+                          mec="k")
+    for row in rows:
+        ax.axhline(1.0 - row["ssim_target"], color="k", ls=":", lw=1)
+        ax.annotate(f"SSIM {row['ssim_target']:g}", (1.0, 1.0 - row["ssim_target"]),
+                    xycoords=("axes fraction", "data"), ha="right", va="bottom", fontsize=8)
+    ax.set_xlabel("seconds (wall clock, this machine)")
+    ax.set_ylabel("1 − SSIM to the engine's converged image")
+    ax.set_title("head to head on the DOF scene (stars: target reached)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
+    return save_figure(fig, path)
+
+
+def plot_resolution(curve: Curve, path: str | Path) -> Path:
+    """Mitsuba seconds and errors against sensor resolution at fixed spp."""
+    fig = new_figure(figsize=(12.0, 4.5))
+    ax_t, ax_e = fig.subplots(1, 2)
+    n = curve.column("n_pixels")
+    ax_t.loglog(n, curve.column("seconds"), "s-", color="tab:orange", label="render seconds")
+    ax_t.loglog(n, curve.column("startup_seconds"), "x--", color="tab:gray",
+                label="load + compile (once)")
+    ax_t.set_xlabel("pixels per side")
+    ax_t.set_ylabel("seconds")
+    ax_t.legend()
+    ax_t.grid(True, which="both", alpha=0.3)
+    ax_e.semilogx(n, curve.column("rmse_corrected"), "s-", color="tab:orange",
+                  label="relative RMSE (corrected)")
+    ax_e.semilogx(n, 1.0 - curve.column("ssim"), "d--", color="tab:red", label="1 − SSIM")
+    ax_e.set_xlabel("pixels per side")
+    ax_e.set_ylabel("error at fixed spp")
+    ax_e.legend()
+    ax_e.grid(True, which="both", alpha=0.3)
+    fig.suptitle(f"Mitsuba against resolution at {curve.reference.get('judged_spp')} spp")
+    return save_figure(fig, path)
+
+
+def plot_lightfield(rows: Sequence[dict[str, Any]], tolerance: float | None, path: str | Path
+                    ) -> Path:
+    """Light-field finder: depth error against seconds, one curve per setting."""
+    fig = new_figure(figsize=(7.5, 5.0))
+    ax = fig.subplots()
+    groups: dict[str, list[dict[str, Any]]] = {}
+    for r in rows:
+        groups.setdefault(str(r["setting"]), []).append(r)
+    for name, rs in groups.items():
+        rs = sorted(rs, key=lambda r: r["seconds"])
+        t = np.array([r["seconds"] for r in rs], dtype=float)
+        e = np.array([r["depth_error"] if r["depth_error"] is not None else np.nan
+                      for r in rs], dtype=float)
+        ok = _finite_positive(t, e)
+        ax.loglog(t[ok], e[ok], "o-", label=name)
+        for r in rs:
+            if not r.get("all_found", True):
+                ax.loglog([r["seconds"]], [max(r.get("depth_error") or 1e-9, 1e-9)], "x",
+                          color="r", ms=10)
+    if tolerance is not None:
+        ax.axhline(tolerance, color="k", ls=":", lw=1, label=f"tolerance {tolerance:.3g} m")
+    best = [r for r in rows if r.get("meets_tolerance")]
+    if best:
+        b = min(best, key=lambda r: r["seconds"])
+        ax.loglog([b["seconds"]], [max(b["depth_error"], 1e-12)], "*", ms=16, color="gold",
+                  mec="k", label=f"cheapest meeting it: {b['seconds']:.3g} s")
+    ax.set_xlabel("seconds (search only, wall clock)")
+    ax.set_ylabel("largest |depth error| (m)")
+    ax.set_title("hidden-image finder: depth error against time (x: a picture missed)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    return save_figure(fig, path)
