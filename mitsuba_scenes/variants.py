@@ -5,6 +5,9 @@ variants fail to set without a GPU, and the LLVM ones need libLLVM >= 16 (DESIGN
 :func:`select_variant` tries them in order — CUDA, then LLVM, then scalar RGB — sets the
 first one that works and reports why each earlier one was skipped.
 
+The environment variable ``RAYCHECK_MITSUBA_VARIANT`` (e.g. ``scalar_rgb``), when set,
+acts as the ``preferred`` argument of calls that give none.
+
 Nothing here runs at import time: importing :mod:`mitsuba_scenes` neither imports Mitsuba
 nor sets a variant; only calling :func:`select_variant` does.
 """
@@ -12,11 +15,15 @@ nor sets a variant; only calling :func:`select_variant` does.
 from __future__ import annotations
 
 import logging
+import os
 from dataclasses import dataclass, field
 
 import numpy as np
 
 log = logging.getLogger(__name__)
+
+#: Environment variable naming a variant to use when none is asked for.
+ENV_VAR = "RAYCHECK_MITSUBA_VARIANT"
 
 #: The order tried when no variant is asked for: fastest first.
 PREFERENCE: tuple[str, ...] = ("cuda_ad_rgb", "llvm_ad_rgb", "scalar_rgb")
@@ -61,6 +68,8 @@ def select_variant(preferred: str | None = None) -> VariantChoice:
     preferred : str or None
         A variant name to use instead of the default order. If it is given and fails, the
         call raises (asking for a variant is a promise the caller wants that one).
+        ``None`` reads ``RAYCHECK_MITSUBA_VARIANT`` and, if that is unset or empty, tries
+        :data:`PREFERENCE` in order.
 
     Returns
     -------
@@ -78,6 +87,9 @@ def select_variant(preferred: str | None = None) -> VariantChoice:
     import mitsuba as mi
 
     available = set(mi.variants())
+    from_env = False
+    if preferred is None and os.environ.get(ENV_VAR):
+        preferred, from_env = os.environ[ENV_VAR].strip(), True
     if preferred is not None:
         if not isinstance(preferred, str):
             raise TypeError(f"preferred must be a variant name (str), got {preferred!r}")
@@ -90,7 +102,8 @@ def select_variant(preferred: str | None = None) -> VariantChoice:
             _try_variant(mi, preferred)
         except Exception as exc:  # report whatever the backend raised
             raise RuntimeError(f"preferred variant {preferred!r} failed: {exc}") from exc
-        return VariantChoice(preferred, "asked for by the caller", {})
+        why = f"asked for by ${ENV_VAR}" if from_env else "asked for by the caller"
+        return VariantChoice(preferred, why, {})
 
     skipped: dict[str, str] = {}
     for name in PREFERENCE:

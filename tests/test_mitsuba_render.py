@@ -1,0 +1,143 @@
+"""Mitsuba renders of tiny scenes (64² px, few spp) checked against closed-form optics:
+occlusion through alpha, absolute radiance, knife-edge blur radius vs coc_radius, sweeps via
+mi.traverse, EXR round trip. Runs with whatever variant select_variant picks."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from compare.blur import fit_edge_radius
+from mitsuba_scenes.build import build, fov_degrees
+from mitsuba_scenes.exr import read_exr, write_exr
+from mitsuba_scenes.render import MitsubaRenderer, irradiance_gain, render
+from paraxial.dof import coc_radius
+from paraxial.scene import Picture, Scene, Sensor, ThinLens
+from paraxial.scenes import knife_edge
+
+pytestmark = pytest.mark.mitsuba
+
+F, S, W = 0.2, 2.0, 0.025
+
+
+def _two_layers(f_number=22.0):
+    """Near picture (2 m, in focus): left half transparent, a band of alpha 0.5, the rest
+    opaque red. Far picture (4 m): uniform green, larger than the field."""
+    near = np.zeros((8, 8, 4), np.float32)
+    near[..., 0] = 1.0                 # red
+    near[:, :4, 3] = 0.0               # left half (−x, as seen from the lens) transparent
+    near[:, 4:6, 3] = 0.5
+    near[:, 6:, 3] = 1.0
+    far = np.zeros((4, 4, 4), np.float32)
+    far[..., 1] = 1.0
+    far[..., 3] = 1.0
+    z2 = F * S / (S - F)
+    w_near = 1.2 * W * S / z2            # covers the field with 20 % to spare
+    w_far = 2.0 * W * 4.0 / z2
+    objs = (Picture(near, w_near, S, name="near"), Picture(far, w_far, 4.0, name="far"))
+    return Scene(ThinLens(F, f_number), S, Sensor(W, 64), objs, name="two layers")
+
+
+def test_far_object_shows_through_transparent_region_only():
+    res = render(_two_layers(), spp=8, seed=1, camera="perspective")
+    img = res.image
+    assert img.shape == (64, 64, 3) and img.dtype == np.float32
+    # upright view: the near picture's −x (transparent) half is on the image's left
+    n = 64
+    c = n / 2
+    # the near picture's image spans 1.2·W = 76.8 px: 8 texels of 9.6 px each
+    tex_px = 1.2 * n / 8
+
+    def col(t):        # image column of the near picture's texel edge t
+        return round(c + (t - 4) * tex_px)
+
+    left = img[:, 2:col(4) - 2]
+    half = img[:, col(4) + 2:col(6) - 2]
+    right = img[:, col(6) + 2:n - 2]
+    np.testing.assert_allclose(left.mean(axis=(0, 1)), [0, 1, 0], atol=1e-6)   # far green
+    np.testing.assert_allclose(right.mean(axis=(0, 1)), [1, 0, 0], atol=1e-6)  # near red
+    # alpha 0.5: premultiplied red 0.5 plus half of the green behind (MC noise only)
+    np.testing.assert_allclose(half.mean(axis=(0, 1)), [0.5, 0.5, 0], atol=0.03)
+    assert res.camera == "perspective"
+
+
+def test_in_focus_opaque_picture_reads_its_radiance_at_any_f_number():
+    pic = np.zeros((4, 4, 4), np.float32)
+    pic[...] = (0.7, 0.35, 0.1, 1.0)
+    z2 = F * S / (S - F)
+    scene = Scene(ThinLens(F, 2.8), S, Sensor(W, 64),
+                  (Picture(pic, 1.5 * W * S / z2, S),))
+    r = MitsubaRenderer(scene, camera="thinlens")
+    for n_f in (2.8, 16.0):
+        res = r.render(spp=4, seed=2, f_number=n_f)
+        # thin-lens camera measures radiance: no darkening with f-number, no cos⁴
+        np.testing.assert_allclose(res.image, np.broadcast_to([0.7, 0.35, 0.1], res.image.shape),
+                                   rtol=1e-5)
+    assert irradiance_gain(scene.with_f_number(2.8)) == pytest.approx(
+        z2 ** 2 / (np.pi * (F / 5.6) ** 2), rel=1e-12)
+
+
+def test_build_uses_z2_for_fov_box_filter_and_depth():
+    scene = _two_layers(4.0)
+    d = build(scene, spp=4)
+    z2 = F * S / (S - F)
+    assert d["sensor"]["fov"] == pytest.approx(np.degrees(2 * np.arctan(W / (2 * z2))))
+    assert fov_degrees(scene) == pytest.approx(d["sensor"]["fov"])
+    assert d["sensor"]["film"]["rfilter"]["type"] == "box"
+    assert d["sensor"]["aperture_radius"] == pytest.approx(F / 8.0)
+    assert d["integrator"]["max_depth"] >= len(scene.objects) + 1
+    assert not any(v.get("type") in ("point", "constant", "envmap") for v in d.values()
+                   if isinstance(v, dict))
+
+
+@pytest.mark.parametrize("distance", [1.5, 4.0])
+def test_knife_edge_radius_matches_coc_both_sides_of_focus(distance):
+    scene = knife_edge(distance, f_number=2.8, n_pixels=64, texture_pixels=2)
+    r = MitsubaRenderer(scene, camera="thinlens")
+    pitch = scene.sensor.pixel_pitch
+    for n_f in (2.8, 8.0):
+        res = r.render(spp=64, seed=11, f_number=n_f)
+        assert res.scene.lens.f_number == n_f
+        fit = fit_edge_radius(res)
+        predicted = float(coc_radius(F, n_f, S, distance))
+        assert predicted > 1.0 * pitch                      # resolvable
+        err = fit.radius - predicted
+        assert abs(err) <= 4.0 * fit.uncertainty, (n_f, distance, fit, predicted)
+        assert fit.uncertainty < 0.03 * predicted           # the check has teeth
+        # the bright side is on the right of the upright view (object white at x > 0)
+        assert fit.high > fit.low
+
+
+def test_traverse_sweep_equals_a_fresh_render():
+    scene = knife_edge(4.0, f_number=2.8, n_pixels=32, texture_pixels=2)
+    r = MitsubaRenderer(scene, camera="thinlens")
+    swept = r.render(spp=4, seed=5, f_number=8.0, focus_distance=3.0)
+    fresh = render(scene.with_f_number(8.0).with_focus(3.0), spp=4, seed=5,
+                   variant=r.variant, camera="thinlens")
+    np.testing.assert_allclose(swept.image, fresh.image, atol=1e-6)
+    assert swept.scene.focus_distance == 3.0
+
+
+def test_render_is_reproducible_and_seed_matters():
+    scene = knife_edge(4.0, f_number=2.8, n_pixels=32, texture_pixels=2)
+    a = render(scene, spp=8, seed=3, camera="thinlens")
+    b = render(scene, spp=8, seed=3, camera="thinlens")
+    c = render(scene, spp=8, seed=4, camera="thinlens")
+    np.testing.assert_array_equal(a.image, b.image)
+    assert not np.array_equal(a.image, c.image)
+
+
+def test_exr_round_trip_is_exact(tmp_path):
+    scene = knife_edge(4.0, f_number=2.8, n_pixels=32, texture_pixels=2)
+    res = render(scene, spp=3, seed=9, camera="thinlens")
+    path = write_exr(tmp_path / "edge.exr", res, metadata={"note": "round trip"})
+    img, meta = read_exr(path)
+    assert img.dtype == np.float32
+    np.testing.assert_array_equal(img, res.image)
+    assert meta["spp"] == 3 and meta["variant"] == res.variant and meta["seed"] == 9
+    assert meta["scene"]["f_number"] == 2.8
+    assert meta["scene"]["sensor_distance"] == scene.sensor_distance     # exact float
+    assert meta["note"] == "round trip"
+    assert not list(tmp_path.glob(".*tmp*"))                             # atomic: no leftovers
+    with pytest.raises(FileNotFoundError):
+        read_exr(tmp_path / "missing.exr")
