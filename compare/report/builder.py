@@ -221,8 +221,8 @@ def _variant_from_parts(entries: Sequence[PartEntry]) -> dict[str, Any] | None:
 
 
 def build_report(out: str | Path, *, quick: bool = True, seed: int, progress: bool = True,
-                 parts: Sequence[PartSpec] = DEFAULT_PARTS,
-                 environment: Callable[..., dict[str, Any]] = collect_environment) -> Report:
+                 parts: Sequence[PartSpec] | None = None,
+                 environment: Callable[..., dict[str, Any]] | None = None) -> Report:
     """Run every part and write ``out/index.html`` and ``out/metrics.json`` atomically.
 
     Parameters
@@ -236,10 +236,11 @@ def build_report(out: str | Path, *, quick: bool = True, seed: int, progress: bo
         aside).
     progress : bool
         Show a tqdm bar over the parts and let each part show its own.
-    parts : sequence of PartSpec
-        The sections to run (default: :data:`DEFAULT_PARTS`).
-    environment : callable
-        Collects the environment record (replaceable in tests).
+    parts : sequence of PartSpec or None
+        The sections to run (``None``: :data:`DEFAULT_PARTS`, looked up at call time).
+    environment : callable or None
+        Collects the environment record (``None``: :func:`collect_environment`; tests pass
+        a stand-in).
 
     Returns
     -------
@@ -248,6 +249,8 @@ def build_report(out: str | Path, *, quick: bool = True, seed: int, progress: bo
     """
     from tqdm.auto import tqdm
 
+    if parts is None:
+        parts = DEFAULT_PARTS
     keys = [p.key for p in parts]
     if len(set(keys)) != len(keys):
         raise ValueError(f"parts must have distinct keys, got {keys!r}")
@@ -263,8 +266,10 @@ def build_report(out: str | Path, *, quick: bool = True, seed: int, progress: bo
         checks += _report_checks(entries)
         seconds = time.perf_counter() - t0
         variant = _variant_from_parts(entries)
-        if variant is None and environment is collect_environment:
-            variant = mitsuba_variant()
+        if environment is None:
+            environment = collect_environment
+            if variant is None:
+                variant = mitsuba_variant()
         env = environment(seed=seed, quick=quick, total_seconds=seconds,
                           part_seconds={e.spec.key: e.wall_seconds for e in entries},
                           variant=variant)
