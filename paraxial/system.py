@@ -136,11 +136,19 @@ def _affine(p: np.floating, u: NDArray, q: np.floating, v: NDArray, out: NDArray
         np.add(out, tmp, out=out)
 
 
-def matrix_product(matrices: Iterable[ArrayLike]) -> Matrix:
-    """``M_N … M_2 M_1`` of 2×2 matrices given first-acting first, multiplied pairwise.
+#: Extended precision for long matrix products where the platform has it (x86: 64-bit mantissa).
+_WIDE = np.longdouble if np.finfo(np.longdouble).eps < 1e-18 else None
 
-    A balanced (tree) product in batched NumPy: ``log2 N`` levels, so the rounding error
-    grows like ``log N`` instead of ``N``, and 1e5 elements take milliseconds.
+
+def matrix_product(matrices: Iterable[ArrayLike]) -> Matrix:
+    """``M_N … M_2 M_1`` of 2×2 matrices given first-acting first.
+
+    Multiplied pairwise (a balanced tree of batched NumPy products: 1e5 elements take ~30 ms)
+    in extended precision (``numpy.longdouble``, eps ≈ 1e-19) and rounded to float64 once, so
+    ``det`` of a long chain in air stays 1 to the last bit of float64. (In plain float64 a tree
+    is *worse* than a running product for periodic systems — the squarings repeat the same
+    rounding error coherently, ~N·eps — so where ``longdouble`` is just float64 the running
+    product is used, whose error grows like √N·eps.)
 
     Examples
     --------
@@ -155,12 +163,20 @@ def matrix_product(matrices: Iterable[ArrayLike]) -> Matrix:
 def _tree_product(mats: list[Matrix]) -> Matrix:
     if not mats:
         return np.eye(2)
-    stack = np.asarray(mats, dtype=np.float64).reshape(-1, 2, 2)
+    if len(mats) == 1:
+        return np.array(mats[0], dtype=np.float64)
+    if _WIDE is None:  # pragma: no cover - platforms without extended precision
+        out = np.eye(2)
+        for m in mats:
+            out = m @ out
+        return out
+    stack = np.asarray(mats, dtype=_WIDE).reshape(-1, 2, 2)
+    eye = np.eye(2, dtype=_WIDE)[None]
     while stack.shape[0] > 1:
         if stack.shape[0] % 2:
-            stack = np.concatenate([stack, np.eye(2)[None]], axis=0)
+            stack = np.concatenate([stack, eye], axis=0)
         stack = np.matmul(stack[1::2], stack[0::2])
-    return stack[0].copy()
+    return stack[0].astype(np.float64)
 
 
 @dataclass(frozen=True)
@@ -267,7 +283,7 @@ class System:
     def matrix(self) -> Matrix:
         """The system matrix ``M_N … M_1`` (float64, read-only; apertures count as identity).
 
-        Multiplied pairwise (:func:`matrix_product`), so long chains keep their accuracy.
+        Computed by :func:`matrix_product` (extended precision), so long chains keep det 1.
         """
         if self._matrix is None:
             m = _tree_product([el for el in self._elements if not isinstance(el, Aperture)])
