@@ -4,6 +4,14 @@ Image orientation (DESIGN.md): row 0 is +y (top), column 0 is −x (left), as se
 +z side. The grid covers ``|x| <= width/2`` and ``|y| <= width/2``; both edges are inclusive,
 and a ray at exactly ``+width/2`` in x (or ``-width/2`` in y) falls into the last
 column (row), so every ray on the sensor lands in exactly one pixel.
+
+Two forms of the same index:
+
+- :func:`pixel_index` returns a :class:`PixelIndex` holding only the rays that fell on the
+  grid (and which ones they were);
+- :func:`flat_index` is the hot-path form: one index per *input* ray, with the off-grid rays
+  sent to a spare bin ``n_pixels**2`` so that no boolean compaction of the rays or their
+  weights is needed; :func:`accumulate` sums weights into an image and drops the spare bin.
 """
 
 from __future__ import annotations
@@ -74,21 +82,85 @@ def pixel_index(x: ArrayLike, y: ArrayLike, width: float, n_pixels: int) -> Pixe
     y = np.asarray(y)
     if x.shape != y.shape or x.ndim != 1:
         raise ValueError(f"x and y must be 1-D of equal length, got {x.shape} and {y.shape}")
-    ftype = np.float32 if (x.dtype == np.float32 and y.dtype == np.float32) else np.float64
-    x = x.astype(ftype, copy=False)
-    y = y.astype(ftype, copy=False)
-    half, scale = ftype(width / 2), ftype(n / width)
-    col = (x + half) * scale          # in [0, n] on the grid
-    row = (half - y) * scale
-    keep = (col >= 0) & (col <= n) & (row >= 0) & (row <= n)
-    all_in = bool(keep.all())
-    if not all_in:
-        col, row = col[keep], row[keep]
-    ci = np.minimum(col.astype(np.intp), n - 1)
-    ri = np.minimum(row.astype(np.intp), n - 1)
-    ri *= n
-    ri += ci
-    return PixelIndex(flat=ri, keep=None if all_in else keep, n_pixels=n)
+    flat = _flat_index(x, y, width, n)
+    keep = flat != n * n
+    if bool(keep.all()):
+        return PixelIndex(flat=flat, keep=None, n_pixels=n)
+    return PixelIndex(flat=flat[keep], keep=keep, n_pixels=n)
+
+
+def flat_index(x: ArrayLike, y: ArrayLike, width: float, n_pixels: int) -> NDArray[np.intp]:
+    """Pixel index ``row * n_pixels + col`` of every input ray; ``n_pixels**2`` if off the grid.
+
+    Same grid and edge rules as :func:`pixel_index` (closed edges, ``+width/2`` in x and
+    ``-width/2`` in y go to the last column/row). NaN positions count as off the grid; check
+    finiteness before calling if NaN must be an error. For speed, call it on chunks of a
+    few hundred thousand rays (the temporaries then stay in cache).
+
+    Parameters
+    ----------
+    x, y : array_like, shape (N,)
+        Ray positions (m); float32 stays float32 in the index pass (exact while
+        ``n_pixels**2 < 2**24``; larger grids are indexed in float64).
+    width : float
+        Grid side (m).
+    n_pixels : int
+        Pixels per side.
+
+    Returns
+    -------
+    ndarray of intp, shape (N,)
+
+    Examples
+    --------
+    >>> flat_index([0.0, 0.5, 0.9], [0.0, -0.5, 0.0], 1.0, 2)
+    array([3, 3, 4])
+    """
+    width = positive_scalar("width", width)
+    n = positive_int("n_pixels", n_pixels)
+    x = np.asarray(x)
+    y = np.asarray(y)
+    if x.shape != y.shape or x.ndim != 1:
+        raise ValueError(f"x and y must be 1-D of equal length, got {x.shape} and {y.shape}")
+    return _flat_index(x, y, width, n)
+
+
+def _flat_index(x: NDArray, y: NDArray, width: float, n: int) -> NDArray[np.intp]:
+    """:func:`flat_index` without input checks (hot path; 1-D arrays of equal length)."""
+    exact32 = n * n < 2**24 and x.dtype == np.float32 and y.dtype == np.float32
+    ftype = np.float32 if exact32 else np.float64
+    scale = ftype(n / width)
+    col = np.multiply(x, scale, dtype=ftype)
+    col += ftype(n / 2)
+    row = np.multiply(y, -scale, dtype=ftype)
+    row += ftype(n / 2)
+    off = col >= 0
+    off &= col <= n
+    off &= row >= 0
+    off &= row <= n
+    np.invert(off, out=off)
+    np.floor(col, out=col)
+    np.floor(row, out=row)
+    np.minimum(col, n - 1, out=col)
+    np.minimum(row, n - 1, out=row)
+    row *= n
+    row += col
+    row[off] = n * n
+    return row.astype(np.intp)
+
+
+def accumulate(flat: NDArray[np.intp], n_pixels: int, weights: ArrayLike | None = None,
+               out: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
+    """Sum ``weights`` (``None``: count rays) per pixel of a :func:`flat_index`; ``(n, n)``.
+
+    With ``out`` (an ``(n, n)`` float64 array) the sums are added to it in place.
+    """
+    n = positive_int("n_pixels", n_pixels)
+    img = np.bincount(flat, weights=weights, minlength=n * n + 1)[: n * n].reshape(n, n)
+    if out is None:
+        return img.astype(np.float64, copy=False)
+    out += img
+    return out
 
 
 def pixel_edges(width: float, n_pixels: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
