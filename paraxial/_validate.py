@@ -61,9 +61,10 @@ def real_array(name: str, value: ArrayLike, *, allow_inf: bool = False) -> NDArr
     bad = np.isnan(arr) if allow_inf else ~np.isfinite(arr)
     if bad.any():
         n_bad = int(np.count_nonzero(bad))
-        first = np.unravel_index(int(np.argmax(bad)), arr.shape) if arr.ndim else ()
+        first = (tuple(int(i) for i in np.unravel_index(int(np.argmax(bad)), arr.shape))
+                 if arr.ndim else ())
         kind = "NaN" if allow_inf else "non-finite"
         raise ValueError(
-            f"{name} has {n_bad} {kind} value(s) (first at index {first}: {arr[first]!r})"
+            f"{name} has {n_bad} {kind} value(s) (first at index {first}: {float(arr[first])!r})"
         )
     return arr

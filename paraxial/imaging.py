@@ -106,7 +106,7 @@ def magnification(z1: ArrayLike, f: ArrayLike) -> FloatOrArray:
     at_focus = (denom == 0.0) & ~flat
     with np.errstate(over="ignore"):
         m = f_safe / np.where(at_focus, 1.0, denom)
-    m = np.where(at_focus, -np.sign(f_safe) * np.inf, m)
+    m = np.where(at_focus, np.copysign(np.inf, -f_safe), m)
     m = np.where(flat, 1.0, m)
     return _out(m)
 
@@ -206,7 +206,7 @@ def _solve_b_zero(front: NDArray, det: float | NDArray,
     d_safe = np.where(at_inf, 1.0, d)
     with np.errstate(over="ignore"):
         z = np.where(at_inf, np.inf, -b / d_safe)
-        m = np.where(at_inf, -np.sign(b * det) * np.inf, det / d_safe)
+        m = np.where(at_inf, np.copysign(np.inf, -(b * det)), det / d_safe)
     return z, m
 
 

@@ -323,7 +323,8 @@ def test_propagate_rejects_bad_input():
     y = np.zeros(n, np.float32)
     th = np.zeros(n, np.float32)
     th[n - 3] = np.inf  # in the second block
-    with pytest.raises(ValueError, match=r"theta has 1 non-finite .*index \(.*" + str(n - 3)):
+    msg = r"theta has 1 non-finite value\(s\) \(first at index \(" + str(n - 3)
+    with pytest.raises(ValueError, match=msg):
         propagate(M_TEST, y, th)
     y[2] = np.nan
     with pytest.raises(ValueError, match="y has 1"):
