@@ -23,8 +23,16 @@ handled here, once (DESIGN.md, "Mitsuba 3.9 thinlens"):
   behind, and nothing is ever reflected (there are no lights). Mitsuba puts a bitmap's
   row 0 at the bottom of the rectangle, so rows are flipped (our row 0 is +y, the top).
   Textures use nearest-neighbour lookup: a texel is uniform, as in the paraxial engine.
+* **Backdrop.** Mitsuba 3.9's ``path`` integrator counts a camera sample as *valid* only
+  once its path meets a non-null scattering event; a path that passes a mask and escapes
+  is invalid and its radiance is dropped — emission collected on the way included. So a
+  half-transparent picture with nothing behind it would read ``α²·L`` instead of ``α·L``
+  (measured: 0.0625 / 0.25 / 0.5625 for α = 0.25 / 0.5 / 0.75). A black, non-emissive,
+  opaque backdrop behind everything (at twice the farthest distance, larger than the
+  field of view plus the aperture) ends every path validly and adds nothing.
 * **Depth.** Each mask pass-through costs one path bounce, so the ``path`` integrator gets
-  ``max_depth = layers + 1`` and Russian roulette only beyond that.
+  ``max_depth = layers + 2`` (every picture plus the backdrop) and Russian roulette only
+  beyond that.
 """
 
 from __future__ import annotations
@@ -128,6 +136,22 @@ def n_layers(scene: Scene) -> int:
     return len(scene.objects)
 
 
+def backdrop_dict(scene: Scene) -> dict[str, Any]:
+    """A black, opaque, non-emissive rectangle behind every picture (see module notes)."""
+    import mitsuba as mi
+
+    dist = 2.0 * max(o.distance for o in scene.objects)
+    far_x = max(abs(o.offset[0]) + o.width for o in scene.objects)
+    far_y = max(abs(o.offset[1]) + o.height for o in scene.objects)
+    half = 1.5 * (scene.sensor.width / 2 * dist / scene.sensor_distance
+                  + scene.lens.aperture_radius) + max(far_x, far_y)
+    to_world = (mi.ScalarTransform4f()
+                .look_at(origin=[0.0, 0.0, dist], target=[0.0, 0.0, 0.0], up=[0.0, 1.0, 0.0])
+                .scale([half, half, 1.0]))
+    return {"type": "rectangle", "to_world": to_world,
+            "bsdf": {"type": "diffuse", "reflectance": {"type": "rgb", "value": 0.0}}}
+
+
 def build(scene: Scene, *, spp: int, seed: int = 0, effects: Any | None = None,
           camera: Camera | None = None) -> dict[str, Any]:
     """The Mitsuba scene dictionary for ``scene`` (pass it to ``mi.load_dict``).
@@ -153,7 +177,7 @@ def build(scene: Scene, *, spp: int, seed: int = 0, effects: Any | None = None,
     if not isinstance(scene, Scene):
         raise TypeError(f"scene must be a paraxial.scene.Scene, got {type(scene).__name__}")
     cam = choose_camera(effects) if camera is None else _check_camera(camera)
-    depth = n_layers(scene) + 1
+    depth = n_layers(scene) + 2
     d: dict[str, Any] = {
         "type": "scene",
         "integrator": {"type": "path", "max_depth": depth, "rr_depth": depth + 1,
@@ -162,6 +186,7 @@ def build(scene: Scene, *, spp: int, seed: int = 0, effects: Any | None = None,
     }
     for i, obj in enumerate(scene.objects):
         d[f"object_{i}"] = picture_dict(obj)
+    d["backdrop"] = backdrop_dict(scene)
     return d
 
 

@@ -61,6 +61,17 @@ def test_far_object_shows_through_transparent_region_only():
     assert res.camera == "perspective"
 
 
+@pytest.mark.parametrize("alpha", [0.25, 0.75])
+def test_half_transparent_picture_over_nothing_reads_alpha_times_radiance(alpha):
+    # Mitsuba drops paths that pass a mask and escape; without the backdrop this reads α²·L
+    pic = np.ones((4, 4, 4), np.float32)
+    pic[..., 3] = alpha
+    z2 = F * S / (S - F)
+    scene = Scene(ThinLens(F, 2.8), S, Sensor(W, 32), (Picture(pic, 0.05 * S / z2, S),))
+    res = render(scene, spp=16, seed=3, camera="thinlens")
+    np.testing.assert_allclose(res.image, alpha, rtol=1e-5)
+
+
 def test_in_focus_opaque_picture_reads_its_radiance_at_any_f_number():
     pic = np.zeros((4, 4, 4), np.float32)
     pic[...] = (0.7, 0.35, 0.1, 1.0)
