@@ -129,20 +129,24 @@ def _flat_index(x: NDArray, y: NDArray, width: float, n: int) -> NDArray[np.intp
     """:func:`flat_index` without input checks (hot path; 1-D arrays of equal length)."""
     exact32 = n * n < 2**24 and x.dtype == np.float32 and y.dtype == np.float32
     ftype = np.float32 if exact32 else np.float64
+    # on-grid test in the inputs' own precision, so a ray at exactly ±width/2 (as that dtype
+    # rounds it) is always kept, whatever the rounding of the index arithmetic below
+    hx = x.dtype.type(width / 2) if x.dtype.kind == "f" else width / 2
+    hy = y.dtype.type(width / 2) if y.dtype.kind == "f" else width / 2
+    off = x >= -hx
+    off &= x <= hx
+    off &= y >= -hy
+    off &= y <= hy
+    np.invert(off, out=off)
     scale = ftype(n / width)
     col = np.multiply(x, scale, dtype=ftype)
     col += ftype(n / 2)
     row = np.multiply(y, -scale, dtype=ftype)
     row += ftype(n / 2)
-    off = col >= 0
-    off &= col <= n
-    off &= row >= 0
-    off &= row <= n
-    np.invert(off, out=off)
     np.floor(col, out=col)
     np.floor(row, out=row)
-    np.minimum(col, n - 1, out=col)
-    np.minimum(row, n - 1, out=row)
+    np.clip(col, 0, n - 1, out=col)
+    np.clip(row, 0, n - 1, out=row)
     row *= n
     row += col
     row[off] = n * n

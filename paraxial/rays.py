@@ -78,9 +78,12 @@ def check_law(law: object) -> str:
 def allocate_counts(weights: ArrayLike, n: int, rng: RandomLike) -> NDArray[np.int64]:
     """Share exactly ``n`` items among bins in proportion to ``weights``.
 
-    Each bin gets ``floor(n·w/Σw)``; the remainder (fewer than the number of bins with a
-    fractional part) is drawn by one multinomial over the fractional parts, so the expected
-    count of every bin is exactly ``n·w/Σw``.
+    Each bin gets ``floor(e)`` of its expected count ``e = n·w/Σw``; the remaining items
+    (fewer than the number of bins) go one each to bins chosen by systematic sampling of the
+    fractional parts: with one uniform offset ``U``, bin ``i`` gets an extra item when an
+    integer ``k + U`` falls in its slice of the running sum of fractions. So every bin gets
+    ``floor(e)`` or ``ceil(e)`` items, with expectation exactly ``e``, and the total is
+    exactly ``n`` — no per-item draws at all.
 
     Parameters
     ----------
@@ -93,6 +96,11 @@ def allocate_counts(weights: ArrayLike, n: int, rng: RandomLike) -> NDArray[np.i
     Returns
     -------
     ndarray of int64, shape (T,), summing to ``n``
+
+    Examples
+    --------
+    >>> allocate_counts([1.0, 3.0], 8, rng=0)
+    array([2, 6])
     """
     w = real_array("weights", weights).astype(np.float64, copy=False).ravel()
     if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 0:
@@ -106,15 +114,26 @@ def allocate_counts(weights: ArrayLike, n: int, rng: RandomLike) -> NDArray[np.i
     base = np.floor(expected)
     counts = base.astype(np.int64)
     rest = int(n) - int(counts.sum())
-    if rest < 0:                        # rounding pushed the floors over n: trim the largest
-        for i in np.argsort(counts)[::-1][:-rest]:
-            counts[i] -= 1
-        rest = 0
+    frac = expected - base
+    if rest < 0 or rest > frac.size:     # only from rounding: fix the largest bins
+        order = np.argsort(-expected, kind="stable")
+        step = 1 if rest > 0 else -1
+        for i in order[: abs(rest)]:
+            counts[i] += step
+        return counts
     if rest > 0:
-        frac = expected - base
-        s = float(frac.sum())
-        p = frac / s if s > 0 else w / total
-        counts += as_generator(rng).multinomial(rest, p)
+        cum = np.cumsum(frac)
+        cum *= rest / cum[-1]            # running sum ends exactly at the integer ``rest``
+        u = float(as_generator(rng).random())
+        marks = np.floor(cum - u).astype(np.int64)
+        marks[-1] = rest - 1              # cum[-1] - u lies in (rest - 1, rest]
+        extra = np.diff(marks, prepend=-1)
+        counts += np.clip(extra, 0, 1)   # guards against float ties
+        short = int(n) - int(counts.sum())
+        if short:                        # ties only: hand out the difference deterministically
+            order = np.argsort(-frac, kind="stable")
+            for i in order[: abs(short)]:
+                counts[i] += 1 if short > 0 else -1
     return counts
 
 
