@@ -282,6 +282,8 @@ class CostSettings:
         Sweeps for the blur-radius error.
     edge_repeats : int
         Independent renders per setting (the error is their RMS).
+    time_repeats : int
+        Timed renders per image-sweep setting (median seconds).
     resolutions : tuple of int
         Mitsuba sensor sizes (px per side) at ``resolution_spp``.
     resolution_spp, resolution_ref_spp : int
@@ -289,43 +291,54 @@ class CostSettings:
         Rays of the synthetic light field searched by the finder.
     lightfield_fractions : tuple of float
         Ray subsets tried (fractions of ``lightfield_rays``).
+    lightfield_settings : tuple of (label, ((keyword, value), ...))
+        Finder settings tried (keyword arguments of ``search``); the first is the default
+        and its run on all rays is the part's check.
     run_mitsuba, run_lightfield : bool
         Switch sub-studies off (tests).
     """
 
     f_number: float = 2.8
     n_pixels: int = 128
-    ray_counts: tuple[int, ...] = (10_000, 30_000, 100_000, 300_000, 1_000_000)
-    ref_rays: int = 8_000_000
-    spps: tuple[int, ...] = (1, 2, 4, 8, 16, 32, 64)
-    ref_spp: int = 512
+    ray_counts: tuple[int, ...] = (10_000, 30_000, 100_000, 300_000, 1_000_000, 3_000_000)
+    ref_rays: int = 32_000_000
+    spps: tuple[int, ...] = (1, 2, 4, 8, 16, 32, 64, 128, 256)
+    ref_spp: int = 2048
     edge_distance: float = 4.0
     edge_f_number: float = 4.0
     edge_pixels: int = 64
-    edge_ray_counts: tuple[int, ...] = (10_000, 30_000, 100_000, 300_000, 1_000_000)
-    edge_spps: tuple[int, ...] = (1, 4, 16, 64)
-    edge_repeats: int = 3
+    edge_ray_counts: tuple[int, ...] = (10_000, 30_000, 100_000, 300_000, 1_000_000,
+                                        3_000_000)
+    edge_spps: tuple[int, ...] = (1, 4, 16, 64, 256)
+    edge_repeats: int = 4
+    time_repeats: int = 3
     resolutions: tuple[int, ...] = (32, 64, 128)
     resolution_spp: int = 16
     resolution_ref_spp: int = 256
-    lightfield_rays: int = 1_000_000
-    lightfield_fractions: tuple[float, ...] = (0.1, 0.3, 1.0)
+    lightfield_rays: int = 7_500_000
+    lightfield_fractions: tuple[float, ...] = (0.13, 0.4, 1.0)
+    lightfield_settings: tuple[tuple[str, tuple[tuple[str, Any], ...]], ...] = (
+        ("default (laplacian)", ()),
+        ("gradient measure", (("measure", "gradient"),)),
+        ("variance measure", (("measure", "variance"),)),
+        ("finest level 64 px", (("n_pixels", 64),)),
+    )
     run_mitsuba: bool = True
     run_lightfield: bool = True
 
     @classmethod
     def quick(cls) -> CostSettings:
-        """Up to ~1e6 rays and 64 spp, a cheaper reference: about a minute on 2 cores."""
+        """Up to 3e6 rays and 256 spp on 128² px, cheaper references: about a minute on 2 cores."""
         return cls()
 
     @classmethod
     def full(cls) -> CostSettings:
-        """Study grade: 1e4 … 1e7 rays, 1 … 1024 spp, 256² px, a 6.4e7-ray reference."""
+        """Study grade: 1e4 … 1e7 rays, 1 … 1024 spp, 256² px, 1.28e8-ray / 8192-spp references."""
         decades = (10_000, 30_000, 100_000, 300_000, 1_000_000, 3_000_000, 10_000_000)
-        return cls(n_pixels=256, ray_counts=decades, ref_rays=64_000_000,
-                   spps=(1, 2, 4, 8, 16, 32, 64, 128, 256, 512, 1024), ref_spp=4096,
+        return cls(n_pixels=256, ray_counts=decades, ref_rays=128_000_000,
+                   spps=(1, 2, 4, 8, 16, 32, 64, 128, 256, 512, 1024), ref_spp=8192,
                    edge_pixels=128, edge_ray_counts=decades,
-                   edge_spps=(1, 4, 16, 64, 256, 1024), edge_repeats=4,
+                   edge_spps=(1, 4, 16, 64, 256, 1024), edge_repeats=6,
                    resolutions=(32, 64, 128, 256, 512), resolution_spp=64,
                    resolution_ref_spp=1024, lightfield_rays=7_500_000,
                    lightfield_fractions=(0.03, 0.1, 0.3, 1.0))
@@ -336,8 +349,8 @@ class CostSettings:
         base = cls(n_pixels=32, ray_counts=(2_000, 8_000, 32_000, 128_000), ref_rays=2_000_000,
                    spps=(1, 4, 16), ref_spp=128, edge_pixels=32,
                    edge_ray_counts=(4_000, 16_000, 64_000), edge_spps=(1, 4, 16),
-                   edge_repeats=2, resolutions=(16, 32), resolution_spp=4,
-                   resolution_ref_spp=64, lightfield_rays=200_000,
+                   edge_repeats=2, time_repeats=1, resolutions=(16, 32), resolution_spp=4,
+                   resolution_ref_spp=64, lightfield_rays=300_000,
                    lightfield_fractions=(0.3, 1.0), run_mitsuba=False, run_lightfield=False)
         return replace(base, **changes)
 
@@ -426,7 +439,8 @@ class SweepOutput:
 
 def image_sweep(render: Renderer, settings: Sequence[int], *, ref_setting: int, seed: int,
                 engine: str, scene: str, knob: str, progress: bool = False,
-                with_ssim: bool = True, ref_chunk: int | None = None) -> SweepOutput:
+                with_ssim: bool = True, ref_chunk: int | None = None,
+                time_repeats: int = 1) -> SweepOutput:
     """Error and seconds of ``render(setting, seed)`` against a two-half reference.
 
     Parameters
@@ -441,6 +455,9 @@ def image_sweep(render: Renderer, settings: Sequence[int], *, ref_setting: int, 
         Largest setting per reference render; a half is the mean of as many renders of at
         most ``ref_chunk`` as it needs (images are normalised per sample, so the mean of k
         renders of n equals one render of k·n, without k·n rays in memory at once).
+    time_repeats : int
+        Renders per judged setting (same seed); ``seconds`` is their median, which steadies
+        timings on a shared machine. The errors come from the first.
     seed : int
         Master seed; the reference halves and every judged render get distinct seeds.
 
@@ -481,8 +498,9 @@ def image_sweep(render: Renderer, settings: Sequence[int], *, ref_setting: int, 
     for s, sd in tqdm(list(zip(settings, seeds, strict=False)), desc=f"cost {engine} {knob}",
                       disable=not progress, leave=False):
         t = render(int(s), sd)
-        point = {knob: int(s), "samples": t.samples, "seconds": t.seconds, "seed": sd,
-                 **image_errors(t.image, ref, noise)}
+        times = [t.seconds] + [render(int(s), sd).seconds for _ in range(time_repeats - 1)]
+        point = {knob: int(s), "samples": t.samples, "seconds": float(np.median(times)),
+                 "seed": sd, **image_errors(t.image, ref, noise)}
         if with_ssim:
             point["ssim"] = _ssim(t.image, ref)
         curve.points.append(point)
@@ -500,7 +518,7 @@ def edge_sweep(render: Callable[[int, int], _Timed], settings: Sequence[int], *,
 
     Each setting is rendered ``repeats`` times with independent seeds; the point's
     ``blur_error`` is the RMS relative error ``|R_fit − R| / R`` over the repeats, its
-    ``seconds`` the mean time of one render.
+    ``seconds`` the median time of one render.
     """
     from tqdm.auto import tqdm
 
@@ -522,7 +540,7 @@ def edge_sweep(render: Callable[[int, int], _Timed], settings: Sequence[int], *,
             secs.append(t.seconds)
             samples = t.samples
         rel = (np.asarray(radii) - predicted_radius) / predicted_radius
-        curve.points.append({knob: int(s), "samples": samples, "seconds": float(np.mean(secs)),
+        curve.points.append({knob: int(s), "samples": samples, "seconds": float(np.median(secs)),
                              "blur_error": float(np.sqrt(np.mean(rel ** 2))),
                              "blur_bias": float(np.mean(rel)),
                              "radius_mean_m": float(np.mean(radii))})
@@ -565,19 +583,122 @@ def head_to_head(curves: Sequence[Curve], targets: Sequence[float] = SSIM_TARGET
 # --------------------------------------------------------------------------- light field
 
 
+def match_depths(found: Sequence[float], truth: Sequence[float], radius: float
+                 ) -> list[tuple[int, int, float]]:
+    """Pair found and true depths one-to-one within ``radius`` (m), least total error.
+
+    An optimal assignment (:func:`scipy.optimize.linear_sum_assignment` on ``|f − t|``);
+    pairs farther apart than ``radius`` are dropped. Returns ``(found index, truth index,
+    found − true)`` for each pair, in truth order.
+    """
+    from scipy.optimize import linear_sum_assignment
+
+    f = np.asarray(found, dtype=np.float64)
+    t = np.asarray(truth, dtype=np.float64)
+    if f.size == 0 or t.size == 0:
+        return []
+    cost = np.abs(f[:, None] - t[None, :])
+    big = 1e6 * (float(cost.max()) + radius + 1.0)
+    rows, cols = linear_sum_assignment(np.where(cost <= radius, cost, big))
+    pairs = [(int(i), int(j), float(f[i] - t[j])) for i, j in zip(rows, cols, strict=True)
+             if cost[i, j] <= radius]
+    return sorted(pairs, key=lambda p: p[1])
+
+
+def _lightfield_row_text(r: dict[str, Any]) -> str:
+    text = f"{r['setting']} @ {r['n_rays']} rays: {r['n_matched']}/{r['n_true']} found"
+    if r["extra"]:
+        text += f", {r['extra']} extra"
+    if r["depth_error"] is not None:
+        text += f", max error {r['depth_error'] * 1e3:.3g} mm"
+    return text + f", {r['seconds']:.2f} s"
+
+
 def lightfield_sweep(settings: CostSettings, *, seed: int, progress: bool = False
                      ) -> dict[str, Any]:
-    """Depth error and seconds of :func:`paraxial.lightfield.find_images` across settings.
+    """Depth error and seconds of the hidden-image finder across settings and ray subsets.
 
-    Synthesises the embedded-style light field with known depths, then runs the finder on
-    ray subsets (the first fraction of the shuffled rays) and, where it exposes them,
-    across its coarse-to-fine settings. The depth error of a run is the largest
-    ``|d_found − d_true|`` over the true pictures (matched to the nearest found one);
-    a missed or extra picture is counted.
+    Synthesises the embedded-style light field (:func:`paraxial.lightfield.default_lightfield`,
+    four pictures a few millimetres apart at known depths) with ``lightfield_rays`` rays and
+    runs :func:`paraxial.lightfield.search.search` (without the colour renders) on the first
+    fraction of its shuffled rays, for each finder setting in ``lightfield_settings`` (its
+    focus measure and the finest level's resolution; the levels below follow from it).
+
+    Found and true depths are paired one-to-one within half the smallest true spacing. A
+    run's ``depth_error`` is the largest ``|d_found − d_true|`` over the pairs; it meets the
+    tolerance when every picture is found, nothing extra is reported, and ``depth_error`` is
+    within it. The tolerance is "well below the depth of field": half the depth of field of
+    the finest search level the finder plans for all rays (pixel / θ_rms), and at most a
+    quarter of the smallest true spacing.
     """
-    from compare.cost_lightfield import run_lightfield_sweep
+    from tqdm.auto import tqdm
 
-    return run_lightfield_sweep(settings, seed=seed, progress=progress)
+    from paraxial.lightfield import default_lightfield
+    from paraxial.lightfield.search import plan_search, search
+
+    t0 = time.perf_counter()
+    lf, truth = default_lightfield(settings.lightfield_rays, seed=seed)
+    gen_seconds = time.perf_counter() - t0
+    true_d = sorted(float(t.distance) for t in truth)
+    spacing = float(np.min(np.diff(true_d))) if len(true_d) > 1 else math.inf
+    finest_dof = float(plan_search(lf).levels[-1].depth_of_field)
+    tolerance = min(0.5 * finest_dof, 0.25 * spacing)
+    radius = 0.5 * spacing
+    rows: list[dict[str, Any]] = []
+    runs = [(label, dict(kw), frac) for label, kw in settings.lightfield_settings
+            for frac in settings.lightfield_fractions]
+    for label, kw, frac in tqdm(runs, desc="cost light-field finder", disable=not progress,
+                                leave=False):
+        n = max(1000, round(frac * len(lf)))
+        sub = lf.rays[:n]
+        t1 = time.perf_counter()
+        res = search(sub, render=False, **kw)
+        seconds = time.perf_counter() - t1
+        found = [float(f.distance) for f in res.found]
+        pairs = match_depths(found, true_d, radius)
+        errs = [abs(d) for *_, d in pairs]
+        all_found = len(pairs) == len(true_d) and len(found) == len(true_d)
+        depth_error = max(errs) if errs else None
+        rows.append({"setting": label, "fraction": float(frac), "n_rays": n,
+                     "seconds": seconds, "n_found": len(found), "n_true": len(true_d),
+                     "n_matched": len(pairs), "missed": len(true_d) - len(pairs),
+                     "extra": len(found) - len(pairs), "depth_error": depth_error,
+                     "mean_abs_error": float(np.mean(errs)) if errs else None,
+                     "finest_pixels": res.plan.levels[-1].n_pixels,
+                     "finest_depth_of_field": res.plan.levels[-1].depth_of_field,
+                     "n_refocus": res.n_refocus, "all_found": all_found,
+                     "meets_tolerance": bool(all_found and depth_error is not None
+                                             and depth_error <= tolerance),
+                     "found": found})
+    ok = [r for r in rows if r["meets_tolerance"]]
+    cheapest = min(ok, key=lambda r: r["seconds"]) if ok else None
+    ref_row = next((r for r in rows if r["setting"] == settings.lightfield_settings[0][0]
+                    and r["fraction"] == max(settings.lightfield_fractions)), None)
+    if cheapest is not None:
+        summary = (f"The cheapest run that finds all {len(true_d)} pictures with every depth "
+                   f"within {tolerance * 1e3:.3g} mm is '{cheapest['setting']}' on "
+                   f"{cheapest['n_rays']} rays: {cheapest['seconds']:.3g} s, largest error "
+                   f"{cheapest['depth_error'] * 1e3:.3g} mm.")
+    else:
+        summary = (f"No setting tried found all {len(true_d)} pictures within "
+                   f"{tolerance * 1e3:.3g} mm.")
+    summary += " " + "; ".join(_lightfield_row_text(r) for r in rows) + "."
+    out: dict[str, Any] = {"truth": true_d, "spacing": spacing, "tolerance": tolerance,
+                           "finest_depth_of_field": finest_dof,
+                           "match_radius": radius, "n_pictures": len(true_d),
+                           "generation_seconds": gen_seconds, "rows": rows,
+                           "cheapest": cheapest, "summary": summary}
+    if ref_row is not None:
+        err = ref_row["depth_error"] if ref_row["all_found"] else math.inf
+        out["check"] = {"name": "lightfield_finder_all_rays",
+                        "description": f"finder ({ref_row['setting']}, all {ref_row['n_rays']} "
+                                       f"rays) finds exactly the {len(true_d)} true pictures; "
+                                       f"largest depth error",
+                        "value": float(err if err is not None else math.inf),
+                        "tolerance": f"<= {tolerance:.3g} m (half the finest depth of field, "
+                                     f"at most a quarter of the smallest spacing)",
+                        "passed": bool(ref_row["meets_tolerance"]), "unit": "m"}
+    return out
 
 
 # --------------------------------------------------------------------------- study
@@ -630,12 +751,12 @@ def run_cost_study(settings: CostSettings, *, seed: int, progress: bool = False)
     study = CostStudy(settings=settings, seed=seed)
 
     scene = dof_scene(settings.f_number, n_pixels=settings.n_pixels)
-    scene_label = f"{getattr(scene, 'name', 'dof')} f/{settings.f_number:g}"
+    scene_label = f"DOF scene ({scene.name}, {settings.n_pixels}² px)"
     _paraxial_render(scene, min(settings.ray_counts), 1)  # warm caches before timing
     sp = image_sweep(lambda n, sd: _paraxial_render(scene, n, sd), settings.ray_counts,
                      ref_setting=settings.ref_rays, seed=s_img_p, engine="paraxial",
                      scene=scene_label, knob="rays", progress=progress,
-                     ref_chunk=REF_CHUNK_RAYS)
+                     ref_chunk=REF_CHUNK_RAYS, time_repeats=settings.time_repeats)
     cp = sp.curve
     study.image.append(cp)
     study.effects.append({"scene": scene_label, "engine": "paraxial",
@@ -664,7 +785,7 @@ def run_cost_study(settings: CostSettings, *, seed: int, progress: bool = False)
                               "effects": _plan_dict(eng.renderer.effects)})
         sm = image_sweep(eng.render, settings.spps, ref_setting=settings.ref_spp,
                          seed=s_img_m, engine="mitsuba", scene=scene_label, knob="spp",
-                         progress=progress)
+                         progress=progress, time_repeats=settings.time_repeats)
         cm = sm.curve
         study.image.append(cm)
         cross_ssim(cp, sp.images, sm.reference)

@@ -139,16 +139,19 @@ def plot_lightfield(rows: Sequence[dict[str, Any]], tolerance: float | None, pat
     for r in rows:
         groups.setdefault(str(r["setting"]), []).append(r)
     for name, rs in groups.items():
-        rs = sorted(rs, key=lambda r: r["seconds"])
+        rs = sorted(rs, key=lambda r: r["n_rays"])
         t = np.array([r["seconds"] for r in rs], dtype=float)
         e = np.array([r["depth_error"] if r["depth_error"] is not None else np.nan
                       for r in rs], dtype=float)
         ok = _finite_positive(t, e)
-        ax.loglog(t[ok], e[ok], "o-", label=name)
-        for r in rs:
+        (line,) = ax.loglog(t[ok], e[ok], "o-", label=name)
+        for r, ti, ei, good in zip(rs, t, e, ok, strict=True):
+            if not good:
+                continue
+            ax.annotate(f"{r['n_rays'] / 1e6:.2g}M", (ti, ei), textcoords="offset points",
+                        xytext=(4, 4), fontsize=7, color=line.get_color())
             if not r.get("all_found", True):
-                ax.loglog([r["seconds"]], [max(r.get("depth_error") or 1e-9, 1e-9)], "x",
-                          color="r", ms=10)
+                ax.loglog([ti], [ei], "x", color="r", ms=10)
     if tolerance is not None:
         ax.axhline(tolerance, color="k", ls=":", lw=1, label=f"tolerance {tolerance:.3g} m")
     best = [r for r in rows if r.get("meets_tolerance")]
@@ -158,7 +161,8 @@ def plot_lightfield(rows: Sequence[dict[str, Any]], tolerance: float | None, pat
                   mec="k", label=f"cheapest meeting it: {b['seconds']:.3g} s")
     ax.set_xlabel("seconds (search only, wall clock)")
     ax.set_ylabel("largest |depth error| (m)")
-    ax.set_title("hidden-image finder: depth error against time (x: a picture missed)")
+    ax.set_title("hidden-image finder: depth error against time\n"
+                 "(labels: rays used; x: a picture missed or an extra one reported)")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     return save_figure(fig, path)

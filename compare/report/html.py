@@ -25,7 +25,7 @@ MAX_INLINE_LIST = 12
 #: Most rows shown of a metrics table (all rows are in metrics.json).
 MAX_TABLE_ROWS = 80
 
-_EFFECT_FIELDS = ("needed", "ran", "modelled", "magnitude", "unit", "reason")
+_EFFECT_FIELDS = ("needed", "ran", "modelled", "magnitude", "unit", "threshold", "reason")
 
 
 def fmt(value: Any) -> str:
@@ -95,27 +95,31 @@ def metric_blocks(metrics: Mapping[str, Any], prefix: str = "") -> dict[str, lis
     return {"scalars": scalars, "tables": tables}
 
 
-def _effect_row(name: Any, d: Mapping[str, Any]) -> dict[str, str]:
-    row = {"effect": fmt(name if name is not None else d.get("name"))}
+def _effect_row(name: Any, d: Mapping[str, Any], ran: set[str] | None) -> dict[str, str]:
+    key = name if name is not None else d.get("name")
+    row = {"effect": fmt(key)}
     for k in _EFFECT_FIELDS:
         v = d.get(k)
         if k == "ran" and v is None:
             v = d.get("applied", d.get("used"))
+            if v is None and ran is not None:
+                v = str(key) in ran
         row[k] = fmt(v)
     return row
 
 
-def _effect_rows(eff: Any) -> list[dict[str, str]]:
+def _effect_rows(eff: Any, ran: set[str] | None = None) -> list[dict[str, str]]:
     rows = []
     if isinstance(eff, Mapping):
         for name, d in eff.items():
-            rows.append(_effect_row(name, d if isinstance(d, Mapping) else {"magnitude": d}))
+            rows.append(_effect_row(name, d if isinstance(d, Mapping) else {"magnitude": d},
+                                    ran))
     elif isinstance(eff, list | tuple):
         for d in eff:
             if isinstance(d, Mapping):
-                rows.append(_effect_row(d.get("name"), d))
+                rows.append(_effect_row(d.get("name"), d, ran))
             else:
-                rows.append(_effect_row(d, {"ran": True}))
+                rows.append(_effect_row(d, {"ran": True}, ran))
     return rows
 
 
@@ -144,8 +148,14 @@ def effect_groups(part_key: str, effects: Sequence[Any]) -> list[dict[str, Any]]
                 used.add(k)
                 break
         warnings: list[str] = []
+        ran: set[str] | None = None
+        plan_notes: list[tuple[str, str]] = []
         if isinstance(eff, Mapping) and "effects" in eff:
             warnings = [str(w) for w in eff.get("warnings", []) or []]
+            if isinstance(eff.get("ran"), list | tuple):
+                ran = {str(r) for r in eff["ran"]}
+            plan_notes = [(f"plan.{k}", fmt(v)) for k, v in eff.items()
+                          if k not in {"effects", "warnings", "ran"}]
             eff = eff["effects"]
         if eff is None:
             plan_like = {k: v for k, v in e.items()
@@ -156,9 +166,9 @@ def effect_groups(part_key: str, effects: Sequence[Any]) -> list[dict[str, Any]]
         if "warnings" in e and not warnings:
             warnings = [str(w) for w in (e["warnings"] or [])]
             used.add("warnings")
-        notes = [(str(k), fmt(v)) for k, v in e.items() if k not in used]
+        notes = [(str(k), fmt(v)) for k, v in e.items() if k not in used] + plan_notes
         groups.append({"part": part_key, "label": " · ".join(label_bits) or f"record {i + 1}",
-                       "rows": _effect_rows(eff), "warnings": warnings, "notes": notes})
+                       "rows": _effect_rows(eff, ran), "warnings": warnings, "notes": notes})
     return groups
 
 
