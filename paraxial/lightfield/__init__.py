@@ -1,0 +1,62 @@
+"""Light fields: files, synthetic light fields with known truth, refocusing and the image finder.
+
+A light field is a set of rays (x, y, θx, θy, colour) recorded at one plane. Refocusing at a
+distance ``d`` is free-space propagation ``x' = x + d·θx`` followed by binning; the finder
+sweeps ``d`` coarse to fine and reports every picture it can prove is there.
+"""
+
+from .focus import (
+    FOCUS_MEASURES,
+    focus_measure,
+    gradient_energy,
+    laplacian_energy,
+    normalized_variance,
+    split_half_laplacian,
+)
+from .io import LightField, LightFieldFileError, load, save
+from .refocus import Window, refocus
+from .search import (
+    FocusCurve,
+    FoundImage,
+    SearchPlan,
+    SearchResult,
+    find_images,
+    naive_sweep,
+    plan_search,
+    search,
+)
+from .synth import (
+    Synthesized,
+    TruthImage,
+    default_lightfield,
+    noise_lightfield,
+    synthesize,
+)
+
+__all__ = [
+    "FOCUS_MEASURES",
+    "FocusCurve",
+    "FoundImage",
+    "LightField",
+    "LightFieldFileError",
+    "SearchPlan",
+    "SearchResult",
+    "Synthesized",
+    "TruthImage",
+    "Window",
+    "default_lightfield",
+    "find_images",
+    "focus_measure",
+    "gradient_energy",
+    "laplacian_energy",
+    "load",
+    "naive_sweep",
+    "noise_lightfield",
+    "normalized_variance",
+    "plan_search",
+    "refocus",
+    "save",
+    "search",
+    "split_half_laplacian",
+    "synthesize",
+]

@@ -1,0 +1,171 @@
+"""Focus measures for refocused ray-count images, corrected for shot noise and normalised.
+
+Every measure takes an ``(n, n)`` image of ray counts ``n_ij`` (unit weight per ray) inside a
+fixed window and returns a number that is large when the image is sharp. Two properties make
+them usable along a refocus sweep:
+
+* **Shot-noise correction.** Counts are Poisson with mean ``λ_ij``, so a raw sharpness sum is
+  biased upward by the noise: for the 5-point Laplacian,
+  ``E[Σ(∇²n)²] = Σ(∇²λ)² + Σ(16 λ_ij + λ_up + λ_down + λ_left + λ_right) ≈ Σ(∇²λ)² + 20·Σλ``.
+  The corrected measures subtract the unbiased estimate of that term (the same sum with ``n``
+  for ``λ``), so a flat, structureless image scores 0 on average whatever its ray count.
+* **Normalisation.** Each measure is divided by the power of the number of rays in the window
+  that makes it a function of the normalised distribution ``p = λ / Σλ`` only. Its value then
+  does not drift with the refocus distance merely because rays leave the window or pile up.
+
+For images with non-unit ray weights pass ``variance`` = the per-pixel sum of squared weights
+(the Poisson variance of a weighted sum); it defaults to the counts themselves.
+
+Examples
+--------
+>>> import numpy as np
+>>> rng = np.random.default_rng(0)
+>>> flat = rng.poisson(50.0, size=(64, 64)).astype(float)
+>>> abs(laplacian_energy(flat)) < 3e-7      # noise-corrected: ~0 for a flat field
+True
+>>> laplacian_energy(flat, corrected=False) > 1e-6   # the raw score is pure noise bias
+True
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+
+def _image(name: str, a: ArrayLike, min_size: int = 3) -> NDArray[np.float64]:
+    arr = np.asarray(a, dtype=np.float64)
+    if arr.ndim != 2 or min(arr.shape) < min_size:
+        raise ValueError(f"{name} must be a 2-D image at least {min_size}×{min_size}, "
+                         f"got shape {arr.shape}")
+    return arr
+
+
+def _laplacian(c: NDArray[np.float64]) -> NDArray[np.float64]:
+    """5-point Laplacian on interior pixels only (no padding, so the window edge adds nothing)."""
+    lap = 4.0 * c[1:-1, 1:-1]
+    lap -= c[:-2, 1:-1]
+    lap -= c[2:, 1:-1]
+    lap -= c[1:-1, :-2]
+    lap -= c[1:-1, 2:]
+    return lap
+
+
+def laplacian_energy(counts: ArrayLike, *, corrected: bool = True,
+                     variance: ArrayLike | None = None) -> float:
+    """Energy of the 5-point Laplacian, shot-noise corrected, per squared ray count.
+
+    ``(Σ(∇²n)² − Σ(16 v_ij + v_up + v_down + v_left + v_right)) / N²`` over interior pixels,
+    where ``v`` is the per-pixel noise variance (``= n`` for ray counts) and ``N = Σ n``.
+
+    Parameters
+    ----------
+    counts : array_like, shape (n, n)
+        Ray counts (or weighted sums) per pixel.
+    corrected : bool
+        Subtract the shot-noise term (unbiased for Poisson counts). ``False`` gives the raw,
+        biased score (for comparison only).
+    variance : array_like, shape (n, n), optional
+        Per-pixel noise variance; default ``counts``.
+
+    Returns
+    -------
+    float
+        Dimensionless score (per pixel², per ray²); 0 for an empty image.
+    """
+    c = _image("counts", counts)
+    total = float(c.sum())
+    if total <= 0:
+        return 0.0
+    lap = _laplacian(c)
+    e = float(np.vdot(lap, lap))
+    if corrected:
+        v = c if variance is None else _image("variance", variance)
+        if v.shape != c.shape:
+            raise ValueError(f"variance must have shape {c.shape}, got {v.shape}")
+        e -= float(16.0 * v[1:-1, 1:-1].sum() + v[:-2, 1:-1].sum() + v[2:, 1:-1].sum()
+                   + v[1:-1, :-2].sum() + v[1:-1, 2:].sum())
+    return e / total**2
+
+
+def split_half_laplacian(counts_a: ArrayLike, counts_b: ArrayLike) -> float:
+    """Cross product of the Laplacians of two independent halves of the rays.
+
+    ``Σ(∇²a)(∇²b) / (Σa·Σb)``. The shot noise of two disjoint ray sets is independent, so
+    the product has no noise bias at all — no noise model needed.
+
+    Parameters
+    ----------
+    counts_a, counts_b : array_like, shape (n, n)
+        Counts of the two halves on the same grid.
+    """
+    a = _image("counts_a", counts_a)
+    b = _image("counts_b", counts_b)
+    if a.shape != b.shape:
+        raise ValueError(f"counts_a and counts_b must have equal shapes, got {a.shape}, "
+                         f"{b.shape}")
+    na, nb = float(a.sum()), float(b.sum())
+    if na <= 0 or nb <= 0:
+        return 0.0
+    return float(np.vdot(_laplacian(a), _laplacian(b))) / (na * nb)
+
+
+def gradient_energy(counts: ArrayLike, *, corrected: bool = True,
+                    variance: ArrayLike | None = None) -> float:
+    """Energy of forward differences in x and y, shot-noise corrected, per squared ray count.
+
+    ``(Σ(Δn)² − Σ(v_i + v_j)) / N²`` over all horizontally and vertically adjacent pairs
+    ``(i, j)``: ``E[(n_i − n_j)²] = (λ_i − λ_j)² + λ_i + λ_j`` for Poisson counts.
+    """
+    c = _image("counts", counts, 2)
+    total = float(c.sum())
+    if total <= 0:
+        return 0.0
+    gx = np.diff(c, axis=1)
+    gy = np.diff(c, axis=0)
+    e = float(np.vdot(gx, gx) + np.vdot(gy, gy))
+    if corrected:
+        v = c if variance is None else _image("variance", variance, 2)
+        if v.shape != c.shape:
+            raise ValueError(f"variance must have shape {c.shape}, got {v.shape}")
+        e -= float(v[:, 1:].sum() + v[:, :-1].sum() + v[1:, :].sum() + v[:-1, :].sum())
+    return e / total**2
+
+
+def normalized_variance(counts: ArrayLike, *, corrected: bool = True,
+                        variance: ArrayLike | None = None) -> float:
+    """Pixel variance over the squared mean (Groen's normalised variance), noise corrected.
+
+    ``(var(n) − mean(v)) / mean(n)²``: for Poisson counts ``E[var(n)] ≈ var(λ) + mean(λ)``,
+    so the corrected value estimates ``var(λ)/mean(λ)²``, the squared contrast of the image,
+    which is independent of the ray count and largest when the picture is sharp.
+    """
+    c = _image("counts", counts, 1)
+    m = float(c.mean())
+    if m <= 0:
+        return 0.0
+    var = float(c.var())
+    if corrected:
+        v = c if variance is None else _image("variance", variance, 1)
+        var -= float(v.mean())
+    return var / m**2
+
+
+FocusMeasure = Callable[[NDArray[np.float64]], float]
+
+#: The focus measures by name; each takes a count image and returns a float.
+FOCUS_MEASURES: dict[str, FocusMeasure] = {
+    "laplacian": laplacian_energy,
+    "gradient": gradient_energy,
+    "variance": normalized_variance,
+}
+
+
+def focus_measure(name: str) -> FocusMeasure:
+    """Look up a focus measure by name (``"laplacian"``, ``"gradient"``, ``"variance"``)."""
+    try:
+        return FOCUS_MEASURES[name]
+    except KeyError:
+        raise ValueError(f"measure must be one of {sorted(FOCUS_MEASURES)}, got {name!r}") from None

@@ -1,0 +1,533 @@
+"""Finding the hidden pictures of a light field: a coarse-to-fine focus sweep with a noise test.
+
+How it works (every choice below is derived from the data; there is no tuned threshold):
+
+1. **Plan** (:func:`plan_search`). From a strided pilot subset of the rays: the angular
+   spread ``θ_rms``; the plane ``d*`` where the rays are most compact
+   (``d* = −Σcov(x, θ)/Σvar(θ)``); a fixed square window holding 99 % of the rays there; and
+   the search range. A picture at depth ``D`` spreads its rays over ``|D − d*|·Δθ`` at
+   ``d*`` (``Δθ`` the 99 % angular span), so ``|D − d*| ≤ span/Δθ``; the range is
+   ``±(|d*| + 1.25·span/Δθ)``, both signs of ``d``.
+2. **Levels.** The depth of field of a refocus is about ``pixel/θ_rms``; each level samples
+   ``d`` at a third of its own depth of field, so no picture falls between two samples.
+   Level A (survey): the whole range, coarse pixels, ~150 k rays. Level B (detection): the
+   regions where A saw something, pixels ~3× finer, ~1 M rays. Level C (refinement): each
+   detected peak at full resolution with up to 2 M rays, a three-point parabola in steps of
+   half its depth of field. Colour is used only for the final renders.
+3. **Noise test.** At levels A and B every sample is scored on two disjoint halves of the
+   rays. Both halves estimate the same noise-free curve, so half their difference has the
+   noise of their mean; its local r.m.s. (floored by the robust global value,
+   1.4826·median|δ|) is the noise ``σ(d)``. A local maximum counts as a picture when its
+   prominence exceeds ``k·sqrt(σ_peak² + σ_base²)`` with
+   ``k = Φ⁻¹(1 − α/m)``: a one-sided Gaussian test at family-wise false-alarm rate ``α``
+   (default 0.01) made Bonferroni-safe over the ``m`` samples of the level. Pure noise then
+   yields nothing with probability ≥ 1 − α.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.ndimage import uniform_filter1d
+from scipy.signal import find_peaks
+from scipy.stats import norm
+
+from .._validate import finite_scalar, positive_int
+from ..bundle import RayBundle
+from .focus import focus_measure
+from .io import LightField, as_bundle
+from .refocus import Window, refocus, refocused_index
+
+#: Default family-wise false-alarm probability of the detection test (level B).
+ALPHA = 0.01
+#: The levels: (name, most rays used, rays per pixel). The shot noise of a focus score at a
+#: given resolution falls as 1/(rays); coarser pixels carry more rays each and so resolve less
+#: depth but see fainter pictures. A surveys, B detects, C refines.
+LEVELS: tuple[tuple[str, int, int], ...] = (
+    ("A", 200_000, 400), ("B", 2_000_000, 800), ("C", 3_000_000, 300))
+#: Screening false-alarm probability at the survey level (misses are costly, extra regions cheap).
+ALPHA_SURVEY = 0.2
+
+
+@dataclass(frozen=True)
+class Level:
+    """One level of the coarse-to-fine search."""
+
+    name: str
+    n_pixels: int
+    n_rays: int
+    step: float
+    depth_of_field: float
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dict."""
+        return dict(self.__dict__)
+
+
+@dataclass(frozen=True)
+class SearchPlan:
+    """What the search derived from the data before sweeping.
+
+    Attributes
+    ----------
+    window : Window
+        The fixed refocus window (m).
+    d_range : (float, float)
+        Searched refocus distances (m), both signs.
+    compact_distance : float
+        ``d*``, where the rays are most compact (m).
+    theta_rms : float
+        R.m.s. ray angle per axis (rad).
+    levels : tuple of Level
+        Survey (A), detection (B) and refinement (C) levels.
+    n_rays : int
+        Rays in the light field.
+    """
+
+    window: Window
+    d_range: tuple[float, float]
+    compact_distance: float
+    theta_rms: float
+    levels: tuple[Level, ...]
+    n_rays: int
+
+    def level(self, name: str) -> Level:
+        """The level called ``name``."""
+        return next(lv for lv in self.levels if lv.name == name)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dict."""
+        return {"window": dict(self.window.__dict__), "d_range": list(self.d_range),
+                "compact_distance": self.compact_distance, "theta_rms": self.theta_rms,
+                "levels": [lv.to_dict() for lv in self.levels], "n_rays": self.n_rays}
+
+
+@dataclass(frozen=True)
+class FocusCurve:
+    """Focus score against refocus distance for one sweep (one region of one level).
+
+    ``score`` is the mean of the two half-ray scores and ``noise`` its standard deviation
+    estimated from their difference (NaN when the sweep was not split).
+    """
+
+    level: str
+    distance: NDArray[np.float64]
+    score: NDArray[np.float64]
+    noise: NDArray[np.float64]
+    n_pixels: int
+    n_rays: int
+    depth_of_field: float
+
+
+@dataclass(frozen=True)
+class FoundImage:
+    """One picture found in the light field.
+
+    Attributes
+    ----------
+    distance : float
+        Signed refocus distance (m); negative = the picture lies before the recording plane.
+    score : float
+        Focus score at ``distance`` at the refinement level.
+    prominence : float
+        Height of its peak above the higher neighbouring base, at the detection level.
+    noise : float
+        Standard deviation of that prominence from shot noise (same level and units).
+    image : ndarray or None
+        ``(n, n, 3)`` float32 linear colour render at ``distance`` (``None`` if not rendered).
+    extent : (float, float, float, float)
+        ``(x_min, x_max, y_min, y_max)`` of ``image`` (m).
+    depth_of_field : float
+        Depth of field (m) of the refinement level: the scale of ``distance``'s accuracy.
+    """
+
+    distance: float
+    score: float
+    prominence: float
+    noise: float
+    image: NDArray[np.float32] | None
+    extent: tuple[float, float, float, float]
+    depth_of_field: float
+
+    @property
+    def significance(self) -> float:
+        """``prominence / noise``: how many noise standard deviations the peak stands out."""
+        return self.prominence / self.noise if self.noise > 0 else float("inf")
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready summary (without the image)."""
+        return {"distance": self.distance, "score": self.score, "prominence": self.prominence,
+                "noise": self.noise, "significance": self.significance,
+                "depth_of_field": self.depth_of_field, "extent": list(self.extent)}
+
+
+@dataclass(frozen=True)
+class SearchResult:
+    """Everything :func:`search` did: found pictures, curves, plan and timings."""
+
+    found: tuple[FoundImage, ...]
+    curves: tuple[FocusCurve, ...]
+    plan: SearchPlan
+    measure: str
+    alpha: float
+    thresholds: dict[str, float]
+    n_refocus: int
+    seconds: dict[str, float] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready summary."""
+        return {"found": [f.to_dict() for f in self.found], "plan": self.plan.to_dict(),
+                "measure": self.measure, "alpha": self.alpha, "thresholds": self.thresholds,
+                "n_refocus": self.n_refocus, "seconds": self.seconds}
+
+
+# --------------------------------------------------------------------------------------------
+# planning
+
+
+def _strided(b: RayBundle, n: int, offset: int = 0, stride: int | None = None) -> RayBundle:
+    """Every ``stride``-th ray from ``offset`` (at most ``n``), as contiguous arrays."""
+    s = max(1, len(b) // max(n, 1)) if stride is None else stride
+    sl = slice(offset, offset + s * n, s)
+    return RayBundle._unchecked(*(np.ascontiguousarray(a[sl]) for a in
+                                  (b.x, b.y, b.theta_x, b.theta_y)), None)
+
+
+def _halves(b: RayBundle, n: int) -> tuple[RayBundle, RayBundle]:
+    """Two disjoint strided subsets of about ``n/2`` rays each."""
+    m = min(n, len(b)) // 2
+    s = max(1, len(b) // (2 * m))
+    return (_strided(b, m, 0, 2 * s) if s > 0 else b, _strided(b, m, s, 2 * s))
+
+
+def plan_search(lf: LightField | RayBundle, *, window: Window | None = None,
+                d_range: tuple[float, float] | None = None,
+                n_pixels: int | None = None) -> SearchPlan:
+    """Derive the window, search range, angular spread and levels from the rays.
+
+    Parameters
+    ----------
+    lf : LightField or RayBundle
+    window : Window, optional
+        Override the derived window.
+    d_range : (float, float), optional
+        Override the derived range of refocus distances (m).
+    n_pixels : int, optional
+        Pixels per side at the finest level (default from the ray count: ~180 rays per pixel,
+        between 40 and 200).
+
+    Returns
+    -------
+    SearchPlan
+    """
+    b = as_bundle(lf)
+    n_total = len(b)
+    if n_total < 1000:
+        raise ValueError(f"lf must hold at least 1000 rays to search, got {n_total}")
+    pilot = _strided(b, 250_000)
+    x, y, tx, ty = (a.astype(np.float64) for a in (pilot.x, pilot.y, pilot.theta_x,
+                                                  pilot.theta_y))
+    vtx, vty = float(tx.var()), float(ty.var())
+    if not vtx + vty > 0:
+        raise ValueError("the rays all have the same angle: a light field needs angular "
+                         "spread to refocus")
+    theta_rms = float(np.sqrt((vtx + vty) / 2))
+    cov = float(np.mean((x - x.mean()) * (tx - tx.mean())) +
+                np.mean((y - y.mean()) * (ty - ty.mean())))
+    d_star = -cov / (vtx + vty)
+    xs, ys = x + d_star * tx, y + d_star * ty
+    qx = np.percentile(xs, [0.5, 99.5])
+    qy = np.percentile(ys, [0.5, 99.5])
+    span_x, span_y = float(qx[1] - qx[0]), float(qy[1] - qy[0])
+    if window is None:
+        width = 1.04 * max(span_x, span_y)
+        if not width > 0:
+            raise ValueError("the rays have no positional spread at their most compact plane")
+        window = Window(float(qx.mean()), float(qy.mean()), width)
+    # Resolution from the ray count: the shot noise of a sharpness score falls with the rays
+    # per pixel, so each level bins a fixed budget of rays per pixel (LEVELS).
+    sizes = []
+    for _, m, rpp in LEVELS:
+        sizes.append(int(np.clip(round(np.sqrt(min(m, n_total) / rpp)), 16, 200)))
+    if n_pixels is not None:
+        n_c = positive_int("n_pixels", n_pixels)
+        if n_c < 16:
+            raise ValueError(f"n_pixels must be >= 16, got {n_c}")
+        sizes[2] = n_c
+    sizes[1] = min(sizes[1], sizes[2])
+    sizes[0] = min(sizes[0], sizes[1])
+    levels = []
+    for (name, m, _), npx, frac in zip(LEVELS, sizes, (1 / 3, 1 / 3, 1 / 2), strict=True):
+        dof = window.pixel(npx) / theta_rms
+        levels.append(Level(name, npx, min(m, n_total), dof * frac, dof))
+    if d_range is None:
+        dth_x = float(np.subtract(*np.percentile(tx, [99.5, 0.5])))
+        dth_y = float(np.subtract(*np.percentile(ty, [99.5, 0.5])))
+        reach = 1.25 * max(span_x / max(dth_x, 1e-300), span_y / max(dth_y, 1e-300))
+        d_max = max(abs(d_star) + reach, 6 * levels[0].depth_of_field)
+        d_range = (-d_max, d_max)
+    else:
+        lo, hi = (finite_scalar("d_range", v) for v in d_range)
+        if not hi > lo:
+            raise ValueError(f"d_range must be (low, high) with high > low, got {d_range!r}")
+        d_range = (lo, hi)
+    return SearchPlan(window, (float(d_range[0]), float(d_range[1])), float(d_star),
+                      theta_rms, tuple(levels), n_total)
+
+
+# --------------------------------------------------------------------------------------------
+# sweeping and the noise test
+
+
+def _counts(rays: RayBundle, d: float, window: Window, n: int) -> NDArray[np.float64]:
+    return refocused_index(rays, d, window, n).accumulate()
+
+
+def _score(rays: RayBundle, d: float, window: Window, n: int, measure) -> float:
+    return measure(_counts(rays, d, window, n))
+
+
+def _sweep_split(halves: tuple[RayBundle, RayBundle], ds: NDArray, window: Window, n: int,
+                 measure, bar) -> tuple[NDArray, NDArray]:
+    """Score of both halves together, and the half-difference, at every ``d``."""
+    full = np.empty(ds.size)
+    delta = np.empty(ds.size)
+    for i, d in enumerate(ds):
+        ca = _counts(halves[0], float(d), window, n)
+        cb = _counts(halves[1], float(d), window, n)
+        delta[i] = (measure(ca) - measure(cb)) / 2
+        ca += cb
+        full[i] = measure(ca)
+        bar.update(1)
+    return full, delta
+
+
+def _noise(delta: NDArray, sigma_floor: float, half_window: int = 3) -> NDArray:
+    """Local r.m.s. of ``delta`` over ±``half_window`` samples, floored at ``sigma_floor``."""
+    local = np.sqrt(uniform_filter1d(delta**2, size=2 * half_window + 1, mode="nearest"))
+    return np.maximum(local, sigma_floor)
+
+
+def _robust_sigma(deltas: list[NDArray]) -> float:
+    allv = np.concatenate(deltas) if deltas else np.zeros(1)
+    s = 1.4826 * float(np.median(np.abs(allv)))
+    return s if s > 0 else float(np.sqrt(np.mean(allv**2)))
+
+
+def _significant(d: NDArray, score: NDArray, sigma: NDArray, k: float) -> list[dict[str, float]]:
+    """Local maxima whose prominence exceeds ``k`` noise standard deviations."""
+    peaks, props = find_peaks(score, prominence=0.0)
+    out = []
+    for j, p in enumerate(peaks):
+        lb, rb = int(props["left_bases"][j]), int(props["right_bases"][j])
+        base = lb if score[lb] >= score[rb] else rb
+        prom = float(props["prominences"][j])
+        noise = float(np.hypot(sigma[p], sigma[base]))
+        if prom > k * noise:
+            # parabola through the peak and its neighbours
+            y0, y1, y2 = score[p - 1], score[p], score[p + 1]
+            den = y0 - 2 * y1 + y2
+            shift = 0.5 * (y0 - y2) / den if den < 0 else 0.0
+            shift = float(np.clip(shift, -0.5, 0.5))
+            step = float(d[p + 1] - d[p])
+            out.append({"index": int(p), "distance": float(d[p] + shift * step),
+                        "prominence": prom, "noise": noise,
+                        "support": _support(d, score, p, prom)})
+    return out
+
+
+def _support(d: NDArray, score: NDArray, p: int, prom: float,
+             fraction: float = 0.25) -> tuple[float, float]:
+    """Distances (m) where the peak has fallen to ``fraction`` of its prominence above base."""
+    level = score[p] - (1 - fraction) * prom
+    i = p
+    while i > 0 and score[i] > level:
+        i -= 1
+    j = p
+    while j < score.size - 1 and score[j] > level:
+        j += 1
+    return float(d[i]), float(d[j])
+
+
+def _bonferroni_k(alpha: float, m: int) -> float:
+    return float(norm.isf(alpha / max(m, 1)))
+
+
+def _refine(rays: RayBundle, d0: float, level: Level, window: Window, measure,
+            bar) -> tuple[float, float, int]:
+    """Three-point parabola around ``d0`` in steps of ``level.step``; returns (d, score, n)."""
+    h = level.step
+    centre = d0
+    n_eval = 0
+    cache: dict[float, float] = {}
+
+    def f(d: float) -> float:
+        nonlocal n_eval
+        key = round(d / h, 6)
+        if key not in cache:
+            cache[key] = _score(rays, d, window, level.n_pixels, measure)
+            n_eval += 1
+            bar.update(1)
+        return cache[key]
+
+    for _ in range(6):
+        ym, y0, yp = f(centre - h), f(centre), f(centre + h)
+        if y0 >= ym and y0 >= yp:
+            den = ym - 2 * y0 + yp
+            shift = 0.5 * (ym - yp) / den if den < 0 else 0.0
+            d_hat = centre + float(np.clip(shift, -0.5, 0.5)) * h
+            s_hat = y0 - 0.125 * (ym - yp) ** 2 / den if den < 0 else y0
+            return d_hat, float(s_hat), n_eval
+        centre = centre + h if yp > ym else centre - h
+    return centre, f(centre), n_eval
+
+
+def _regions(peaks: list[dict[str, float]], pad: float, lo: float,
+             hi: float) -> list[tuple[float, float]]:
+    spans = sorted((max(lo, p["support"][0] - pad), min(hi, p["support"][1] + pad))
+                   for p in peaks)
+    merged: list[list[float]] = []
+    for a, b in spans:
+        if merged and a <= merged[-1][1]:
+            merged[-1][1] = max(merged[-1][1], b)
+        else:
+            merged.append([a, b])
+    return [(a, b) for a, b in merged]
+
+
+def search(lf: LightField | RayBundle, *, measure: str = "laplacian", alpha: float = ALPHA,
+           window: Window | None = None, d_range: tuple[float, float] | None = None,
+           n_pixels: int | None = None, render: bool = True,
+           progress: bool = False) -> SearchResult:
+    """Find every hidden picture: coarse-to-fine sweep, noise test, refinement, renders.
+
+    Parameters
+    ----------
+    lf : LightField or RayBundle
+        What :func:`paraxial.lightfield.load` returns (or a bundle).
+    measure : str
+        Focus measure from :data:`paraxial.lightfield.focus.FOCUS_MEASURES` (it must be
+        noise-corrected so that the two half-ray curves are unbiased); default the corrected
+        Laplacian energy.
+    alpha : float
+        Family-wise false-alarm probability of the detection test: with pure noise, the
+        chance of reporting anything is at most about ``alpha``.
+    window, d_range, n_pixels
+        Overrides of the data-derived plan (see :func:`plan_search`).
+    render : bool
+        Render each found picture in colour (all rays, finest level).
+    progress : bool
+        Show a tqdm progress bar (one tick per refocus).
+
+    Returns
+    -------
+    SearchResult
+        ``found`` is sorted by distance.
+    """
+    from tqdm.auto import tqdm
+
+    alpha = finite_scalar("alpha", alpha)
+    if not 0 < alpha < 1:
+        raise ValueError(f"alpha must lie in (0, 1), got {alpha!r}")
+    fm = focus_measure(measure)
+    b = as_bundle(lf)
+    t0 = time.perf_counter()
+    plan = plan_search(b, window=window, d_range=d_range, n_pixels=n_pixels)
+    la, lb, lc = plan.levels
+    win = plan.window
+    lo, hi = plan.d_range
+    ds_a = np.linspace(lo, hi, int(np.ceil((hi - lo) / la.step)) + 1)
+    curves: list[FocusCurve] = []
+    thresholds: dict[str, float] = {}
+    seconds: dict[str, float] = {}
+    n_ref = 0
+    with tqdm(total=ds_a.size, desc="light-field search", unit="refocus",
+              disable=not progress, leave=False) as bar:
+        # ---- level A: survey of the whole range
+        halves_a = _halves(b, la.n_rays)
+        mean_a, delta_a = _sweep_split(halves_a, ds_a, win, la.n_pixels, fm, bar)
+        n_ref += ds_a.size
+        sig_a = _noise(delta_a, _robust_sigma([delta_a]))
+        curves.append(FocusCurve("A", ds_a, mean_a, sig_a, la.n_pixels, 2 * len(halves_a[0]),
+                                 la.depth_of_field))
+        thresholds["A"] = k_a = _bonferroni_k(ALPHA_SURVEY, ds_a.size)
+        cand = _significant(ds_a, mean_a, sig_a, k_a)
+        seconds["survey"] = time.perf_counter() - t0
+        # ---- level B: detection inside the candidate regions
+        regions = _regions(cand, la.depth_of_field / 2, lo, hi)
+        grids = [np.arange(a, b_ + lb.step / 2, lb.step) for a, b_ in regions]
+        m_b = int(sum(g.size for g in grids))
+        bar.total = bar.n + m_b + 8 * len(regions)
+        bar.refresh()
+        halves_b = _halves(b, lb.n_rays) if grids else None
+        raw: list[tuple[NDArray, NDArray, NDArray]] = []
+        for g in grids:
+            raw.append((g, *_sweep_split(halves_b, g, win, lb.n_pixels, fm, bar)))
+            n_ref += g.size
+        thresholds["B"] = k_b = _bonferroni_k(alpha, max(m_b, 1))
+        floor_b = _robust_sigma([r[2] for r in raw])
+        detected: list[dict[str, float]] = []
+        for g, mean, delta in raw:
+            sig = _noise(delta, floor_b)
+            curves.append(FocusCurve("B", g, mean, sig, lb.n_pixels, 2 * len(halves_b[0]),
+                                     lb.depth_of_field))
+            if g.size >= 3:
+                detected.extend(_significant(g, mean, sig, k_b))
+        seconds["detect"] = time.perf_counter() - t0 - seconds["survey"]
+        # ---- level C: refine each detected peak at full resolution
+        t1 = time.perf_counter()
+        rays_c = b if lc.n_rays >= len(b) else _strided(b, lc.n_rays)
+        refined = []
+        for p in sorted(detected, key=lambda q: q["distance"]):
+            d_hat, s_hat, n_eval = _refine(rays_c, p["distance"], lc, win, fm, bar)
+            n_ref += n_eval
+            refined.append((d_hat, s_hat, p))
+        seconds["refine"] = time.perf_counter() - t1
+        t2 = time.perf_counter()
+        found = []
+        for d_hat, s_hat, p in refined:
+            img = (refocus(b, d_hat, win.width, lc.n_pixels, color=True,
+                           center=(win.center_x, win.center_y)) if render else None)
+            found.append(FoundImage(d_hat, s_hat, p["prominence"], p["noise"], img,
+                                    win.extent, lc.depth_of_field))
+        seconds["render"] = time.perf_counter() - t2
+    seconds["search"] = seconds["survey"] + seconds["detect"] + seconds["refine"]
+    seconds["total"] = time.perf_counter() - t0
+    return SearchResult(tuple(found), tuple(curves), plan, measure, alpha, thresholds, n_ref,
+                        seconds)
+
+
+def find_images(lf: LightField | RayBundle, **kwargs: Any) -> list[FoundImage]:
+    """The pictures hidden in a light field, sorted by distance (see :func:`search`).
+
+    Examples
+    --------
+    >>> from paraxial.lightfield import noise_lightfield
+    >>> find_images(noise_lightfield(200_000, rng=1))    # nothing to find
+    []
+    """
+    return list(search(lf, **kwargs).found)
+
+
+def naive_sweep(lf: LightField | RayBundle, d_range: tuple[float, float], window: Window, *,
+                n_steps: int = 200, n_pixels: int = 200, measure: str = "laplacian",
+                progress: bool = False) -> FocusCurve:
+    """The baseline: every ray, full resolution, ``n_steps`` equal steps over ``d_range``.
+
+    Used by the benchmark to measure how much the coarse-to-fine search saves.
+    """
+    from tqdm.auto import tqdm
+
+    b = as_bundle(lf)
+    fm = focus_measure(measure)
+    n_steps = positive_int("n_steps", n_steps)
+    ds = np.linspace(float(d_range[0]), float(d_range[1]), n_steps)
+    score = np.empty(n_steps)
+    for i, d in enumerate(tqdm(ds, desc="naive sweep", disable=not progress, leave=False)):
+        score[i] = _score(b, float(d), window, n_pixels, fm)
+    dof = window.pixel(n_pixels) / float(np.sqrt((np.var(b.theta_x) + np.var(b.theta_y)) / 2))
+    return FocusCurve("naive", ds, score, np.full(n_steps, np.nan), n_pixels, len(b), dof)
