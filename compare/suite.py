@@ -1,0 +1,475 @@
+"""The cross-check suite: the same scenes through the paraxial engine and Mitsuba's thin lens.
+
+Two studies, each returning plain records (no files; :mod:`compare.parts.crosscheck` writes
+them out):
+
+:func:`coc_validation`
+    Knife edges at object distances on both sides of the focus, over f-numbers f/1.4 – f/22.
+    For each (N, d): the blur radius predicted in closed form
+    (:func:`paraxial.dof.coc_radius`), and measured by :func:`compare.blur.fit_edge_radius`
+    in the paraxial render (aperture law: uniform disk) and in the Mitsuba render, with
+    their one-sigma uncertainties and relative errors. A measurement passes when
+    ``|R_measured − R_predicted| ≤ max(1 % · R_predicted, 0.05 px)``; it is judged only where
+    the blur is *resolvable*: ``0.5 px ≤ R_predicted ≤ n_pixels/4`` (smaller blurs hide in
+    the pixel; larger ones leave no flat plateau in the frame).
+
+:func:`dof_comparison`
+    The depth-of-field scene (:func:`paraxial.scenes.dof_scene`) at each f-number:
+    exposure-matched SSIM of the paraxial render (``uniform`` law) against Mitsuba at
+    matched noise (rays on the sensor ≈ spp × pixels), the fitted radiometric gain against
+    the predicted ``z2²/(π·a²)``, the mean brightness ratio per object, and the same numbers
+    for the course's ``reference`` angle law, to show what that law gets wrong.
+
+Targets (module constants): Mitsuba-measured R within the tolerance above; SSIM ≥ 0.97;
+per-object brightness within 2 %; gain within 1 % of the prediction.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from tqdm.auto import tqdm
+
+from paraxial._validate import positive_int, positive_scalar
+from paraxial.scene import Scene
+
+from .blur import EdgeFit, fit_edge_radius
+from .metrics import SsimResult, ssim
+
+#: Relative tolerance on a measured blur radius.
+TOL_REL = 0.01
+#: Absolute tolerance floor on a measured blur radius (pixels).
+TOL_PX = 0.05
+#: Smallest predicted blur radius (pixels) that a knife-edge fit is judged on.
+RESOLVABLE_MIN_PX = 0.5
+#: SSIM target of the paraxial (uniform law) vs Mitsuba comparison.
+SSIM_TARGET = 0.97
+#: Per-object brightness ratio target (relative).
+BRIGHTNESS_TOL = 0.02
+#: Radiometric gain target (relative).
+GAIN_TOL = 0.01
+
+FULL_STOPS = (1.4, 2.0, 2.8, 4.0, 5.6, 8.0, 11.0, 16.0, 22.0)
+
+
+@dataclass(frozen=True)
+class SuiteSettings:
+    """Resolutions and sample counts of one run of the suite."""
+
+    name: str
+    f_numbers: tuple[float, ...]
+    distances: tuple[float, ...]
+    edge_pixels: int
+    edge_spp: int
+    edge_rays: int
+    dof_f_numbers: tuple[float, ...]
+    dof_pixels: int
+    dof_spp: int
+    dof_rays: int
+    dof_texture: int
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready."""
+        return asdict(self)
+
+
+#: ``--quick``: 5 stops × 4 distances on 64² px at 256 spp / 4 M rays; the DOF scene on
+#: 128² px at 1024 spp / 16 M rays.
+QUICK = SuiteSettings("quick", (1.4, 2.8, 5.6, 11.0, 22.0), (1.5, 1.8, 2.5, 4.0),
+                      edge_pixels=64, edge_spp=256, edge_rays=4_000_000,
+                      dof_f_numbers=(2.8, 22.0), dof_pixels=128, dof_spp=1024,
+                      dof_rays=16_000_000, dof_texture=256)
+#: ``--full``: all 9 stops × 6 distances on 128² px at 1024 spp / 32 M rays; the DOF scene
+#: on 256² px at 2048 spp / 128 M rays with 512² textures.
+FULL = SuiteSettings("full", FULL_STOPS, (1.2, 1.5, 1.8, 2.5, 4.0, 8.0),
+                     edge_pixels=128, edge_spp=1024, edge_rays=32_000_000,
+                     dof_f_numbers=(2.8, 22.0), dof_pixels=256, dof_spp=2048,
+                     dof_rays=128_000_000, dof_texture=512)
+
+
+def settings(quick: bool) -> SuiteSettings:
+    """:data:`QUICK` or :data:`FULL`."""
+    return QUICK if quick else FULL
+
+
+def _seeds(seed: int, n: int) -> list[int]:
+    """``n`` independent 32-bit seeds derived from ``seed``."""
+    return [int(s) for s in np.random.SeedSequence(int(seed)).generate_state(n, np.uint32)]
+
+
+# --------------------------------------------------------------------------- CoC table
+
+
+@dataclass(frozen=True)
+class CocRow:
+    """One (f-number, distance) of the blur-radius validation; radii in metres on the sensor.
+
+    ``*_pass`` is ``None`` where the blur is not resolvable (not judged).
+    """
+
+    f_number: float
+    distance: float
+    side: str
+    predicted: float
+    predicted_px: float
+    tolerance: float
+    resolvable: bool
+    paraxial: float
+    paraxial_unc: float
+    paraxial_rel_err: float
+    paraxial_pass: bool | None
+    mitsuba: float
+    mitsuba_unc: float
+    mitsuba_rel_err: float
+    mitsuba_pass: bool | None
+    pixel_pitch: float
+    paraxial_seconds: float
+    mitsuba_seconds: float
+
+    @property
+    def mitsuba_err_px(self) -> float:
+        """Mitsuba-measured minus predicted radius (pixels)."""
+        return (self.mitsuba - self.predicted) / self.pixel_pitch
+
+    @property
+    def paraxial_err_px(self) -> float:
+        """Paraxial-measured minus predicted radius (pixels)."""
+        return (self.paraxial - self.predicted) / self.pixel_pitch
+
+
+@dataclass
+class CocTable:
+    """The blur-radius validation table and what it took.
+
+    Attributes
+    ----------
+    rows : list of CocRow
+    variant : str
+        Mitsuba variant used.
+    n_pixels, spp, n_rays : int
+    fits : dict
+        ``(f_number, distance) -> {"paraxial": EdgeFit, "mitsuba": EdgeFit}``.
+    images : dict
+        ``(f_number, distance) -> {"paraxial": upright image, "mitsuba": image}``.
+    """
+
+    rows: list[CocRow]
+    variant: str
+    n_pixels: int
+    spp: int
+    n_rays: int
+    seconds: float
+    fits: dict[tuple[float, float], dict[str, EdgeFit]] = field(default_factory=dict, repr=False)
+    images: dict[tuple[float, float], dict[str, NDArray[np.float32]]] = field(
+        default_factory=dict, repr=False)
+
+    @property
+    def judged(self) -> list[CocRow]:
+        """Rows with a resolvable blur."""
+        return [r for r in self.rows if r.resolvable]
+
+    @property
+    def mitsuba_passed(self) -> bool:
+        """Every resolvable Mitsuba measurement within tolerance."""
+        return bool(self.judged) and all(r.mitsuba_pass for r in self.judged)
+
+    @property
+    def paraxial_passed(self) -> bool:
+        """Every resolvable paraxial measurement within tolerance."""
+        return bool(self.judged) and all(r.paraxial_pass for r in self.judged)
+
+    def worst(self, engine: str) -> float:
+        """Largest ``|error| / tolerance`` over the resolvable rows (≤ 1 passes)."""
+        vals = [abs(getattr(r, engine) - r.predicted) / r.tolerance for r in self.judged]
+        return max(vals) if vals else math.nan
+
+    def max_rel_err(self, engine: str) -> float:
+        """Largest ``|relative error|`` over the resolvable rows."""
+        vals = [abs(getattr(r, f"{engine}_rel_err")) for r in self.judged]
+        return max(vals) if vals else math.nan
+
+    def records(self) -> list[dict[str, Any]]:
+        """One flat dict per row (with errors in pixels added)."""
+        out = []
+        for r in self.rows:
+            d = asdict(r)
+            d["mitsuba_err_px"] = r.mitsuba_err_px
+            d["paraxial_err_px"] = r.paraxial_err_px
+            out.append(d)
+        return out
+
+    def to_csv(self) -> str:
+        """The table as CSV text (radii in metres)."""
+        recs = self.records()
+        buf = io.StringIO()
+        w = csv.DictWriter(buf, fieldnames=list(recs[0]), lineterminator="\n")
+        w.writeheader()
+        w.writerows(recs)
+        return buf.getvalue()
+
+
+def _judge(measured: float, predicted: float, tol: float, resolvable: bool) -> bool | None:
+    if not resolvable:
+        return None
+    return bool(abs(measured - predicted) <= tol)
+
+
+def coc_validation(f_numbers: Sequence[float] = QUICK.f_numbers,
+                   distances: Sequence[float] = QUICK.distances, *,
+                   f: float = 0.2, focus_distance: float = 2.0, n_pixels: int = 64,
+                   spp: int = 256, n_rays: int = 4_000_000, seed: int = 0,
+                   variant: str | None = None, progress: bool = False) -> CocTable:
+    """Blur radius predicted vs measured in both engines, over f-numbers and distances.
+
+    Parameters
+    ----------
+    f_numbers : sequence of float
+        Stops to test (each > 0).
+    distances : sequence of float
+        Object distances (m), on both sides of ``focus_distance`` (≠ it).
+    f, focus_distance : float
+        Lens focal length and focus (m).
+    n_pixels : int
+        Sensor pixels across (25 mm sensor of :func:`paraxial.scenes.knife_edge`).
+    spp : int
+        Mitsuba samples per pixel.
+    n_rays : int
+        Paraxial rays per render (aperture law).
+    seed : int
+        Seeds every render (reproducible).
+    variant : str or None
+        Mitsuba variant (default: :func:`mitsuba_scenes.variants.select_variant`).
+    progress : bool
+        tqdm bar over the renders.
+
+    Returns
+    -------
+    CocTable
+    """
+    from mitsuba_scenes.render import MitsubaRenderer
+    from paraxial.dof import coc_radius
+    from paraxial.render import render as paraxial_render
+    from paraxial.scenes import knife_edge
+
+    stops = [positive_scalar("f_numbers[i]", n) for n in f_numbers]
+    dists = [positive_scalar("distances[i]", d) for d in distances]
+    if not stops or not dists:
+        raise ValueError("f_numbers and distances must not be empty")
+    if any(d == focus_distance for d in dists):
+        raise ValueError(f"distances must differ from focus_distance = {focus_distance} m "
+                         f"(the blur is zero there), got {dists}")
+    n_pixels = positive_int("n_pixels", n_pixels)
+    seeds = _seeds(seed, 2 * len(stops) * len(dists))
+    rows: list[CocRow] = []
+    fits: dict[tuple[float, float], dict[str, EdgeFit]] = {}
+    images: dict[tuple[float, float], dict[str, NDArray[np.float32]]] = {}
+    t0 = time.perf_counter()
+    variant_name = ""
+    bar = tqdm(total=len(stops) * len(dists), desc="knife edges", unit="edge",
+               disable=not progress)
+    k = 0
+    with bar:
+        for d in dists:
+            # sized for the widest blur of the sweep, so the picture covers every stop's field
+            base = knife_edge(d, f=f, f_number=min(stops), focus_distance=focus_distance,
+                              n_pixels=n_pixels, texture_pixels=2)
+            renderer = MitsubaRenderer(base, variant=variant, camera="thinlens")
+            variant_name = renderer.variant
+            for n_f in stops:
+                scene = base.with_f_number(n_f)
+                pitch = scene.sensor.pixel_pitch
+                pred = float(coc_radius(f, n_f, focus_distance, d))
+                pred_px = pred / pitch
+                tol = max(TOL_REL * pred, TOL_PX * pitch)
+                resolvable = RESOLVABLE_MIN_PX <= pred_px <= n_pixels / 4
+                px = paraxial_render(scene, n_rays, rng=seeds[k], law="aperture")
+                mres = renderer.render(spp=spp, seed=seeds[k + 1], f_number=n_f)
+                k += 2
+                fp = fit_edge_radius(px, law="uniform")
+                fm = fit_edge_radius(mres, law="uniform")
+                rows.append(CocRow(
+                    f_number=n_f, distance=d, side="near" if d < focus_distance else "far",
+                    predicted=pred, predicted_px=pred_px, tolerance=tol, resolvable=resolvable,
+                    paraxial=fp.radius, paraxial_unc=fp.uncertainty,
+                    paraxial_rel_err=(fp.radius - pred) / pred,
+                    paraxial_pass=_judge(fp.radius, pred, tol, resolvable),
+                    mitsuba=fm.radius, mitsuba_unc=fm.uncertainty,
+                    mitsuba_rel_err=(fm.radius - pred) / pred,
+                    mitsuba_pass=_judge(fm.radius, pred, tol, resolvable),
+                    pixel_pitch=pitch, paraxial_seconds=px.seconds,
+                    mitsuba_seconds=mres.seconds))
+                fits[(n_f, d)] = {"paraxial": fp, "mitsuba": fm}
+                images[(n_f, d)] = {"paraxial": np.ascontiguousarray(px.upright),
+                                    "mitsuba": mres.image}
+                bar.update(1)
+    return CocTable(rows=rows, variant=variant_name, n_pixels=n_pixels, spp=spp,
+                    n_rays=n_rays, seconds=time.perf_counter() - t0, fits=fits, images=images)
+
+
+# ------------------------------------------------------------------------- DOF scene
+
+
+def object_masks(scene: Scene) -> dict[str, NDArray[np.bool_]]:
+    """Upright-view pixel masks of each object's sharp footprint, minus overlaps.
+
+    A pixel belongs to object ``k`` when its centre lies inside ``k``'s chief-ray footprint
+    (:func:`paraxial.scenes.footprint`) and inside no other object's footprint.
+    """
+    from paraxial.scenes import footprint
+
+    n, w = scene.sensor.n_pixels, scene.sensor.width
+    c = -w / 2 + (np.arange(n) + 0.5) * w / n
+    xx, yy = np.meshgrid(c, -c)                # upright: +x right, row 0 at +y
+    boxes = [footprint(scene, o) for o in scene.objects]
+    inside = [(xx >= b.x_min) & (xx <= b.x_max) & (yy >= b.y_min) & (yy <= b.y_max)
+              for b in boxes]
+    masks = {}
+    for i, o in enumerate(scene.objects):
+        others = np.zeros_like(inside[i])
+        for j, m in enumerate(inside):
+            if j != i:
+                others |= m
+        masks[o.name] = inside[i] & ~others
+    return masks
+
+
+def brightness_ratios(paraxial: NDArray[Any], mitsuba: NDArray[Any], scene: Scene,
+                      gain: float) -> dict[str, float]:
+    """``mean(Mitsuba) / mean(gain · paraxial)`` over each object's mask."""
+    out = {}
+    for name, m in object_masks(scene).items():
+        if not m.any():
+            out[name] = math.nan
+            continue
+        den = gain * float(np.mean(paraxial[m]))
+        out[name] = float(np.mean(mitsuba[m])) / den if den > 0 else math.nan
+    return out
+
+
+@dataclass
+class DofComparison:
+    """The DOF scene at one f-number, paraxial vs Mitsuba.
+
+    Attributes
+    ----------
+    f_number : float
+    ssim : SsimResult
+        Paraxial (uniform law) vs Mitsuba, exposure matched by the least-squares gain.
+    ssim_reference : SsimResult
+        The reference angle law vs Mitsuba.
+    gain_predicted : float
+        ``z2² / (π·a²)``.
+    brightness : dict
+        Per-object ``mean(Mitsuba) / mean(predicted gain · paraxial)``.
+    brightness_reference : dict
+        The same for the reference law.
+    paraxial, reference, mitsuba : results
+        The three renders.
+    """
+
+    f_number: float
+    ssim: SsimResult
+    ssim_reference: SsimResult
+    gain_predicted: float
+    brightness: dict[str, float]
+    brightness_reference: dict[str, float]
+    paraxial: Any = field(repr=False)
+    reference: Any = field(repr=False)
+    mitsuba: Any = field(repr=False)
+
+    @property
+    def gain_fit(self) -> float:
+        """Least-squares gain, Mitsuba ≈ gain · paraxial."""
+        return self.ssim.gain
+
+    @property
+    def gain_rel_err(self) -> float:
+        """``gain_fit / gain_predicted − 1``."""
+        return self.gain_fit / self.gain_predicted - 1.0
+
+    def summary(self) -> dict[str, Any]:
+        """Numbers only (JSON-ready)."""
+        return {
+            "f_number": self.f_number,
+            "ssim": self.ssim.ssim,
+            "ssim_reference": self.ssim_reference.ssim,
+            "gain_fit": self.gain_fit,
+            "gain_predicted": self.gain_predicted,
+            "gain_rel_err": self.gain_rel_err,
+            "gain_fit_reference": self.ssim_reference.gain,
+            "brightness": self.brightness,
+            "brightness_reference": self.brightness_reference,
+            "rel_rms": self.ssim.rel_rms,
+            "rel_rms_reference": self.ssim_reference.rel_rms,
+            "paraxial_seconds": self.paraxial.seconds,
+            "reference_seconds": self.reference.seconds,
+            "mitsuba_seconds": self.mitsuba.seconds,
+            "paraxial_rays": self.paraxial.n_rays,
+            "paraxial_on_sensor": self.paraxial.n_on_sensor,
+            "reference_on_sensor": self.reference.n_on_sensor,
+            "mitsuba_spp": self.mitsuba.spp,
+            "variant": self.mitsuba.variant,
+            "n_pixels": self.mitsuba.scene.sensor.n_pixels,
+        }
+
+
+def dof_comparison(f_numbers: Sequence[float] = QUICK.dof_f_numbers, *, n_pixels: int = 128,
+                   spp: int = 1024, n_rays: int = 16_000_000, texture_pixels: int = 256,
+                   seed: int = 0, variant: str | None = None, progress: bool = False
+                   ) -> list[DofComparison]:
+    """Render the DOF scene at each f-number with both engines and compare.
+
+    Parameters
+    ----------
+    f_numbers : sequence of float
+    n_pixels : int
+        Sensor pixels across.
+    spp : int
+        Mitsuba samples per pixel.
+    n_rays : int
+        Paraxial rays per render; ``≈ spp · n_pixels²`` matches the noise.
+    texture_pixels : int
+        Artwork resolution.
+    seed : int
+    variant : str or None
+    progress : bool
+
+    Returns
+    -------
+    list of DofComparison
+    """
+    from mitsuba_scenes.render import MitsubaRenderer, irradiance_gain
+    from paraxial.render import render as paraxial_render
+    from paraxial.scenes import dof_scene
+
+    stops = [positive_scalar("f_numbers[i]", n) for n in f_numbers]
+    if not stops:
+        raise ValueError("f_numbers must not be empty")
+    seeds = _seeds(seed, 3 * len(stops))
+    base = dof_scene(stops[0], n_pixels=n_pixels, texture_pixels=texture_pixels)
+    renderer = MitsubaRenderer(base, variant=variant, camera="thinlens")
+    out = []
+    for i, n_f in enumerate(tqdm(stops, desc="DOF scene", unit="stop", disable=not progress)):
+        scene = base.with_f_number(n_f)
+        px = paraxial_render(scene, n_rays, rng=seeds[3 * i], law="uniform", progress=progress)
+        ref = paraxial_render(scene, n_rays, rng=seeds[3 * i + 1], law="reference",
+                              progress=progress)
+        mres = renderer.render(spp=spp, seed=seeds[3 * i + 2], f_number=n_f, progress=progress)
+        g_pred = irradiance_gain(scene)
+        s = ssim(px.upright, mres.image)
+        s_ref = ssim(ref.upright, mres.image)
+        out.append(DofComparison(
+            f_number=n_f, ssim=s, ssim_reference=s_ref, gain_predicted=g_pred,
+            brightness=brightness_ratios(px.upright, mres.image, scene, g_pred),
+            brightness_reference=brightness_ratios(ref.upright, mres.image, scene, g_pred),
+            paraxial=px, reference=ref, mitsuba=mres))
+    return out
+
