@@ -1,0 +1,95 @@
+"""Benchmark: paraxial.propagate on 1e7 float32 rays against the raw memory bandwidth.
+
+The baseline is ``numpy.copyto`` of the same two input arrays (y, θ) into two preallocated
+outputs: it reads and writes exactly the bytes propagate must read and write (2 × 4 B in,
+2 × 4 B out per ray), with no arithmetic. propagate works on cache-sized blocks, so it also
+moves each byte through memory once; what it adds is arithmetic on cached data (per output a
+multiply, a multiply into a scratch block and an add: six in-cache passes for the two
+outputs) and, with ``check_finite``, one reduction per input block.
+
+Expected ratio time_propagate / time_copy (same bytes moved): about 2–3 with
+``check_finite=False`` and 2.5–4 with the check, on a 2-core x86 with NumPy 2 — the
+arithmetic passes cost about as much as the copy does. A ratio above 10 means something is
+badly off (a hidden float64 copy, a lost in-cache blocking, a per-ray Python loop) and the
+script exits 1. It also checks that the float32 result matches a float64 reference to the
+float32 rounding bound, and that the output dtype stays float32.
+
+Usage: python bench/bench_propagate.py [--rays N] [--repeat K]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from paraxial.elements import free_space, thin_lens
+from paraxial.system import propagate
+
+LIMIT = 10.0
+
+
+def best_of(fn: Callable[[], object], repeat: int) -> float:
+    """Smallest wall time of ``repeat`` calls (after one warm-up call)."""
+    fn()
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return min(times)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--rays", type=int, default=10_000_000)
+    ap.add_argument("--repeat", type=int, default=7)
+    args = ap.parse_args(argv)
+
+    n = args.rays
+    rng = np.random.default_rng(0)
+    y = rng.normal(0.0, 0.01, n).astype(np.float32)
+    th = rng.normal(0.0, 0.05, n).astype(np.float32)
+    M = free_space(0.15) @ thin_lens(0.1) @ free_space(0.3)  # A, B, C, D all non-trivial
+    y_out, th_out = np.empty_like(y), np.empty_like(th)
+    mb = 4 * y.nbytes / 1e6  # bytes read + written per call
+
+    t_copy = best_of(lambda: (np.copyto(y_out, y), np.copyto(th_out, th)), args.repeat)
+    t_prop = best_of(lambda: propagate(M, y, th, out=(y_out, th_out)), args.repeat)
+    t_fast = best_of(lambda: propagate(M, y, th, check_finite=False, out=(y_out, th_out)),
+                     args.repeat)
+    t_alloc = best_of(lambda: propagate(M, y, th), args.repeat)
+
+    yo, to = propagate(M, y, th)
+    (a, b), (c, d) = M
+    y64, t64 = y.astype(np.float64), th.astype(np.float64)
+    eps32 = float(np.finfo(np.float32).eps)
+    err_y = np.max(np.abs(yo - (a * y64 + b * t64)) / (np.abs(a * y64) + np.abs(b * t64)))
+    err_t = np.max(np.abs(to - (c * y64 + d * t64)) / (np.abs(c * y64) + np.abs(d * t64)))
+    worst = max(float(err_y), float(err_t)) / eps32
+
+    print(f"rays: {n:,} float32 ({mb:.0f} MB moved per call), best of {args.repeat}")
+    print(f"  numpy.copyto y, θ (baseline) : {t_copy * 1e3:8.2f} ms  "
+          f"({mb / 1e3 / t_copy:.1f} GB/s)")
+    print(f"  propagate, check_finite=True : {t_prop * 1e3:8.2f} ms  ratio {t_prop / t_copy:.2f}")
+    print(f"  propagate, check_finite=False: {t_fast * 1e3:8.2f} ms  ratio {t_fast / t_copy:.2f}")
+    print(f"  propagate, new output arrays : {t_alloc * 1e3:8.2f} ms  "
+          f"ratio {t_alloc / t_copy:.2f}")
+    print(f"  float32 error vs float64: {worst:.3f} eps32 relative to |A·y| + |B·θ| "
+          f"(bound 1.5); output dtype {yo.dtype}")
+    print(f"expected ratio ~2–4 (six in-cache arithmetic passes); failing above {LIMIT:g}")
+    ok = True
+    if t_prop / t_copy > LIMIT:
+        print(f"FAIL: ratio {t_prop / t_copy:.2f} > {LIMIT:g}", file=sys.stderr)
+        ok = False
+    if yo.dtype != np.float32 or worst > 1.5 * (1 + 1e-6):
+        print("FAIL: float32 result off the rounding bound or not float32", file=sys.stderr)
+        ok = False
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
