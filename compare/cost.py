@@ -49,6 +49,8 @@ SSIM_TARGETS: tuple[float, ...] = (0.95, 0.98, 0.99)
 RMSE_TOLERANCE = 0.05
 #: Largest paraxial render in a reference (rays); bigger references average several.
 REF_CHUNK_RAYS = 4_000_000
+#: Repeated timing of a setting stops once its renders add up to this many seconds.
+TIME_BUDGET_S = 1.0
 #: Relative blur-radius tolerance (the cross-check's 1 % target).
 BLUR_TOLERANCE = 0.01
 
@@ -300,10 +302,11 @@ class CostSettings:
 
     f_number: float = 2.8
     n_pixels: int = 128
-    ray_counts: tuple[int, ...] = (10_000, 30_000, 100_000, 300_000, 1_000_000, 3_000_000)
-    ref_rays: int = 32_000_000
-    spps: tuple[int, ...] = (1, 2, 4, 8, 16, 32, 64, 128, 256)
-    ref_spp: int = 2048
+    ray_counts: tuple[int, ...] = (10_000, 30_000, 100_000, 300_000, 1_000_000, 3_000_000,
+                                   10_000_000, 20_000_000)
+    ref_rays: int = 160_000_000
+    spps: tuple[int, ...] = (1, 2, 4, 8, 16, 32, 64, 128, 256, 512)
+    ref_spp: int = 4096
     edge_distance: float = 4.0
     edge_f_number: float = 4.0
     edge_pixels: int = 64
@@ -328,16 +331,19 @@ class CostSettings:
 
     @classmethod
     def quick(cls) -> CostSettings:
-        """Up to 3e6 rays and 256 spp on 128² px, cheaper references: about a minute on 2 cores."""
+        """Up to 2e7 rays and 512 spp on 128² px (enough to reach SSIM 0.99), references of
+        1.6e8 rays / 4096 spp: under a minute on 2 cores."""
         return cls()
 
     @classmethod
     def full(cls) -> CostSettings:
-        """Study grade: 1e4 … 1e7 rays, 1 … 1024 spp, 256² px, 1.28e8-ray / 8192-spp references."""
-        decades = (10_000, 30_000, 100_000, 300_000, 1_000_000, 3_000_000, 10_000_000)
-        return cls(n_pixels=256, ray_counts=decades, ref_rays=128_000_000,
-                   spps=(1, 2, 4, 8, 16, 32, 64, 128, 256, 512, 1024), ref_spp=8192,
-                   edge_pixels=128, edge_ray_counts=decades,
+        """Study grade: 1e4 … 3e7 rays and 1 … 2048 spp on the same 128² px scene, references
+        of 2.56e8 rays / 16384 spp, resolutions up to 512² px, the 7.5 M-ray light field."""
+        rays = (10_000, 30_000, 100_000, 300_000, 1_000_000, 3_000_000, 10_000_000,
+                30_000_000)
+        return cls(ray_counts=rays, ref_rays=256_000_000,
+                   spps=(1, 2, 4, 8, 16, 32, 64, 128, 256, 512, 1024, 2048), ref_spp=16384,
+                   edge_pixels=128, edge_ray_counts=rays[:-1],
                    edge_spps=(1, 4, 16, 64, 256, 1024), edge_repeats=6,
                    resolutions=(32, 64, 128, 256, 512), resolution_spp=64,
                    resolution_ref_spp=1024, lightfield_rays=7_500_000,
@@ -456,8 +462,9 @@ def image_sweep(render: Renderer, settings: Sequence[int], *, ref_setting: int, 
         most ``ref_chunk`` as it needs (images are normalised per sample, so the mean of k
         renders of n equals one render of k·n, without k·n rays in memory at once).
     time_repeats : int
-        Renders per judged setting (same seed); ``seconds`` is their median, which steadies
-        timings on a shared machine. The errors come from the first.
+        Renders per judged setting (same seed), while they add up to less than
+        :data:`TIME_BUDGET_S`; ``seconds`` is their median, which steadies timings on a
+        shared machine. The errors come from the first.
     seed : int
         Master seed; the reference halves and every judged render get distinct seeds.
 
@@ -498,7 +505,9 @@ def image_sweep(render: Renderer, settings: Sequence[int], *, ref_setting: int, 
     for s, sd in tqdm(list(zip(settings, seeds, strict=False)), desc=f"cost {engine} {knob}",
                       disable=not progress, leave=False):
         t = render(int(s), sd)
-        times = [t.seconds] + [render(int(s), sd).seconds for _ in range(time_repeats - 1)]
+        times = [t.seconds]
+        while len(times) < time_repeats and sum(times) < TIME_BUDGET_S:
+            times.append(render(int(s), sd).seconds)
         point = {knob: int(s), "samples": t.samples, "seconds": float(np.median(times)),
                  "seed": sd, **image_errors(t.image, ref, noise)}
         if with_ssim:
@@ -817,7 +826,7 @@ def resolution_sweep(settings: CostSettings, *, seed: int, progress: bool = Fals
     At each resolution the DOF scene is rendered at ``resolution_spp`` and judged against a
     two-half reference of ``resolution_ref_spp`` at the same resolution; the relative RMSE
     per pixel stays about constant (it depends on spp) while the seconds grow with the
-    pixel count, and SSIM rises because finer pixels resolve more structure.
+    pixel count.
     """
     from tqdm.auto import tqdm
 

@@ -116,18 +116,40 @@ def _answers(study: CostStudy) -> list[tuple[str, str]]:
     for c in study.edge:
         if c.fit is not None:
             parts.append(f"{c.engine} blur-radius error ∝ {c.knob}^{c.fit.slope:.2f}")
+    notes = []
+    for c in study.image:
+        if c.fit is None:
+            continue
+        if c.fit.slope < -0.5 - 2 * c.fit.stderr - 0.03:
+            notes.append(f"{c.engine} falls faster than −0.5: its samples are not independent "
+                         f"(the paraxial engine gives every texel the floor or ceiling of its "
+                         f"expected ray count — stratified sampling — so in-focus regions "
+                         f"converge faster than n^−½)" if c.engine == "paraxial" else
+                         f"{c.engine} falls faster than −0.5 (correlated/stratified samples)")
+        elif c.fit.slope > -0.5 + 2 * c.fit.stderr + 0.03:
+            notes.append(f"{c.engine} falls slower than −0.5: a floor (bias or reference "
+                         f"noise) flattens the curve")
+        else:
+            notes.append(f"{c.engine} is consistent with independent Monte-Carlo samples")
     ans.append(("How fast does the error fall as rays or samples per pixel grow?",
-                "; ".join(parts) + ". Plain Monte-Carlo predicts an exponent of −0.5; "
-                "a steeper fall means the sampling is stratified, a flatter one a floor "
-                "(bias or reference noise)."))
+                "; ".join(parts) + ". Plain Monte-Carlo predicts an exponent of −0.5: "
+                + "; ".join(notes) + ". Blur-radius errors are RMS over a few repeats, so "
+                "their slopes are rough, and they meet a floor where the fit's own "
+                "model error takes over."))
     rows = []
     for r in study.head_to_head:
         bits = [f"{k.removesuffix('_seconds')} {_s(v)}" for k, v in r.items()
                 if k.endswith("_seconds")]
         first = r["first"]
         sp = r.get("speedup")
-        lead = (f"{first} first" + (f" ({sp:.1f}× faster)" if sp else "")
-                if first != "neither" else "neither engine reached it")
+        if first == "neither":
+            lead = "neither engine reached it"
+        elif sp is None:
+            lead = f"only {first} reached it"
+        elif sp < 1.1:
+            lead = f"{first} first, but a tie within 10 % ({sp:.2f}×)"
+        else:
+            lead = f"{first} first ({sp:.1f}× faster)"
         rows.append(f"SSIM {r['ssim_target']:g}: {', '.join(bits)} — {lead}")
     ans.append(("Which engine reaches a given SSIM to the converged image first, and how many "
                 "seconds does each need for SSIM 0.95 / 0.98 / 0.99?",
@@ -164,10 +186,16 @@ def _answers(study: CostStudy) -> list[tuple[str, str]]:
         exp = f"{fit.slope:.2f}" if fit else "n/a"
         pts = ", ".join(f"{int(p['n_pixels'])}² px {p['seconds']:.3g} s (RMSE "
                         f"{p['rmse_corrected']:.3g}, SSIM {p['ssim']:.3f})" for p in rc.points)
+        rm = rc.column("rmse_corrected")
+        sm = 1.0 - rc.column("ssim")
         ans.append(("What does resolution cost in Mitsuba?",
                     f"At {rc.reference.get('judged_spp')} spp render seconds grow as "
-                    f"(pixels per side)^{exp} (2 = proportional to the pixel count): {pts}. "
-                    f"The per-pixel relative error depends on spp, not on resolution."))
+                    f"(pixels per side)^{exp} (2 = proportional to the pixel count; less "
+                    f"where fixed per-call costs dominate small images): {pts}. The "
+                    f"per-pixel relative RMSE stays between {np.nanmin(rm):.3g} and "
+                    f"{np.nanmax(rm):.3g} (it is set by spp), while 1 − SSIM goes from "
+                    f"{sm[0]:.3g} to {sm[-1]:.3g}: the same per-pixel noise over a 7-pixel "
+                    f"SSIM window that spans less of the scene, and so less contrast."))
     lf = study.lightfield
     if lf:
         ans.append(("How do the light-field finder's settings trade depth accuracy for time?",
