@@ -202,6 +202,40 @@ def spot_stats(image: NDArray, pixel_pitch: float, radius: float, n_rays: int, *
                      peak / mean if mean > 0 else math.nan, outside, centres, prof)
 
 
+def pixelized_inside_fraction(law: str, radius: float, pixel_pitch: float,
+                              n_pixels: int) -> float:
+    """Model share of the blur's energy in the pixels whose centres lie within ``radius/2``.
+
+    The blur is centred on a pixel corner (the axis of a sensor with an even pixel count).
+    ``"aperture"``: a uniform disk of radius R, so each such pixel (wholly inside R) holds
+    ``p²/(πR²)``. ``"reference"``: the density ``1/(2πR·r)``; its integral over a pixel is
+    exact through the antiderivative ``x·asinh(y/x) + y·asinh(x/y)`` of ``1/r``.
+    """
+    if n_pixels % 2:
+        raise ValueError(f"n_pixels must be even (blur centred on a pixel corner), got {n_pixels}")
+    p = float(pixel_pitch)
+    half_n = n_pixels // 2
+    k = np.arange(half_n)                       # first quadrant: pixel [k p, (k+1) p]
+    cx = (k + 0.5) * p
+    sel = np.hypot(cx[:, None], cx[None, :]) < radius / 2
+    if law == "aperture":
+        return float(4 * sel.sum() * p * p / (math.pi * radius**2))
+    if law != "reference":
+        raise ValueError(f"law must be 'aperture' or 'reference', got {law!r}")
+
+    def prim(x: NDArray, y: NDArray) -> NDArray:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            a = np.where(x > 0, x * np.arcsinh(y / np.where(x > 0, x, 1.0)), 0.0)
+            b = np.where(y > 0, y * np.arcsinh(x / np.where(y > 0, y, 1.0)), 0.0)
+        return a + b
+
+    e = k * p
+    x0, y0 = e[:, None], e[None, :]
+    x1, y1 = x0 + p, y0 + p
+    integral = prim(x1, y1) - prim(x0, y1) - prim(x1, y0) + prim(x0, y0)
+    return float(4 * integral[sel].sum() / (2 * math.pi * radius))
+
+
 def split_sharpness(images: list[NDArray], box: tuple[slice, slice]) -> tuple[float, float]:
     """Gradient energy of the signal in ``box`` from ``K >= 2`` independent renders.
 
@@ -505,7 +539,7 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool) -> PartResult:
     for law in ("aperture", "reference"):
         o = _render(psf_sc, cfg.psf_rays, rng(), law=law)
         st = spot_stats(o.image, psf_sc.sensor.pixel_pitch, r_law, o.n_on_sensor,
-                        source_size=size)
+                        source_size=size, centre=(0.0, 0.0))
         laws[law] = st
         psf_panels.append(ImagePanel(np.asarray(o.upright), _upright_extent(o.extent),
                                      f"point at 4 m, f/{n_law:g}, {law} law", 99.9,
@@ -567,19 +601,27 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool) -> PartResult:
                       "outside_1.1R": ur.outside},
     }
     metrics["blur_law_comparison"] = {"f_number": n_law, "R_m": r_law, **law_rows}
-    for law, st, rms_model, half_model in (("aperture", ua, 1 / math.sqrt(2), 0.25),
-                                           ("reference", ur, 1 / math.sqrt(3), 0.5)):
+    half_pix = {law: pixelized_inside_fraction(law, r_law, psf_sc.sensor.pixel_pitch,
+                                               psf_sc.sensor.n_pixels)
+                for law in ("aperture", "reference")}
+    metrics["blur_law_comparison"]["inside_half_pixelized_model"] = half_pix
+    for law, st, rms_model, half_model in (("aperture", ua, 1 / math.sqrt(2), half_pix["aperture"]),
+                                           ("reference", ur, 1 / math.sqrt(3),
+                                            half_pix["reference"])):
         z = (st.r_rms - rms_model * r_law) / st.r_rms_err
         checks.append(Check(f"{law}_law_rms_radius",
                             f"point-spread rms radius, {law} law, vs "
                             f"{'R/√2 (uniform disk)' if law == 'aperture' else 'R/√3 (1/r)'}:"
                             " z-score (MC σ)", float(z), f"|z| <= {Z_MAX:g}",
                             abs(z) <= Z_MAX))
-        # pixels straddling r = R/2 are assigned by their centres: allow 1 % on top of 4σ
-        tol = Z_MAX * st.inside_half_err + 0.01
+        # the model counts exactly the pixels whose centres lie within R/2 (as the measurement
+        # does), so only the binomial Monte-Carlo error remains
+        tol = Z_MAX * st.inside_half_err
         checks.append(Check(f"{law}_law_energy_inside_half_R",
-                            f"energy fraction inside R/2, {law} law (model {half_model:g})",
-                            st.inside_half, f"{half_model:g} ± {tol:.3f}",
+                            f"energy fraction in the pixels within R/2, {law} law, vs the same "
+                            f"pixels' share of the model ({half_model:.4f}; continuum "
+                            f"{'0.25' if law == 'aperture' else '0.5'})",
+                            st.inside_half, f"{half_model:.4f} ± {tol:.4f} (4σ)",
                             abs(st.inside_half - half_model) <= tol))
     checks.append(Check("blur_confined_to_R",
                         "energy beyond 1.1 R in the point spread (both laws, max)",
