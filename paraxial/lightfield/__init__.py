@@ -10,6 +10,7 @@ from .focus import (
     focus_measure,
     gradient_energy,
     laplacian_energy,
+    laplacian_energy_std,
     normalized_variance,
     split_half_laplacian,
 )
@@ -49,6 +50,7 @@ __all__ = [
     "focus_measure",
     "gradient_energy",
     "laplacian_energy",
+    "laplacian_energy_std",
     "load",
     "naive_sweep",
     "noise_lightfield",

@@ -21,9 +21,10 @@ Examples
 >>> import numpy as np
 >>> rng = np.random.default_rng(0)
 >>> flat = rng.poisson(50.0, size=(64, 64)).astype(float)
->>> abs(laplacian_energy(flat)) < 3e-7      # noise-corrected: ~0 for a flat field
+>>> s, sd = laplacian_energy(flat), laplacian_energy_std(flat)
+>>> abs(s) < 4 * sd                                   # noise-corrected: ~0 for a flat field
 True
->>> laplacian_energy(flat, corrected=False) > 1e-6   # the raw score is pure noise bias
+>>> laplacian_energy(flat, corrected=False) > 20 * sd  # the raw score is mostly noise bias
 True
 """
 
@@ -88,6 +89,50 @@ def laplacian_energy(counts: ArrayLike, *, corrected: bool = True,
         e -= float(16.0 * v[1:-1, 1:-1].sum() + v[:-2, 1:-1].sum() + v[2:, 1:-1].sum()
                    + v[1:-1, :-2].sum() + v[1:-1, 2:].sum())
     return e / total**2
+
+
+#: Autocorrelation of the 5-point Laplacian stencil: offset (dy, dx) -> Σ_j h(j)·h(j + o).
+_LAP_AUTOCORR: dict[tuple[int, int], float] = {
+    (0, 0): 20.0, (1, 0): -8.0, (-1, 0): -8.0, (0, 1): -8.0, (0, -1): -8.0,
+    (1, 1): 2.0, (1, -1): 2.0, (-1, 1): 2.0, (-1, -1): 2.0,
+    (2, 0): 1.0, (-2, 0): 1.0, (0, 2): 1.0, (0, -2): 1.0}
+#: Σ_o A(o)² — the variance of the Laplacian of a Laplacian per unit count.
+_LAP2_NOISE = sum(a * a for a in _LAP_AUTOCORR.values())
+
+
+def laplacian_energy_std(counts: ArrayLike) -> float:
+    """Shot-noise standard deviation of :func:`laplacian_energy` (Poisson counts), from the image.
+
+    For ``T = Σ(∇²n)² − noise`` with ``n`` Poisson of mean ``λ``, to leading order
+    ``Var T = 2·Σ_o A(o)²·Σ_k λ_k λ_{k+o} + 4·Σ_k λ_k (∇²∇²λ)_k²``, where ``A`` is the
+    autocorrelation of the stencil (13 offsets). Both sums are estimated without bias from
+    ``n`` itself (``n_k² − n_k`` for ``λ_k²``; the noise of ``∇²∇²n`` subtracted). Border
+    pixels are treated as interior, which overestimates slightly (a few per cent).
+
+    Returns
+    -------
+    float
+        Standard deviation in the units of :func:`laplacian_energy` (0 for an empty image).
+    """
+    c = _image("counts", counts)
+    total = float(c.sum())
+    if total <= 0:
+        return 0.0
+    n0, n1 = c.shape
+    t1 = 0.0
+    for (dy, dx), a in _LAP_AUTOCORR.items():
+        if dy == 0 and dx == 0:
+            t1 += a * a * float(np.vdot(c, c) - total)
+            continue
+        s0 = c[max(0, dy):n0 + min(0, dy), max(0, dx):n1 + min(0, dx)]
+        s1 = c[max(0, -dy):n0 + min(0, -dy), max(0, -dx):n1 + min(0, -dx)]
+        t1 += a * a * float(np.vdot(s0, s1))
+    lap = np.zeros_like(c)
+    lap[1:-1, 1:-1] = _laplacian(c)
+    pad = np.pad(lap, 1)
+    g = 4.0 * lap - pad[:-2, 1:-1] - pad[2:, 1:-1] - pad[1:-1, :-2] - pad[1:-1, 2:]
+    t2 = 4.0 * max(0.0, float(np.vdot(c, g * g)) - _LAP2_NOISE * float(np.vdot(c, c)))
+    return float(np.sqrt(max(2.0 * t1 + t2, 0.0))) / total**2
 
 
 def split_half_laplacian(counts_a: ArrayLike, counts_b: ArrayLike) -> float:
@@ -161,6 +206,10 @@ FOCUS_MEASURES: dict[str, FocusMeasure] = {
     "gradient": gradient_energy,
     "variance": normalized_variance,
 }
+
+
+#: Shot-noise standard deviation of a measure, where a closed form is known.
+FOCUS_NOISE: dict[str, FocusMeasure] = {"laplacian": laplacian_energy_std}
 
 
 def focus_measure(name: str) -> FocusMeasure:

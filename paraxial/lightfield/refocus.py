@@ -10,13 +10,14 @@ Image orientation as everywhere (DESIGN.md): row 0 is +y, column 0 is −x.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
 from .._validate import finite_scalar, positive_int, positive_scalar
-from ..binning import PixelIndex, pixel_index
+from ..binning import accumulate, flat_index
 from ..bundle import RayBundle
 from .io import LightField, as_bundle
 
@@ -40,21 +41,51 @@ class Window:
         return self.width / n_pixels
 
 
-def refocused_index(rays: RayBundle, d: float, window: Window, n_pixels: int) -> PixelIndex:
-    """Pixel index of every ray after propagating by ``d`` (m): the shared cheap pass.
+#: Rays per chunk of the refocus pass (keeps the temporaries in cache).
+CHUNK_RAYS = 1 << 18
 
-    Works in the rays' own dtype (float32 for light fields); allocates two temporaries.
+
+def refocused_images(rays: RayBundle, d: float, window: Window, n_pixels: int,
+                     weights: Sequence[NDArray | None] = (None,)) -> list[NDArray[np.float64]]:
+    """Propagate by ``d`` (m) and bin: one index pass, one ``bincount`` per weight set.
+
+    The shared hot path of refocusing (:func:`paraxial.binning.flat_index` and
+    :func:`paraxial.binning.accumulate`), run in chunks of :data:`CHUNK_RAYS` rays in the
+    rays' own dtype (float32 for light fields); nothing of the size of the light field is
+    allocated.
+
+    Parameters
+    ----------
+    rays : RayBundle
+    d : float
+        Refocus distance (m).
+    window : Window
+    n_pixels : int
+    weights : sequence of (N,) arrays or None
+        One image per entry; ``None`` counts rays.
+
+    Returns
+    -------
+    list of ndarray, shape (n, n), float64
     """
+    n = positive_int("n_pixels", n_pixels)
     dt = rays.x.dtype.type
-    xd = rays.theta_x * dt(d)
-    xd += rays.x
-    yd = rays.theta_y * dt(d)
-    yd += rays.y
-    if window.center_x:
-        xd -= dt(window.center_x)
-    if window.center_y:
-        yd -= dt(window.center_y)
-    return pixel_index(xd, yd, window.width, n_pixels)
+    dd, cx, cy = dt(d), dt(window.center_x), dt(window.center_y)
+    out = [np.zeros((n, n)) for _ in weights]
+    for i in range(0, len(rays), CHUNK_RAYS):
+        sl = slice(i, i + CHUNK_RAYS)
+        xd = rays.theta_x[sl] * dd
+        xd += rays.x[sl]
+        yd = rays.theta_y[sl] * dd
+        yd += rays.y[sl]
+        if cx:
+            xd -= cx
+        if cy:
+            yd -= cy
+        flat = flat_index(xd, yd, window.width, n)
+        for img, w in zip(out, weights, strict=True):
+            accumulate(flat, n, None if w is None else w[sl], out=img)
+    return out
 
 
 def refocus(lf: LightField | RayBundle, d: float, width: float, n_pixels: int, *,
@@ -97,13 +128,10 @@ def refocus(lf: LightField | RayBundle, d: float, width: float, n_pixels: int, *
     n = positive_int("n_pixels", n_pixels)
     cx = finite_scalar("center[0]", center[0])
     cy = finite_scalar("center[1]", center[1])
-    idx = refocused_index(b, d, Window(cx, cy, width), n)
-    if not color:
-        return idx.accumulate().astype(np.float32)
-    if b.color is None:
-        g = idx.accumulate().astype(np.float32)
-        return np.repeat(g[:, :, None], 3, axis=2)
-    out = np.empty((n, n, 3), dtype=np.float32)
-    for k in range(3):
-        out[:, :, k] = idx.accumulate(b.color[k])
-    return out
+    win = Window(cx, cy, width)
+    if not color or b.color is None:
+        (g,) = refocused_images(b, d, win, n)
+        g = g.astype(np.float32)
+        return g if not color else np.repeat(g[:, :, None], 3, axis=2)
+    imgs = refocused_images(b, d, win, n, weights=tuple(b.color))
+    return np.ascontiguousarray(np.stack(imgs, axis=-1), dtype=np.float32)

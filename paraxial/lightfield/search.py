@@ -38,17 +38,18 @@ from scipy.stats import norm
 
 from .._validate import finite_scalar, positive_int
 from ..bundle import RayBundle
-from .focus import focus_measure
+from .focus import FOCUS_NOISE, focus_measure
 from .io import LightField, as_bundle
-from .refocus import Window, refocus, refocused_index
+from .refocus import Window, refocus, refocused_images
 
 #: Default family-wise false-alarm probability of the detection test (level B).
 ALPHA = 0.01
-#: The levels: (name, most rays used, rays per pixel). The shot noise of a focus score at a
-#: given resolution falls as 1/(rays); coarser pixels carry more rays each and so resolve less
-#: depth but see fainter pictures. A surveys, B detects, C refines.
-LEVELS: tuple[tuple[str, int, int], ...] = (
-    ("A", 200_000, 400), ("B", 2_000_000, 800), ("C", 3_000_000, 300))
+#: The levels: (name, most rays used, rays per pixel, fewest pixels per side). The shot noise
+#: of a focus score at a given resolution falls as 1/(rays); coarser pixels carry more rays
+#: each and so resolve less depth but see fainter pictures. A surveys, B detects, C refines.
+#: The floor on the pixel count keeps a smooth ray envelope (no picture) below the noise.
+LEVELS: tuple[tuple[str, int, int, int], ...] = (
+    ("A", 200_000, 400, 32), ("B", 2_000_000, 800, 40), ("C", 3_000_000, 300, 48))
 #: Screening false-alarm probability at the survey level (misses are costly, extra regions cheap).
 ALPHA_SURVEY = 0.2
 
@@ -251,8 +252,8 @@ def plan_search(lf: LightField | RayBundle, *, window: Window | None = None,
     # Resolution from the ray count: the shot noise of a sharpness score falls with the rays
     # per pixel, so each level bins a fixed budget of rays per pixel (LEVELS).
     sizes = []
-    for _, m, rpp in LEVELS:
-        sizes.append(int(np.clip(round(np.sqrt(min(m, n_total) / rpp)), 16, 200)))
+    for _, m, rpp, lowest in LEVELS:
+        sizes.append(int(np.clip(round(np.sqrt(min(m, n_total) / rpp)), lowest, 200)))
     if n_pixels is not None:
         n_c = positive_int("n_pixels", n_pixels)
         if n_c < 16:
@@ -261,7 +262,7 @@ def plan_search(lf: LightField | RayBundle, *, window: Window | None = None,
     sizes[1] = min(sizes[1], sizes[2])
     sizes[0] = min(sizes[0], sizes[1])
     levels = []
-    for (name, m, _), npx, frac in zip(LEVELS, sizes, (1 / 3, 1 / 3, 1 / 2), strict=True):
+    for (name, m, _, _), npx, frac in zip(LEVELS, sizes, (1 / 3, 1 / 3, 1 / 2), strict=True):
         dof = window.pixel(npx) / theta_rms
         levels.append(Level(name, npx, min(m, n_total), dof * frac, dof))
     if d_range is None:
@@ -284,7 +285,7 @@ def plan_search(lf: LightField | RayBundle, *, window: Window | None = None,
 
 
 def _counts(rays: RayBundle, d: float, window: Window, n: int) -> NDArray[np.float64]:
-    return refocused_index(rays, d, window, n).accumulate()
+    return refocused_images(rays, d, window, n)[0]
 
 
 def _score(rays: RayBundle, d: float, window: Window, n: int, measure) -> float:
@@ -292,24 +293,40 @@ def _score(rays: RayBundle, d: float, window: Window, n: int, measure) -> float:
 
 
 def _sweep_split(halves: tuple[RayBundle, RayBundle], ds: NDArray, window: Window, n: int,
-                 measure, bar) -> tuple[NDArray, NDArray]:
-    """Score of both halves together, and the half-difference, at every ``d``."""
+                 measure, model, bar) -> tuple[NDArray, NDArray, NDArray]:
+    """At every ``d``: the score of both halves together, the half-difference of the two
+    half scores, and the model noise of the full score (NaN without a model)."""
     full = np.empty(ds.size)
     delta = np.empty(ds.size)
+    sd = np.full(ds.size, np.nan)
     for i, d in enumerate(ds):
         ca = _counts(halves[0], float(d), window, n)
         cb = _counts(halves[1], float(d), window, n)
         delta[i] = (measure(ca) - measure(cb)) / 2
         ca += cb
         full[i] = measure(ca)
+        if model is not None:
+            sd[i] = model(ca)
         bar.update(1)
-    return full, delta
+    return full, delta, sd
 
 
-def _noise(delta: NDArray, sigma_floor: float, half_window: int = 3) -> NDArray:
-    """Local r.m.s. of ``delta`` over ±``half_window`` samples, floored at ``sigma_floor``."""
+def _noise(delta: NDArray, model_sd: NDArray, delta_floor: float,
+           half_window: int = 3) -> NDArray:
+    """Noise standard deviation of the full score at each sample.
+
+    ``delta`` is half the difference of the two half-ray scores. Its local r.m.s. (over
+    ±``half_window`` samples, floored by the robust global value) is the noise of the
+    *half-mean*, which lies between 1 and √2 times the noise of the full score (√2 where shot
+    noise dominates, 1 where the signal–noise term does); divided by √2 it is a model-free
+    lower bound. Where the measure has a Poisson model (``model_sd``), the larger of the two
+    is used — so over-dispersed data (duplicated or correlated rays) cannot fool the model.
+    """
     local = np.sqrt(uniform_filter1d(delta**2, size=2 * half_window + 1, mode="nearest"))
-    return np.maximum(local, sigma_floor)
+    split = np.maximum(local, delta_floor)
+    if np.all(np.isnan(model_sd)):
+        return split
+    return np.maximum(split / np.sqrt(2.0), np.nan_to_num(model_sd))
 
 
 def _robust_sigma(deltas: list[NDArray]) -> float:
@@ -336,7 +353,8 @@ def _significant(d: NDArray, score: NDArray, sigma: NDArray, k: float) -> list[d
             step = float(d[p + 1] - d[p])
             out.append({"index": int(p), "distance": float(d[p] + shift * step),
                         "prominence": prom, "noise": noise,
-                        "support": _support(d, score, p, prom)})
+                        "support": _support(d, score, p, prom),
+                        "width": float(np.subtract(*_support(d, score, p, prom, 0.5)[::-1]))})
     return out
 
 
@@ -434,6 +452,7 @@ def search(lf: LightField | RayBundle, *, measure: str = "laplacian", alpha: flo
     if not 0 < alpha < 1:
         raise ValueError(f"alpha must lie in (0, 1), got {alpha!r}")
     fm = focus_measure(measure)
+    model = FOCUS_NOISE.get(measure)
     b = as_bundle(lf)
     t0 = time.perf_counter()
     plan = plan_search(b, window=window, d_range=d_range, n_pixels=n_pixels)
@@ -449,9 +468,9 @@ def search(lf: LightField | RayBundle, *, measure: str = "laplacian", alpha: flo
               disable=not progress, leave=False) as bar:
         # ---- level A: survey of the whole range
         halves_a = _halves(b, la.n_rays)
-        mean_a, delta_a = _sweep_split(halves_a, ds_a, win, la.n_pixels, fm, bar)
+        mean_a, delta_a, sd_a = _sweep_split(halves_a, ds_a, win, la.n_pixels, fm, model, bar)
         n_ref += ds_a.size
-        sig_a = _noise(delta_a, _robust_sigma([delta_a]))
+        sig_a = _noise(delta_a, sd_a, _robust_sigma([delta_a]))
         curves.append(FocusCurve("A", ds_a, mean_a, sig_a, la.n_pixels, 2 * len(halves_a[0]),
                                  la.depth_of_field))
         thresholds["A"] = k_a = _bonferroni_k(ALPHA_SURVEY, ds_a.size)
@@ -466,13 +485,13 @@ def search(lf: LightField | RayBundle, *, measure: str = "laplacian", alpha: flo
         halves_b = _halves(b, lb.n_rays) if grids else None
         raw: list[tuple[NDArray, NDArray, NDArray]] = []
         for g in grids:
-            raw.append((g, *_sweep_split(halves_b, g, win, lb.n_pixels, fm, bar)))
+            raw.append((g, *_sweep_split(halves_b, g, win, lb.n_pixels, fm, model, bar)))
             n_ref += g.size
         thresholds["B"] = k_b = _bonferroni_k(alpha, max(m_b, 1))
         floor_b = _robust_sigma([r[2] for r in raw])
         detected: list[dict[str, float]] = []
-        for g, mean, delta in raw:
-            sig = _noise(delta, floor_b)
+        for g, mean, delta, sd in raw:
+            sig = _noise(delta, sd, floor_b)
             curves.append(FocusCurve("B", g, mean, sig, lb.n_pixels, 2 * len(halves_b[0]),
                                      lb.depth_of_field))
             if g.size >= 3:

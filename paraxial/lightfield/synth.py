@@ -172,13 +172,13 @@ def synthesize(pictures: Sequence[ArrayLike], distances: Sequence[float], *,
         truth.append(TruthImage(label, d, w, h, (ox, oy), a, lw, m))
         if m == 0:
             continue
-        b = img2rays(rgba, w, m, a, rng=gen, law=lw)
+        b = img2rays(rgba, w, m, a, rng=gen, law=lw, offset=(ox, oy))
         dt = b.x.dtype.type
         # Recorded at the plane: x_rec = x_picture − d·θ, so that refocusing by d restores it.
-        x = b.x + dt(ox)
-        x -= b.theta_x * dt(d)
-        y = b.y + dt(oy)
-        y -= b.theta_y * dt(d)
+        x = b.theta_x * dt(-d)
+        x += b.x
+        y = b.theta_y * dt(-d)
+        y += b.y
         col = b.color if b.color is not None else np.full((3, m), 1.0 / 3.0, dtype=np.float32)
         bundles.append(RayBundle._unchecked(x.astype(np.float32), y.astype(np.float32),
                                             b.theta_x.astype(np.float32),
