@@ -61,8 +61,9 @@ def propagate(
         Refuse NaN/inf rays with a ``ValueError`` naming ``y`` or ``theta`` (checked block by
         block while the data are in cache, so it costs little).
     out : (ndarray, ndarray), optional
-        Preallocated outputs of the input shape and result dtype (C-contiguous); they must
-        not overlap the inputs.
+        Preallocated outputs of the input shape and result dtype (C-contiguous). Each may
+        be one of the inputs itself (``out=(y, theta)`` updates the rays in place, with
+        two small scratch blocks); any other overlap with the inputs is refused.
 
     Returns
     -------
@@ -98,19 +99,35 @@ def propagate(
                     or not o.flags.c_contiguous or not o.flags.writeable:
                 raise ValueError(f"{name} must be a writeable C-contiguous {np.dtype(dtype)} "
                                  f"array of shape {y.shape}")
+            for src in (y, theta):
+                if np.shares_memory(o, src) and not (
+                        src.flags.c_contiguous and _data_ptr(o) == _data_ptr(src)):
+                    raise ValueError(f"{name} partly overlaps an input; pass the input array "
+                                     f"itself for an in-place update, or separate memory")
     coef = [dtype(v) for v in (a, b, c, d)]
     if y.flags.c_contiguous and theta.flags.c_contiguous:
         yf, tf = y.reshape(-1), theta.reshape(-1)
         yo, to = y_out.reshape(-1), t_out.reshape(-1)
-        tmp = np.empty(min(_BLOCK, yf.size), dtype)
+        in_place = out is not None and any(np.shares_memory(o, s)
+                                           for o in out for s in (y, theta))
+        size = min(_BLOCK, yf.size)
+        tmp = np.empty(size, dtype)
+        if in_place:
+            new_y, new_t = np.empty(size, dtype), np.empty(size, dtype)
         for i in range(0, yf.size, _BLOCK):
             j = min(i + _BLOCK, yf.size)
             ys, ts = yf[i:j], tf[i:j]
             if check_finite:
                 _check_block("y", ys, y)
                 _check_block("theta", ts, theta)
-            _affine(coef[0], ys, coef[1], ts, yo[i:j], tmp[: j - i])
-            _affine(coef[2], ys, coef[3], ts, to[i:j], tmp[: j - i])
+            if in_place:  # read the whole block before writing any of it
+                _affine(coef[0], ys, coef[1], ts, new_y[: j - i], tmp[: j - i])
+                _affine(coef[2], ys, coef[3], ts, new_t[: j - i], tmp[: j - i])
+                yo[i:j] = new_y[: j - i]
+                to[i:j] = new_t[: j - i]
+            else:
+                _affine(coef[0], ys, coef[1], ts, yo[i:j], tmp[: j - i])
+                _affine(coef[2], ys, coef[3], ts, to[i:j], tmp[: j - i])
     else:  # strided views: one pass each, NumPy handles the layout
         if check_finite:
             real_array("y", y)
@@ -118,6 +135,10 @@ def propagate(
         _affine(coef[0], y, coef[1], theta, y_out, np.empty(y.shape, dtype))
         _affine(coef[2], y, coef[3], theta, t_out, np.empty(y.shape, dtype))
     return y_out, t_out
+
+
+def _data_ptr(a: NDArray) -> int:
+    return int(a.__array_interface__["data"][0])
 
 
 def _affine(p: np.floating, u: NDArray, q: np.floating, v: NDArray, out: NDArray,

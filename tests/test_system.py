@@ -340,3 +340,25 @@ def test_propagate_rejects_bad_input():
         propagate([[1.0, np.nan], [0.0, 1.0]], np.zeros(3), np.zeros(3))
     with pytest.raises(TypeError, match="y"):
         propagate(np.eye(2), np.array(["a"]), np.zeros(1))
+
+
+def test_propagate_in_place():
+    rng = np.random.default_rng(4)
+    n = 3 * system_mod._BLOCK + 17
+    base = rng.normal(size=(2, n)).astype(np.float32)
+    y, th = base[0], base[1]  # rows of one array: adjacent, not overlapping
+    ref = propagate(M_TEST, y.copy(), th.copy())
+    res = propagate(M_TEST, y, th, out=(y, th))
+    assert res[0] is y and res[1] is th
+    np.testing.assert_array_equal(y, ref[0])
+    np.testing.assert_array_equal(th, ref[1])
+    # swapped aliasing is also safe (each block is read before it is written)
+    y2, t2 = ref[0].copy(), ref[1].copy()
+    expect = propagate(M_TEST, y2.copy(), t2.copy())
+    propagate(M_TEST, y2, t2, out=(t2, y2))
+    np.testing.assert_array_equal(t2, expect[0])
+    np.testing.assert_array_equal(y2, expect[1])
+    # a shifted overlap would corrupt the result: refused
+    buf = np.zeros(n + 1, np.float32)
+    with pytest.raises(ValueError, match="overlaps"):
+        propagate(M_TEST, buf[:-1], np.zeros(n, np.float32), out=(buf[1:], np.empty(n, np.float32)))
