@@ -1,4 +1,4 @@
-"""Thin-lens conjugates: image distance, magnification, classification and the special rays.
+"""Thin-lens conjugates: image distance, magnification and classification (Eq. 13, Eq. 15).
 
 Sign conventions (see DESIGN.md): the object distance ``z1 > 0`` lies in front of the lens,
 ``z1 < 0`` is a virtual object; the image distance ``z2 > 0`` is a real image behind the

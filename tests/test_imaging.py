@@ -217,3 +217,14 @@ def test_type_errors():
         image_distance("0.2", 0.1)
     with pytest.raises(TypeError, match="z1"):
         imaging_system(None, 0.1)
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.floats(1.01, 1e3), st.floats(1e-3, 10.0))
+def test_conjugates_are_reciprocal(ratio, f):
+    # light reversed: an object at z2 images back to z1 (real conjugates of a converging lens)
+    z1 = ratio * f
+    z2 = imaging_system(z1, f).z2
+    back = imaging_system(z2, f)
+    assert back.z2 == pytest.approx(z1, rel=16 * EPS * cond(z1, f) * cond(z2, f))
+    assert back.m * imaging_system(z1, f).m == pytest.approx(1.0, rel=1e-9)
