@@ -141,6 +141,9 @@ def _fig_coc(path: Path, table: suite.CocTable) -> None:
     ax.axhline(suite.RESOLVABLE_MIN_PX, color="0.6", ls=":", lw=1)
     ax.set_xscale("log")
     ax.set_yscale("log")
+    lo = min(r.predicted_px for r in table.rows)
+    hi = max(r.predicted_px for r in table.rows)
+    ax.set_ylim(0.5 * lo, 1.6 * hi)      # a pinhole render (R = 0) falls off the bottom
     ax.set_ylabel("blur radius R (pixels)")
     ax.set_title(f"Knife-edge blur radius vs f-number ({table.n_pixels}² px, {table.spp} spp, "
                  f"{table.n_rays / 1e6:g} M rays); dotted: resolvable limit")
@@ -149,7 +152,10 @@ def _fig_coc(path: Path, table: suite.CocTable) -> None:
     ax2.axhline(0, color="0.5", lw=0.8)
     ax2.set_ylabel("(R_meas − R_pred) / tol")
     ax2.set_xlabel("f-number N")
+    from matplotlib.ticker import NullFormatter
+
     ticks = sorted({r.f_number for r in table.rows})
+    ax2.xaxis.set_minor_formatter(NullFormatter())
     ax2.set_xticks(ticks)
     ax2.set_xticklabels([f"{t:g}" for t in ticks])
     save_figure(fig, path)
@@ -174,16 +180,22 @@ def _fig_profiles(path: Path, table: suite.CocTable, key: tuple[float, float],
     axs[0].set_ylabel("row-averaged value")
     ax = axs[2]
     fu, fr = ref["fit_uniform"], ref["fit_reference"]
-    x = fr.columns + 0.5
-    ax.errorbar(x, fr.profile, yerr=fr.sigma, fmt=".", ms=3, color="k", label="reference law")
-    ax.plot(x, fr.model, "-", color="C2",
-            label=f"1/r kernel R = {fr.radius_px:.2f} px, χ²ᵣ {fr.chi2_red:.2f}")
-    xu = fu.columns + 0.5
-    ax.plot(xu, fu.model, "--", color="C3",
-            label=f"uniform disk R = {fu.radius_px:.2f} px, χ²ᵣ {fu.chi2_red:.2f}")
-    ax.set_title(f"reference law: f/{ref['f_number']:g}, d = {ref['distance']:g} m "
-                 f"(predicted {ref['predicted_px']:.2f} px)", fontsize=10)
+    prof_ref = ref["profile"]
+    cols = np.arange(prof_ref.size) + 0.5
+    ap = table.images.get((ref["f_number"], ref["distance"]), {}).get("paraxial")
+    if ap is not None and ap.shape[1] == prof_ref.size:
+        prof_ap = np.asarray(ap, dtype=np.float64).mean(axis=(0, 2))
+        ax.plot(cols, prof_ap / prof_ap.max(), "-", color="C0", label="aperture law (uniform disk)")
+    ax.plot(cols, prof_ref / prof_ref.max(), ".-", ms=3, color="k",
+            label=f"reference law ({ref['n_on_sensor'] / ref['n_rays']:.2%} of rays on sensor)")
+    ax.plot(fr.columns + 0.5, fr.model / prof_ref.max(), "-", color="C2",
+            label=f"1/r kernel fit R = {fr.radius_px:.2f} ± {fr.uncertainty_px:.2f} px")
+    ax.plot(fu.columns + 0.5, fu.model / prof_ref.max(), "--", color="C3",
+            label=f"uniform-disk fit R = {fu.radius_px:.2f} ± {fu.uncertainty_px:.2f} px")
+    ax.set_title(f"reference law, f/{ref['f_number']:g}, d = {ref['distance']:g} m "
+                 f"(predicted R {ref['predicted_px']:.2f} px)", fontsize=10)
     ax.set_xlabel("column (pixels)")
+    ax.set_ylabel("profile / its maximum")
     ax.legend(fontsize=7)
     save_figure(fig, path)
 
@@ -248,7 +260,11 @@ def _orientation_check(c: suite.DofComparison) -> Check:
 
 
 def _reference_edge(cfg: suite.SuiteSettings, seed: int) -> dict[str, Any]:
-    """A knife edge through the reference angle law, fitted with both kernels."""
+    """A knife edge through the reference angle law, fitted with both kernels.
+
+    The window is fixed at ``R_pred + 2 px`` around the edge: the law's brightness falls off
+    away from the axis, so there is no flat plateau to fit far from the edge.
+    """
     from compare.blur import fit_edge_radius
     from paraxial.dof import coc_radius
     from paraxial.render import render as paraxial_render
@@ -257,13 +273,17 @@ def _reference_edge(cfg: suite.SuiteSettings, seed: int) -> dict[str, Any]:
     n_f, d = 2.8, 4.0
     scene = knife_edge(d, f_number=n_f, n_pixels=cfg.edge_pixels, texture_pixels=2)
     res = paraxial_render(scene, 4 * cfg.edge_rays, rng=seed, law="reference")
+    pitch = scene.sensor.pixel_pitch
     pred = float(coc_radius(scene.lens.f, n_f, scene.focus_distance, d))
-    fr = fit_edge_radius(res, law="reference")
-    fu = fit_edge_radius(res, law="uniform")
-    return {"f_number": n_f, "distance": d, "predicted": pred,
-            "predicted_px": pred / scene.sensor.pixel_pitch, "fit_reference": fr,
-            "fit_uniform": fu, "n_rays": res.n_rays, "n_on_sensor": res.n_on_sensor,
-            "seconds": res.seconds}
+    win = pred / pitch + 2.0
+    fr = fit_edge_radius(res, law="reference", window_px=win)
+    fu = fit_edge_radius(res, law="uniform", window_px=win)
+    prof = np.asarray(res.upright, dtype=np.float64).mean(axis=(0, 2))
+    peak = float(prof.max())
+    return {"f_number": n_f, "distance": d, "predicted": pred, "predicted_px": pred / pitch,
+            "fit_reference": fr, "fit_uniform": fu, "n_rays": res.n_rays,
+            "n_on_sensor": res.n_on_sensor, "seconds": res.seconds, "profile": prof,
+            "edge_falloff": float(prof[-1] / peak) if peak > 0 else math.nan}
 
 
 def _effects(cmp: list[suite.DofComparison], table: suite.CocTable) -> list[dict[str, Any]]:
@@ -381,7 +401,10 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool) -> PartResult:
         "dof": [c.summary() for c in comps],
         "reference_edge": {k: (v.radius if hasattr(v, "radius") else v) for k, v in ref.items()}
         | {"chi2_reference_model": ref["fit_reference"].chi2_red,
-           "chi2_uniform_model": ref["fit_uniform"].chi2_red},
+           "chi2_uniform_model": ref["fit_uniform"].chi2_red,
+           "uncertainty_reference_model": ref["fit_reference"].uncertainty,
+           "uncertainty_uniform_model": ref["fit_uniform"].uncertainty,
+           "profile": None},
         "files": files,
     }
     answers = _answers(table, comps, ref, choice.name)
@@ -417,12 +440,15 @@ def _answers(table: suite.CocTable, comps: list[suite.DofComparison], ref: dict[
                       f"law {c.ssim.ssim:.3f}) and Mitsuba is brighter than it by {b} at the "
                       f"predicted gain")
     fr, fu = ref["fit_reference"], ref["fit_uniform"]
-    a3 = (f"The reference law's blur is centre-peaked: on a knife edge at f/{ref['f_number']:g}, "
-          f"d = {ref['distance']:g} m (predicted R = {ref['predicted_px']:.2f} px) its own 1/r "
-          f"kernel fits with reduced χ² {fr.chi2_red:.2f} (R = {fr.radius_px:.2f} ± "
-          f"{fr.uncertainty_px:.2f} px) while the uniform disk gives {fu.chi2_red:.2f} "
-          f"(R = {fu.radius_px:.2f} px); {ref['n_on_sensor'] / ref['n_rays']:.1%} of its rays "
-          f"reach the sensor. On the DOF scene " + "; ".join(rparts) + ".")
+    a3 = (f"On a knife edge at f/{ref['f_number']:g}, d = {ref['distance']:g} m (predicted "
+          f"R = {ref['predicted_px']:.2f} px) only {ref['n_on_sensor'] / ref['n_rays']:.2%} of "
+          f"its rays reach the sensor, its brightness falls to {ref['edge_falloff']:.0%} of the "
+          f"peak at the frame edge (no flat plateau: a physical thin lens has none of this "
+          f"fall-off), and its centre-peaked blur fitted as a uniform disk reads "
+          f"R = {fu.radius_px:.2f} ± {fu.uncertainty_px:.2f} px "
+          f"({fu.radius_px / ref['predicted_px'] - 1:+.0%}); its own 1/r kernel gives "
+          f"{fr.radius_px:.2f} ± {fr.uncertainty_px:.2f} px. On the DOF scene "
+          + "; ".join(rparts) + ".")
     return [
         ("Does Mitsuba's thin lens reproduce the circle-of-confusion formula "
          "R = a·z2·|1/s − 1/d|?", a1),
