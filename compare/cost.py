@@ -726,6 +726,7 @@ class CostStudy:
     lightfield: dict[str, Any] | None = None
     effects: list[dict[str, Any]] = field(default_factory=list)
     startup_seconds: dict[str, float] = field(default_factory=dict)
+    phase_seconds: dict[str, float] = field(default_factory=dict)
     seconds: float = 0.0
 
     def curve(self, group: str, engine: str) -> Curve | None:
@@ -742,7 +743,8 @@ class CostStudy:
                 "edge": [c.to_dict() for c in self.edge],
                 "resolution": self.resolution.to_dict() if self.resolution else None,
                 "head_to_head": self.head_to_head, "lightfield": self.lightfield,
-                "startup_seconds": self.startup_seconds, "seconds": self.seconds}
+                "startup_seconds": self.startup_seconds, "phase_seconds": self.phase_seconds,
+                "seconds": self.seconds}
 
 
 def run_cost_study(settings: CostSettings, *, seed: int, progress: bool = False) -> CostStudy:
@@ -759,6 +761,13 @@ def run_cost_study(settings: CostSettings, *, seed: int, progress: bool = False)
     s_img_p, s_img_m, s_edge_p, s_edge_m, s_res, s_lf = (int(x) for x in seed_ints(ss, 6))
     study = CostStudy(settings=settings, seed=seed)
 
+    phase_t = [time.perf_counter()]
+
+    def phase(name: str) -> None:
+        now = time.perf_counter()
+        study.phase_seconds[name] = now - phase_t[0]
+        phase_t[0] = now
+
     scene = dof_scene(settings.f_number, n_pixels=settings.n_pixels)
     scene_label = f"DOF scene ({scene.name}, {settings.n_pixels}² px)"
     _paraxial_render(scene, min(settings.ray_counts), 1)  # warm caches before timing
@@ -770,6 +779,7 @@ def run_cost_study(settings: CostSettings, *, seed: int, progress: bool = False)
     study.image.append(cp)
     study.effects.append({"scene": scene_label, "engine": "paraxial",
                           "effects": _plan_dict(getattr(sp.last, "effects", None))})
+    phase("paraxial_image")
 
     edge_scene = knife_edge(settings.edge_distance, f_number=settings.edge_f_number,
                             n_pixels=settings.edge_pixels)
@@ -784,6 +794,7 @@ def run_cost_study(settings: CostSettings, *, seed: int, progress: bool = False)
                                  pixel_pitch=pitch, repeats=settings.edge_repeats,
                                  seed=s_edge_p, engine="paraxial", scene=edge_label,
                                  knob="rays", progress=progress))
+    phase("paraxial_edge")
 
     if settings.run_mitsuba:
         eng = _MitsubaEngine(scene)
@@ -803,6 +814,7 @@ def run_cost_study(settings: CostSettings, *, seed: int, progress: bool = False)
         for row, other in zip(study.head_to_head,
                               head_to_head([cp, cm], column="ssim_other"), strict=True):
             row["first_vs_other_reference"] = other["first"]
+        phase("mitsuba_image")
 
         eng_e = _MitsubaEngine(edge_scene)
         study.startup_seconds["mitsuba_edge"] = eng_e.startup_seconds
@@ -810,12 +822,15 @@ def run_cost_study(settings: CostSettings, *, seed: int, progress: bool = False)
                                      pixel_pitch=pitch, repeats=settings.edge_repeats,
                                      seed=s_edge_m, engine="mitsuba", scene=edge_label,
                                      knob="spp", progress=progress))
+        phase("mitsuba_edge")
         study.resolution = resolution_sweep(settings, seed=s_res, progress=progress)
+        phase("mitsuba_resolution")
     else:
         study.head_to_head = head_to_head([cp])
 
     if settings.run_lightfield:
         study.lightfield = lightfield_sweep(settings, seed=s_lf, progress=progress)
+        phase("lightfield")
     study.seconds = time.perf_counter() - t_start
     return study
 

@@ -154,8 +154,9 @@ def effect_groups(part_key: str, effects: Sequence[Any]) -> list[dict[str, Any]]
             warnings = [str(w) for w in eff.get("warnings", []) or []]
             if isinstance(eff.get("ran"), list | tuple):
                 ran = {str(r) for r in eff["ran"]}
-            plan_notes = [(f"plan.{k}", fmt(v)) for k, v in eff.items()
-                          if k not in {"effects", "warnings", "ran"}]
+            plan_notes = metric_blocks({k: v for k, v in eff.items()
+                                        if k not in {"effects", "warnings", "ran"}},
+                                       prefix="plan.")["scalars"]
             eff = eff["effects"]
         if eff is None:
             plan_like = {k: v for k, v in e.items()
@@ -166,7 +167,9 @@ def effect_groups(part_key: str, effects: Sequence[Any]) -> list[dict[str, Any]]
         if "warnings" in e and not warnings:
             warnings = [str(w) for w in (e["warnings"] or [])]
             used.add("warnings")
-        notes = [(str(k), fmt(v)) for k, v in e.items() if k not in used] + plan_notes
+        notes = metric_blocks({str(k): v for k, v in e.items() if k not in used})["scalars"]
+        shown = dict(notes)
+        notes += [(k, v) for k, v in plan_notes if shown.get(k.removeprefix("plan.")) != v]
         groups.append({"part": part_key, "label": " · ".join(label_bits) or f"record {i + 1}",
                        "rows": _effect_rows(eff, ran), "warnings": warnings, "notes": notes})
     return groups
@@ -194,6 +197,7 @@ def build_context(report: Report, doc: Mapping[str, Any]) -> dict[str, Any]:
             "reason": e.reason, "seconds": fmt(d["seconds"]),
             "wall_seconds": fmt(e.wall_seconds), "passed": d["passed"],
             "checks": [{**c, "value_text": fmt(c["value"])} for c in d["checks"]],
+            "n_passed": sum(bool(c["passed"]) for c in d["checks"]),
             "figures": figures, "answers": [(str(q), str(a)) for q, a in d["answers"]],
             "metrics": metric_blocks(d["metrics"]),
         })
