@@ -144,3 +144,25 @@ def test_glyph_scene():
 def test_bad_inputs(call, match):
     with pytest.raises((ValueError, TypeError), match=match):
         call()
+
+
+def test_glyph_scene_renders_upright_as_drawn():
+    """Rendered and turned upright, the in-focus "F" reads as drawn (stem left, arm on top)."""
+    from paraxial.render import render
+
+    sc = glyph_scene(n_pixels=64, fill=0.75, texture_pixels=64)
+    out = render(sc, 200_000, rng=5)
+    up = np.asarray(out.upright).sum(axis=2)
+    tex = sc.objects[0].rgba[..., 3]
+    # the glyph's image spans the central 48 px; resample the texture to those pixels
+    img = up[8:56, 8:56]
+    idx = (np.arange(48) + 0.5) * 64 / 48
+    ref = tex[idx.astype(int)][:, idx.astype(int)]  # texel under each pixel centre
+    corr = {name: float(np.corrcoef(img.ravel(), t.ravel())[0, 1]) for name, t in (
+        ("as drawn", ref), ("fliplr", np.fliplr(ref)), ("flipud", np.flipud(ref)),
+        ("rot180", np.rot90(ref, 2)))}
+    assert corr["as drawn"] > 0.9
+    assert max(corr["fliplr"], corr["flipud"], corr["rot180"]) < 0.6
+    # and as it falls on the sensor the image is turned by 180°
+    falls = np.asarray(out.image).sum(axis=2)[8:56, 8:56]
+    assert float(np.corrcoef(falls.ravel(), np.rot90(ref, 2).ravel())[0, 1]) > 0.9

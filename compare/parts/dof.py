@@ -506,6 +506,21 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool) -> PartResult:
     checks.append(Check("globe_blurred_wide_open",
                         f"snow-globe gradient energy at f/{n_small:g} over f/{n_large:g}",
                         ratio_globe[0], "< 0.2", ratio_globe[0] < 0.2))
+    # orientation: upright, the globe must sit where its footprint says (upper left), not in
+    # the left–right mirror of that box (upper right, where the picture is dark); the up–down
+    # mirror holds the turkey, so the turkey's own box is compared with its 180° turn instead
+    sc_l, _, up_l, ext_l = scene_results["large"]
+    fg = footprint(sc_l, sc_l.objects[1])
+    ft = footprint(sc_l, sc_l.objects[0])
+    y_lo = max(fg.y_min, ft.y_max)
+    own = up_l[_box(ext_l, n_px, fg.x_min, fg.x_max, y_lo, fg.y_max)].mean()
+    mirror = up_l[_box(ext_l, n_px, -fg.x_max, -fg.x_min, y_lo, fg.y_max)].mean()
+    share = float(own / (own + mirror)) if own + mirror > 0 else 0.0
+    metrics["orientation_globe_share"] = share
+    checks.append(Check("upright_orientation",
+                        f"upright f/{n_large:g} image: brightness share of the globe's predicted "
+                        "box (upper left) against it plus its left–right mirror box (upper "
+                        "right, empty in the picture)", share, "> 0.95", share > 0.95))
 
     # --- 3. reference law vs aperture law -------------------------------------------------
     n_law = n_small
