@@ -100,14 +100,10 @@ class MitsubaResult:
         return self.spp * n * n / self.seconds if self.seconds > 0 else math.inf
 
 
-def _default_effects(scene: Scene) -> Any | None:
-    """``paraxial.plan.plan(scene)``; ``None`` (everything on: thin lens) if it's unavailable."""
-    try:
-        from paraxial.plan import plan
-    except ModuleNotFoundError as exc:  # pragma: no cover - only while plan.py is missing
-        if exc.name != "paraxial.plan":
-            raise
-        return None
+def _default_effects(scene: Scene) -> Any:
+    """The effect plan of ``scene`` (:func:`paraxial.plan.plan`)."""
+    from paraxial.plan import plan
+
     return plan(scene)
 
 
