@@ -205,8 +205,11 @@ def texel_table(rgba: NDArray[np.float32], width: float,
 
 def jittered_positions(table: TexelTable, counts: NDArray[np.int64], rng: np.random.Generator,
                        sl: slice = slice(None)) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
-    """Positions (m) of ``counts[sl]`` rays per texel of ``table[sl]``, uniform in each texel."""
-    c = counts[sl]
+    """Positions (m) of ``counts[i]`` rays for each texel ``i`` of ``table[sl]``, uniform in it.
+
+    ``counts`` has one entry per texel of the slice (the whole table for the default slice).
+    """
+    c = counts
     x = np.repeat(table.x[sl], c)
     y = np.repeat(table.y[sl], c)
     p = np.float32(table.pitch)

@@ -51,10 +51,10 @@ occlusion or cone clipping need them); without ``occlusion`` no occlusion pass; 
 
 from __future__ import annotations
 
-import itertools
 import math
 import time
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -134,6 +134,16 @@ class RenderResult:
     def effects_ran(self) -> list[str]:
         """Names of the simulated effects that ran."""
         return self.effects.ran
+
+    def metadata(self) -> dict[str, Any]:
+        """JSON-ready record of how the image was made (no pixels)."""
+        names = [o.name for o in self.scene.objects]
+        return {"engine": "paraxial", "law": self.law, "n_rays": self.n_rays,
+                "n_on_sensor": self.n_on_sensor, "seconds": self.seconds,
+                "rays_per_second": self.rays_per_second, "units": self.units,
+                "extent_m": list(self.extent), "rays_per_object": dict(self.rays_per_object),
+                "occlusion_pairs": [[names[f], names[n]] for f, n in self.occlusion_pairs],
+                "effects_ran": self.effects_ran, "plan": self.effects.to_dict()}
 
 
 @dataclass(frozen=True, eq=False)
@@ -247,16 +257,26 @@ def _reference_hits(box: _ReferenceBox | None, sl: slice, c: NDArray[np.int64], 
     return u, phi
 
 
-def _chunks(counts: NDArray[np.int64], size: int) -> list[slice]:
-    """Texel slices holding about ``size`` rays each (a texel is never split)."""
+def _chunks(counts: NDArray[np.int64], size: int) -> list[tuple[slice, NDArray[np.int64]]]:
+    """Split the rays of ``counts`` (per texel) into runs of at most ``size`` rays.
+
+    Returns ``(texel slice, rays per texel of that slice)`` pairs; a texel with more than
+    ``size`` rays (a point source) is spread over several runs, so memory stays bounded.
+    """
     csum = np.cumsum(counts)
     total = int(csum[-1]) if csum.size else 0
-    if total == 0:
-        return []
-    marks = np.arange(size, total, size)
-    cut = np.searchsorted(csum, marks, side="left") + 1
-    bounds = np.unique(np.concatenate([[0], cut, [counts.size]]))
-    return [slice(int(a), int(b)) for a, b in itertools.pairwise(bounds)]
+    out = []
+    for r0 in range(0, total, size):
+        r1 = min(r0 + size, total)
+        t0 = int(np.searchsorted(csum, r0, side="right"))
+        t1 = int(np.searchsorted(csum, r1 - 1, side="right")) + 1
+        c = counts[t0:t1].copy()
+        start = int(csum[t0 - 1]) if t0 else 0       # first ray of texel t0
+        c[0] -= r0 - start
+        end = int(csum[t1 - 1])                      # one past the last ray of texel t1 - 1
+        c[-1] -= end - r1
+        out.append((slice(t0, t1), c))
+    return out
 
 
 def render(scene: Scene, n_rays: int, *, rng: RandomLike, law: str = "aperture",
@@ -285,6 +305,18 @@ def render(scene: Scene, n_rays: int, *, rng: RandomLike, law: str = "aperture",
     Returns
     -------
     RenderResult
+
+    Examples
+    --------
+    >>> from paraxial.scene import Scene, Sensor, ThinLens, uniform_picture
+    >>> sc = Scene(ThinLens(0.2, 8.0), 2.0, Sensor(0.025, 16),
+    ...            (uniform_picture(1.0, (4, 4), 0.2, 2.0),))
+    >>> r = render(sc, 200_000, rng=0)
+    >>> a, z2 = sc.lens.aperture_radius, sc.sensor_distance
+    >>> round(float(r.image[8, 8, 0]) / (np.pi * a * a / z2**2), 1)   # E/L = π·a²/z2²
+    1.0
+    >>> r.effects_ran                    # in focus, one object, grey: nothing extra to run
+    []
     """
     t_start = time.perf_counter()
     if not isinstance(scene, Scene):
@@ -344,8 +376,8 @@ def render(scene: Scene, n_rays: int, *, rng: RandomLike, law: str = "aperture",
     plan_chunks = []
     for i in order:
         counts = counts_all[split[i]:split[i + 1]]
-        for sl in _chunks(counts, CHUNK_RAYS):
-            plan_chunks.append((i, sl))
+        for sl, c in _chunks(counts, CHUNK_RAYS):
+            plan_chunks.append((i, sl, c))
     names: dict[str, int] = {}
     for i, o in enumerate(objs):
         key = o.name if o.name not in names else f"{o.name}#{i}"
@@ -353,11 +385,10 @@ def render(scene: Scene, n_rays: int, *, rng: RandomLike, law: str = "aperture",
     occluders = {i: [_occluder(objs[j], objs[j].distance / objs[i].distance)
                      for far, j in pairs if far == i] for i in range(len(objs))}
 
-    for i, sl in tqdm(plan_chunks, disable=not progress, desc="render", unit="chunk"):
+    for i, sl, c in tqdm(plan_chunks, disable=not progress, desc="render", unit="chunk"):
         o, tab = objs[i], tables[i]
         counts = counts_all[split[i]:split[i + 1]]
-        c = counts[sl]
-        x0, y0 = jittered_positions(tab, counts, gen, sl)
+        x0, y0 = jittered_positions(tab, c, gen, sl)
         m_ray = x0.size
         occ = occluders[i]
         d = o.distance

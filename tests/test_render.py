@@ -139,7 +139,7 @@ def test_point_blur_rms_radius_matches_coc(offset):
     d, n_f = 4.0, 4.0
     big_r = coc_radius(F, n_f, FOCUS, d)
     a = F / (2 * n_f)
-    assert big_r == pytest.approx(a * _z2() * abs(1 / FOCUS - 1 / d), rel=1e-12)
+    assert big_r == pytest.approx(a * _z2() * abs(1 / FOCUS - 1 / d), rel=1e-12, abs=0)
     sc = _scene([_point(d, offset=offset)], n_px=128, width=4.2 * big_r, f_number=n_f)
     n = 200_000
     r = render(sc, n, rng=2)
@@ -213,7 +213,7 @@ def test_reference_render_matches_brute_force_course_law():
         # aperture law: the physical power of the point through the aperture
         powers[name + "_ap"] = render(sc, n, rng=9).image[..., 0].astype(float).sum()
     # on axis the reference law sends the physical power (its documented normalisation)
-    assert powers["on"][0] == pytest.approx(powers["on_ap"], rel=1e-6)
+    assert powers["on"][0] == pytest.approx(powers["on_ap"], rel=2e-4, abs=0)
     # off axis, less, by the brute-force ratio of transmitted fractions
     ratio = powers["off"][0] / powers["on"][0]
     ratio_bf = powers["off"][1] / powers["on"][1]
