@@ -295,7 +295,8 @@ class CostSettings:
         Ray subsets tried (fractions of ``lightfield_rays``).
     lightfield_settings : tuple of (label, ((keyword, value), ...))
         Finder settings tried (keyword arguments of ``search``); the first is the default
-        and its run on all rays is the part's check.
+        and its run on all rays is the part's check. The default runs on every fraction in
+        ``lightfield_fractions``, the others on ``lightfield_other_fractions``.
     run_mitsuba, run_lightfield : bool
         Switch sub-studies off (tests).
     """
@@ -304,9 +305,9 @@ class CostSettings:
     n_pixels: int = 128
     ray_counts: tuple[int, ...] = (10_000, 30_000, 100_000, 300_000, 1_000_000, 3_000_000,
                                    10_000_000, 20_000_000)
-    ref_rays: int = 160_000_000
+    ref_rays: int = 120_000_000
     spps: tuple[int, ...] = (1, 2, 4, 8, 16, 32, 64, 128, 256, 512)
-    ref_spp: int = 4096
+    ref_spp: int = 3072
     edge_distance: float = 4.0
     edge_f_number: float = 4.0
     edge_pixels: int = 64
@@ -320,6 +321,7 @@ class CostSettings:
     resolution_ref_spp: int = 256
     lightfield_rays: int = 7_500_000
     lightfield_fractions: tuple[float, ...] = (0.13, 0.4, 1.0)
+    lightfield_other_fractions: tuple[float, ...] = (1.0,)
     lightfield_settings: tuple[tuple[str, tuple[tuple[str, Any], ...]], ...] = (
         ("default (laplacian)", ()),
         ("gradient measure", (("measure", "gradient"),)),
@@ -332,7 +334,7 @@ class CostSettings:
     @classmethod
     def quick(cls) -> CostSettings:
         """Up to 2e7 rays and 512 spp on 128² px (enough to reach SSIM 0.99), references of
-        1.6e8 rays / 4096 spp: under a minute on 2 cores."""
+        1.2e8 rays / 3072 spp: under a minute on 2 idle cores."""
         return cls()
 
     @classmethod
@@ -347,7 +349,8 @@ class CostSettings:
                    edge_spps=(1, 4, 16, 64, 256, 1024), edge_repeats=6,
                    resolutions=(32, 64, 128, 256, 512), resolution_spp=64,
                    resolution_ref_spp=1024, lightfield_rays=7_500_000,
-                   lightfield_fractions=(0.03, 0.1, 0.3, 1.0))
+                   lightfield_fractions=(0.03, 0.1, 0.3, 1.0),
+                   lightfield_other_fractions=(0.3, 1.0))
 
     @classmethod
     def tiny(cls, **changes: Any) -> CostSettings:
@@ -357,7 +360,9 @@ class CostSettings:
                    edge_ray_counts=(4_000, 16_000, 64_000), edge_spps=(1, 4, 16),
                    edge_repeats=2, time_repeats=1, resolutions=(16, 32), resolution_spp=4,
                    resolution_ref_spp=64, lightfield_rays=300_000,
-                   lightfield_fractions=(0.3, 1.0), run_mitsuba=False, run_lightfield=False)
+                   lightfield_fractions=(0.3, 1.0), lightfield_other_fractions=(1.0,),
+                   lightfield_settings=cls.lightfield_settings[:2],
+                   run_mitsuba=False, run_lightfield=False)
         return replace(base, **changes)
 
 
@@ -654,8 +659,10 @@ def lightfield_sweep(settings: CostSettings, *, seed: int, progress: bool = Fals
     tolerance = min(0.5 * finest_dof, 0.25 * spacing)
     radius = 0.5 * spacing
     rows: list[dict[str, Any]] = []
-    runs = [(label, dict(kw), frac) for label, kw in settings.lightfield_settings
-            for frac in settings.lightfield_fractions]
+    runs = [(label, dict(kw), frac)
+            for i, (label, kw) in enumerate(settings.lightfield_settings)
+            for frac in (settings.lightfield_fractions if i == 0
+                         else settings.lightfield_other_fractions)]
     for label, kw, frac in tqdm(runs, desc="cost light-field finder", disable=not progress,
                                 leave=False):
         n = max(1000, round(frac * len(lf)))

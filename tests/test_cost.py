@@ -178,3 +178,29 @@ def test_cost_part_runner_writes_figures_and_checks(tmp_path, tiny_study, monkey
     assert slope.value == tiny_study.image[0].fit.slope
     assert any("SSIM 0.95" in a for _, a in res.answers)
     res.to_dict()  # JSON-ready
+
+
+def test_lightfield_sweep_rows_are_consistent(tmp_path):
+    from compare.cost import lightfield_sweep
+    from compare.plotting_cost import plot_lightfield
+
+    st = CostSettings.tiny(run_lightfield=True)
+    out = lightfield_sweep(st, seed=5)
+    n_runs = len(st.lightfield_fractions) + (len(st.lightfield_settings) - 1) * len(
+        st.lightfield_other_fractions)
+    assert len(out["rows"]) == n_runs
+    truth = out["truth"]
+    assert out["tolerance"] <= 0.25 * min(np.diff(truth)) + 1e-15
+    for r in out["rows"]:
+        assert r["n_matched"] + r["missed"] == r["n_true"] == len(truth)
+        assert r["n_matched"] + r["extra"] == r["n_found"]
+        assert r["seconds"] > 0
+        if r["meets_tolerance"]:
+            assert r["all_found"] and r["depth_error"] <= out["tolerance"]
+        if r["depth_error"] is not None:
+            assert r["depth_error"] <= out["match_radius"]
+    assert out["check"]["passed"] == any(
+        r["meets_tolerance"] for r in out["rows"]
+        if r["setting"] == st.lightfield_settings[0][0] and r["fraction"] == 1.0)
+    plot_lightfield(out["rows"], out["tolerance"], tmp_path / "lf.png")
+    assert (tmp_path / "lf.png").stat().st_size > 1000
