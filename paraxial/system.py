@@ -390,7 +390,11 @@ class System:
 
     @property
     def effective_focal_length(self) -> float:
-        """Effective focal length ``-1/C`` (m); ``inf`` for an afocal system (``C = 0``)."""
+        """Effective focal length ``-1/C`` (m); ``inf`` for an afocal system (``C = 0``).
+
+        The first-order properties assume the same medium on both sides (``det M = 1``, e.g.
+        air); with ``n_in != n_out`` the front and rear focal lengths differ.
+        """
         c = self._power_term()
         return np.inf if c == 0.0 else -1.0 / c
 
