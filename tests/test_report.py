@@ -212,3 +212,21 @@ def test_effect_groups_understand_plan_dicts_and_lists():
     assert g[0]["warnings"] == ["w"] and ("camera", "thinlens") in g[0]["notes"]
     assert [r["effect"] for r in g[1]["rows"]] == ["defocus", "occlusion"]
     assert g[2]["notes"] == [("value", "odd")]
+
+
+def test_table_files_are_shown_and_kept(tmp_path):
+    inner = make_runner("alpha")
+
+    def run(out_dir, **kw):
+        res = inner(out_dir, **kw)
+        (out_dir / "coc_table.json").write_text(json.dumps(
+            [{"f_number": 2.8, "passed": True, "note": EVIL}, {"f_number": 22.0,
+                                                                "passed": False}]))
+        return res
+
+    build(tmp_path, [PartSpec("alpha", "Alpha", run)])
+    doc = json.loads((tmp_path / "rep" / "metrics.json").read_text())
+    assert doc["parts"]["alpha"]["tables"]["coc_table.json"][1]["f_number"] == 22.0
+    page = (tmp_path / "rep" / "index.html").read_text()
+    assert "coc_table.json" in page and "<script" not in page
+    assert re.search(r"<td[^>]*>22</td>", page)

@@ -85,6 +85,7 @@ class PartEntry:
     reason: str = ""
     wall_seconds: float = 0.0
     missing_figures: list[str] = field(default_factory=list)
+    tables: dict[str, list[dict[str, Any]]] = field(default_factory=dict)
 
 
 @dataclass
@@ -168,7 +169,27 @@ def run_part(spec: PartSpec, stage: Path, *, quick: bool, seed: int,
         rel = _safe_relpath(fig.path)
         if rel is None or not (part_dir / rel).is_file():
             missing.append(str(fig.path))
-    return PartEntry(spec, result, available=True, wall_seconds=wall, missing_figures=missing)
+    return PartEntry(spec, result, available=True, wall_seconds=wall, missing_figures=missing,
+                     tables=_table_files(part_dir))
+
+
+def _table_files(part_dir: Path) -> dict[str, list[dict[str, Any]]]:
+    """Tables a part wrote as ``*table*.json`` files (a list of row mappings) in its directory.
+
+    The report shows them and copies them into metrics.json, so a part can keep a long
+    table (e.g. the CoC validation) out of its metrics and still have it in the report.
+    """
+    tables = {}
+    for path in sorted(part_dir.glob("*table*.json")):
+        try:
+            rows = json.loads(path.read_text())
+        except (OSError, ValueError):
+            continue
+        if isinstance(rows, dict) and isinstance(rows.get("rows"), list):
+            rows = rows["rows"]
+        if isinstance(rows, list) and rows and all(isinstance(r, dict) for r in rows):
+            tables[path.name] = rows
+    return tables
 
 
 def _report_checks(entries: Sequence[PartEntry]) -> list[tuple[str, Check]]:
@@ -194,7 +215,7 @@ def metrics_document(report: Report, *, quick: bool, seed: int) -> dict[str, Any
         "checks": [{"part": key, **_check_dict(c)} for key, c in report.checks],
         "parts": {e.spec.key: {**e.result.to_dict(), "available": e.available,
                                "reason": e.reason, "wall_seconds": e.wall_seconds,
-                               "missing_figures": e.missing_figures}
+                               "missing_figures": e.missing_figures, "tables": e.tables}
                   for e in report.parts},
         "environment": report.environment,
     })

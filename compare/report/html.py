@@ -200,6 +200,7 @@ def build_context(report: Report, doc: Mapping[str, Any]) -> dict[str, Any]:
             "n_passed": sum(bool(c["passed"]) for c in d["checks"]),
             "figures": figures, "answers": [(str(q), str(a)) for q, a in d["answers"]],
             "metrics": metric_blocks(d["metrics"]),
+            "tables": metric_blocks(d.get("tables", {}))["tables"],
         })
         effects += effect_groups(e.spec.key, d["effects"])
     env = doc["environment"]
