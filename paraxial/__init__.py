@@ -13,27 +13,45 @@ Examples
 """
 
 from .bundle import RayBundle
+from .dof import (
+    DofLimits,
+    FNumberChoice,
+    coc_radius,
+    dof_limits,
+    f_number_for,
+    traced_coc_radius,
+)
 from .elements import Aperture, free_space, interface, mirror, thick_lens, thin_lens
 from .imaging import (
+    Conjugates,
     ImagingSolution,
     image_distance,
     imaging_system,
     is_real,
     is_upright,
     magnification,
+    solve_conjugates,
 )
 from .scene import Picture, Scene, Sensor, ThinLens
-from .system import System, propagate
+from .special_rays import SpecialRays, special_rays
+from .system import System, matrix_product, propagate
 
 __all__ = [
     "Aperture",
+    "Conjugates",
+    "DofLimits",
+    "FNumberChoice",
     "ImagingSolution",
     "Picture",
     "RayBundle",
     "Scene",
     "Sensor",
+    "SpecialRays",
     "System",
     "ThinLens",
+    "coc_radius",
+    "dof_limits",
+    "f_number_for",
     "free_space",
     "image_distance",
     "imaging_system",
@@ -41,10 +59,14 @@ __all__ = [
     "is_real",
     "is_upright",
     "magnification",
+    "matrix_product",
     "mirror",
     "propagate",
+    "solve_conjugates",
+    "special_rays",
     "thick_lens",
     "thin_lens",
+    "traced_coc_radius",
 ]
 
 __version__ = "0.1.0"
