@@ -109,6 +109,9 @@ def collect_environment(*, seed: int, quick: bool, total_seconds: float | None =
         "date_utc": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
         "mode": "quick" if quick else "full",
         "seed": int(seed),
+        "seeds": {key: int(seed) for key in (part_seconds or {})},
+        "seed_note": "every part receives the master seed and derives its own random streams "
+                     "from it; the same seed reproduces every number except timings",
         "total_seconds": total_seconds,
         "part_seconds": dict(part_seconds or {}),
         "versions": package_versions(),

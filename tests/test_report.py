@@ -230,3 +230,18 @@ def test_table_files_are_shown_and_kept(tmp_path):
     page = (tmp_path / "rep" / "index.html").read_text()
     assert "coc_table.json" in page and "<script" not in page
     assert re.search(r"<td[^>]*>22</td>", page)
+
+
+def test_environment_record():
+    import numpy
+
+    from compare.environment import collect_environment
+
+    env = collect_environment(seed=5, quick=False, total_seconds=1.5,
+                              part_seconds={"a": 1.0}, variant={"name": "x", "reason": "y",
+                                                                "skipped": {}})
+    assert env["versions"]["numpy"] == numpy.__version__
+    assert env["mode"] == "full" and env["seed"] == 5 and env["seeds"] == {"a": 5}
+    assert env["cpu"]["usable_cpus"] >= 1 and env["total_seconds"] == 1.5
+    assert env["git"] is None or re.fullmatch(r"[0-9a-f]{40}", env["git"]["commit"])
+    json.dumps(env)
