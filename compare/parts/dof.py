@@ -390,8 +390,8 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool) -> PartResult:
         edge_r.append(fit.radius)
         edge_err.append(fit.uncertainty)
         edge_z.append((fit.radius - r_n) / fit.uncertainty if fit.uncertainty > 0 else math.inf)
-    if out is not None:
-        res.effects.append(_effects_record(out, "point source at 4 m (blur measurement)"))
+    res.effects.append(_effects_record(out, "point source at 4 m (blur measurement)"))
+    res.effects.append(_effects_record(ko, "knife edge at 4 m (blur measurement)"))
     zmax = float(np.max(np.abs(meas_z)))
     checks.append(Check("measured_point_R_vs_closed_form",
                         f"√2·rms radius of a rendered point source at 4 m ({cfg.psf_rays:,} rays,"
@@ -424,7 +424,12 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool) -> PartResult:
     lim_small = dof_limits(F, n_small, S, c)
     lim_large = dof_limits(F, n_large, S, c)
     k_n1 = float(coc_radius(F, 1.0, S, D_FAR))
-    n_diff = math.sqrt(k_n1 / (1.22 * WAVELENGTH))  # geometric blur = Airy radius
+    # diffraction: Airy radius 1.22·λ·N_w with the working f-number N_w = z2/(2a) = N·z2/f
+    # (the sensor is z2, not f, behind the lens); it equals the geometric blur K/N at
+    # N = √(K·f / (1.22·λ·z2))
+    z2_scene = dof_scene(n_small, n_pixels=16, texture_pixels=16).sensor_distance
+    airy_per_n = 1.22 * WAVELENGTH * z2_scene / F
+    n_diff = math.sqrt(k_n1 / airy_per_n)
     best_blur = k_n1 / n_diff
     metrics["c_m"] = c
     metrics["c_px"] = 1.0
@@ -437,7 +442,7 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool) -> PartResult:
                             "hyperfocal_m": lim_small.hyperfocal}
     metrics["dof_large"] = {"near_m": lim_large.near, "far_m": lim_large.far,
                             "hyperfocal_m": lim_large.hyperfocal}
-    metrics["airy_radius_at_large_m"] = 1.22 * WAVELENGTH * n_large
+    metrics["airy_radius_at_large_m"] = airy_per_n * n_large
     metrics["f_number_diffraction_balance"] = n_diff
     r_globe_small = float(coc_radius(F, n_small, S, D_FAR))
     r_globe_large = float(coc_radius(F, n_large, S, D_FAR))
@@ -723,6 +728,7 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool) -> PartResult:
         meas=(meas_n, meas_r, meas_err), edge=(edge_n, edge_r, edge_err), c=c, n_px=n_px,
         choice=choice, in_range=in_range, n_small=n_small, n_large=n_large,
         lim_small=lim_small, lim_large=lim_large, n_diff=n_diff, best_blur=best_blur,
+        airy_large=airy_per_n * n_large,
         sharp=sharp, ratio_turkey=ratio_turkey, ratio_globe=ratio_globe, laws=law_rows,
         globe_rel=globe_rel, bright=bright, more=more, n_law=n_law, r_law=r_law,
         off_axis=metrics["off_axis_point"]))
@@ -832,10 +838,11 @@ def _answers(**v: Any) -> list[tuple[str, str]]:
         f"c = one sensor pixel, {c * 1e6:.1f} µm (25 mm / {n_px} px), as a radius. A blur "
         "disk smaller than a pixel cannot be told from a point in the recorded image, while a "
         "larger one visibly spreads light into neighbouring pixels. A tighter c is not "
-        f"physical here: diffraction (Airy radius 1.22·λ·N at λ = 550 nm) equals the "
+        f"physical here: diffraction (Airy radius 1.22·λ·N_w, working f-number N_w = N·z2/f, "
+        f"λ = 550 nm; not modelled by either engine) equals the "
         f"geometric blur of the globe at f/{v['n_diff']:.0f}, where both are "
         f"{v['best_blur'] * 1e6:.0f} µm = {v['best_blur'] / c:.2f} px, so no f-number gets the "
-        "globe much sharper than ~0.6 px."))
+        f"globe much sharper than ~{v['best_blur'] / c:.1f} px."))
     out.append((
         "What does depth of field mean here, and which f-numbers give a small and a large one?",
         f"The depth of field is the range of distances imaged with R ≤ c. Wide open at "
@@ -845,8 +852,9 @@ def _answers(**v: Any) -> list[tuple[str, str]]:
         f"the globe within c is N = {choice.exact:.2f} (exact), the stop f/{n_large:g}; its "
         f"depth of field is {dof_large_text}, which contains both 2 m and 4 m. Within the "
         f"f/1.4–f/22 range that would be {within}. At f/{n_large:g} the Airy radius is "
-        f"{1.22 * WAVELENGTH * n_large * 1e6:.0f} µm = {1.22 * WAVELENGTH * n_large / c:.2f} px,"
-        f" still below c, and the image is {(n_large / n_small) ** 2:.0f}× darker than at "
+        f"{v['airy_large'] * 1e6:.0f} µm = {v['airy_large'] / c:.2f} px, still below c (and "
+        "below the effect plan's 0.5 px threshold for modelling diffraction), and the image "
+        f"is {(n_large / n_small) ** 2:.0f}× darker than at "
         f"f/{n_small:g} (irradiance ∝ 1/N²)."))
     sharp = v["sharp"]
     rt, rg = v["ratio_turkey"], v["ratio_globe"]
