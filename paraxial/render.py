@@ -327,6 +327,12 @@ def render(scene: Scene, n_rays: int, *, rng: RandomLike, law: str = "aperture",
         effects = plan(scene, law=law, max_angle=max_angle)
     elif not isinstance(effects, EffectPlan):
         raise TypeError(f"effects must be an EffectPlan, got {type(effects).__name__}")
+    elif effects.law != law or effects.settings.get("max_angle") != (
+            None if max_angle is None else float(max_angle)):
+        raise ValueError(
+            f"effects was planned for law={effects.law!r}, max_angle="
+            f"{effects.settings.get('max_angle')!r}, but render got law={law!r}, "
+            f"max_angle={max_angle!r}; plan with the same law and max_angle")
     gen = as_generator(rng)
 
     lens, sensor = scene.lens, scene.sensor

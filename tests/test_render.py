@@ -278,6 +278,8 @@ def test_bad_inputs():
         render(sc, 10, rng=0, law="pinhole")
     with pytest.raises(TypeError, match="effects"):
         render(sc, 10, rng=0, effects={"defocus": False})
+    with pytest.raises(ValueError, match="planned for law='aperture'"):
+        render(sc, 10, rng=0, law="uniform", effects=plan(sc))
     with pytest.raises(TypeError, match="scene"):
         render("scene", 10, rng=0)
     dark = _scene([Picture(np.zeros((2, 2, 4), dtype=np.float32), 0.1, 2.0)])
