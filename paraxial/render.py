@@ -393,7 +393,6 @@ def render(scene: Scene, n_rays: int, *, rng: RandomLike, law: str = "aperture",
 
     for i, sl, c in tqdm(plan_chunks, disable=not progress, desc="render", unit="chunk"):
         o, tab = objs[i], tables[i]
-        counts = counts_all[split[i]:split[i + 1]]
         x0, y0 = jittered_positions(tab, c, gen, sl)
         m_ray = x0.size
         occ = occluders[i]
