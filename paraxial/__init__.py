@@ -2,6 +2,9 @@
 
 SI units throughout (metres, radians, seconds). This package never imports Mitsuba.
 
+``paraxial.render`` and ``paraxial.plan`` are the functions; their modules stay importable as
+``from paraxial.render import RenderResult`` and ``from paraxial.plan import footprint_overlaps``.
+
 Examples
 --------
 >>> import paraxial as px
@@ -32,6 +35,11 @@ from .imaging import (
     magnification,
     solve_conjugates,
 )
+from .plan import Effect, EffectPlan
+from .plan import plan as plan
+from .rays import img2rays, rays2img, to_display_uint8
+from .render import RenderResult
+from .render import render as render
 from .scene import Picture, Scene, Sensor, ThinLens
 from .special_rays import SpecialRays, special_rays
 from .system import System, matrix_product, propagate
@@ -40,10 +48,13 @@ __all__ = [
     "Aperture",
     "Conjugates",
     "DofLimits",
+    "Effect",
+    "EffectPlan",
     "FNumberChoice",
     "ImagingSolution",
     "Picture",
     "RayBundle",
+    "RenderResult",
     "Scene",
     "Sensor",
     "SpecialRays",
@@ -55,17 +66,22 @@ __all__ = [
     "free_space",
     "image_distance",
     "imaging_system",
+    "img2rays",
     "interface",
     "is_real",
     "is_upright",
     "magnification",
     "matrix_product",
     "mirror",
+    "plan",
     "propagate",
+    "rays2img",
+    "render",
     "solve_conjugates",
     "special_rays",
     "thick_lens",
     "thin_lens",
+    "to_display_uint8",
     "traced_coc_radius",
 ]
 
