@@ -676,8 +676,8 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool) -> PartResult:
     plot_image_panels(out_dir / fig_law, [
         ImagePanel(up_ap, ext_small, f"f/{n_law:g}, aperture law (uniform disk)"),
         ImagePanel(up_ref, ext_small, f"f/{n_law:g}, reference angle law")],
-        suptitle=f"Same scene, {cfg.scene_rays:,} rays each, two angle laws (upright, each "
-                 "display-scaled)")
+        suptitle=f"Same scene, {cfg.scene_rays:,} rays each, two angle laws\n(upright; one "
+                 "display scale for both, in the same physical units)", shared_scale=True)
     g_ap, g_ref = globe_rel["aperture"], globe_rel["reference"]
     sig = 2 * math.hypot(g_ref[1], g_ap[1])
     if max(g_ref[0], g_ap[0]) < 0.1:

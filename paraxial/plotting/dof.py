@@ -159,15 +159,26 @@ def plot_coc_vs_f_number(path: str | os.PathLike[str], *, n_curve: ArrayLike,
 
 def plot_image_panels(path: str | os.PathLike[str], panels: Sequence[ImagePanel], *,
                       suptitle: str = "", ncols: int | None = None,
-                      panel_size: float = 4.2) -> Path:
-    """Upright images side by side, axes in metres on the sensor."""
+                      panel_size: float = 4.2, shared_scale: bool = False) -> Path:
+    """Upright images side by side, axes in metres on the sensor.
+
+    With ``shared_scale`` every panel uses the first panel's white point (for images in the
+    same physical units, so brightness differences stay visible); otherwise each its own.
+    """
+    white = None
+    if shared_scale and panels:
+        first = np.asarray(panels[0].image, dtype=np.float64)
+        white = float(np.percentile(first, panels[0].percentile))
     n = len(panels)
     ncols = ncols or n
     nrows = int(np.ceil(n / ncols))
     fig = new_figure(figsize=(panel_size * ncols, panel_size * nrows + 0.5))
     for k, p in enumerate(panels):
         ax = fig.add_subplot(nrows, ncols, k + 1)
-        img = display_scale(p.image, p.percentile)
+        if white is not None and white > 0:
+            img = np.clip(np.asarray(p.image, dtype=np.float64) / white, 0.0, 1.0)
+        else:
+            img = display_scale(p.image, p.percentile)
         ax.imshow(img, extent=tuple(v * p.scale for v in p.extent), origin="upper",
                   interpolation="nearest", cmap="gray" if img.ndim == 2 else None)
         ax.set_title(p.title)
