@@ -26,6 +26,7 @@ How it works (every choice below is derived from the data; there is no tuned thr
 
 from __future__ import annotations
 
+import itertools
 import time
 from dataclasses import dataclass, field
 from typing import Any
@@ -49,7 +50,7 @@ ALPHA = 0.01
 #: each and so resolve less depth but see fainter pictures. A surveys, B detects, C refines.
 #: The floor on the pixel count keeps a smooth ray envelope (no picture) below the noise.
 LEVELS: tuple[tuple[str, int, int, int], ...] = (
-    ("A", 200_000, 400, 32), ("B", 2_000_000, 800, 40), ("C", 3_000_000, 300, 48))
+    ("A", 300_000, 400, 32), ("B", 2_000_000, 800, 40), ("C", 3_000_000, 300, 48))
 #: Screening false-alarm probability at the survey level (misses are costly, extra regions cheap).
 ALPHA_SURVEY = 0.2
 
@@ -135,15 +136,18 @@ class FoundImage:
     score : float
         Focus score at ``distance`` at the refinement level.
     prominence : float
-        Height of its peak above the higher neighbouring base, at the detection level.
+        Height of its focus peak above the higher neighbouring dip (at ``level``).
     noise : float
-        Standard deviation of that prominence from shot noise (same level and units).
+        Shot-noise standard deviation of that prominence (same level and units).
     image : ndarray or None
         ``(n, n, 3)`` float32 linear colour render at ``distance`` (``None`` if not rendered).
     extent : (float, float, float, float)
         ``(x_min, x_max, y_min, y_max)`` of ``image`` (m).
     depth_of_field : float
         Depth of field (m) of the refinement level: the scale of ``distance``'s accuracy.
+    level : str
+        The level (``"B"`` or ``"C"``) at which ``prominence`` and ``noise`` were measured:
+        whichever showed the peak more significantly.
     """
 
     distance: float
@@ -153,6 +157,7 @@ class FoundImage:
     image: NDArray[np.float32] | None
     extent: tuple[float, float, float, float]
     depth_of_field: float
+    level: str = "C"
 
     @property
     def significance(self) -> float:
@@ -163,7 +168,8 @@ class FoundImage:
         """JSON-ready summary (without the image)."""
         return {"distance": self.distance, "score": self.score, "prominence": self.prominence,
                 "noise": self.noise, "significance": self.significance,
-                "depth_of_field": self.depth_of_field, "extent": list(self.extent)}
+                "depth_of_field": self.depth_of_field, "level": self.level,
+                "extent": list(self.extent)}
 
 
 @dataclass(frozen=True)
@@ -352,7 +358,7 @@ def _significant(d: NDArray, score: NDArray, sigma: NDArray, k: float) -> list[d
             shift = float(np.clip(shift, -0.5, 0.5))
             step = float(d[p + 1] - d[p])
             out.append({"index": int(p), "distance": float(d[p] + shift * step),
-                        "prominence": prom, "noise": noise,
+                        "prominence": prom, "noise": noise, "left_base": lb, "right_base": rb,
                         "support": _support(d, score, p, prom),
                         "width": float(np.subtract(*_support(d, score, p, prom, 0.5)[::-1]))})
     return out
@@ -375,41 +381,93 @@ def _bonferroni_k(alpha: float, m: int) -> float:
     return float(norm.isf(alpha / max(m, 1)))
 
 
-def _refine(rays: RayBundle, d0: float, level: Level, window: Window, measure,
-            bar) -> tuple[float, float, int]:
-    """Three-point parabola around ``d0`` in steps of ``level.step``; returns (d, score, n)."""
-    h = level.step
+def _evaluate(rays: RayBundle, d: float, window: Window, n: int, measure,
+              model) -> tuple[float, float]:
+    """Score and model noise (NaN without a model) of one refocus."""
+    c = _counts(rays, d, window, n)
+    return measure(c), (model(c) if model is not None else float("nan"))
+
+
+def _refine(f, d0: float, h: float) -> tuple[float, float, float]:
+    """Three-point parabola around ``d0`` in steps of ``h``, walking uphill if needed.
+
+    ``f(d) -> (score, sd)``. Returns the vertex distance, the vertex score and the noise of
+    the central evaluation.
+    """
     centre = d0
-    n_eval = 0
-    cache: dict[float, float] = {}
-
-    def f(d: float) -> float:
-        nonlocal n_eval
-        key = round(d / h, 6)
-        if key not in cache:
-            cache[key] = _score(rays, d, window, level.n_pixels, measure)
-            n_eval += 1
-            bar.update(1)
-        return cache[key]
-
     for _ in range(6):
-        ym, y0, yp = f(centre - h), f(centre), f(centre + h)
+        (ym, _), (y0, s0), (yp, _) = f(centre - h), f(centre), f(centre + h)
         if y0 >= ym and y0 >= yp:
             den = ym - 2 * y0 + yp
             shift = 0.5 * (ym - yp) / den if den < 0 else 0.0
             d_hat = centre + float(np.clip(shift, -0.5, 0.5)) * h
             s_hat = y0 - 0.125 * (ym - yp) ** 2 / den if den < 0 else y0
-            return d_hat, float(s_hat), n_eval
+            return d_hat, float(s_hat), s0
         centre = centre + h if yp > ym else centre - h
-    return centre, f(centre), n_eval
+    y0, s0 = f(centre)
+    return centre, y0, s0
 
 
-def _regions(peaks: list[dict[str, float]], pad: float, lo: float,
-             hi: float) -> list[tuple[float, float]]:
-    spans = sorted((max(lo, p["support"][0] - pad), min(hi, p["support"][1] + pad))
-                   for p in peaks)
+def _verify(cands: list[dict[str, Any]], k: float) -> list[dict[str, Any]]:
+    """Keep the candidates significant at level B or at level C.
+
+    Each candidate carries its level-B significance ``z_b`` and, measured at level C, the
+    refined peak ``score``/``sd`` and its neighbouring dips ``left``/``right`` as
+    ``(score, sd)``. Its level-C prominence is the peak's height above the higher dip. A
+    candidate is kept when either level puts it more than ``k`` σ above its base (``k`` is
+    Bonferroni-corrected for both tests). The weakest failing candidate is dropped first;
+    its two dips merge into the lower one, which becomes the shared dip of its neighbours (as
+    the prominence of the remaining peaks then demands), and the test repeats.
+    """
+    alive = sorted(cands, key=lambda c: c["distance"])
+    while alive:
+        z = []
+        for c in alive:
+            base = c["left"] if c["left"][0] >= c["right"][0] else c["right"]
+            prom = c["score"] - base[0]
+            noise = float(np.hypot(c["sd"], base[1]))
+            c["prominence_c"], c["noise_c"] = prom, noise
+            c["z_c"] = prom / noise if noise > 0 else np.inf
+            z.append(max(c["z_c"], c["z_b"]))
+        worst = int(np.argmin(z))
+        if z[worst] > k:
+            break
+        gone = alive.pop(worst)
+        lower = gone["left"] if gone["left"][0] <= gone["right"][0] else gone["right"]
+        if 1 <= worst < len(alive):                # it had a neighbour on each side
+            left_n, right_n = alive[worst - 1], alive[worst]
+            if left_n["region"] == gone["region"] == right_n["region"]:
+                left_n["right"] = right_n["left"] = lower
+    return alive
+
+
+def _active_regions(d: NDArray, score: NDArray, sigma: NDArray, k: float, pad: float,
+                    peaks: list[dict[str, float]]) -> list[tuple[float, float]]:
+    """Stretches of ``d`` where the survey curve stands above its baseline, padded, merged.
+
+    The baseline is the median of the curve (most of a wide range is far from any picture).
+    A sample is active when it exceeds the baseline by ``k·σ``; pictures too faint or too
+    close together to make separate peaks at the survey level still raise the curve there.
+    Each run of active samples and each significant peak's support is widened by ``pad`` on
+    both sides; overlapping stretches are merged.
+    """
+    base = float(np.median(score))
+    active = score - base > k * sigma
+    spans: list[tuple[float, float]] = []
+    i = 0
+    while i < d.size:
+        if active[i]:
+            j = i
+            while j + 1 < d.size and active[j + 1]:
+                j += 1
+            spans.append((float(d[i]), float(d[j])))
+            i = j + 1
+        else:
+            i += 1
+    spans.extend(p["support"] for p in peaks)
+    lo, hi = float(d[0]), float(d[-1])
     merged: list[list[float]] = []
-    for a, b in spans:
+    for a, b in sorted((max(lo, a - pad), min(hi, b + pad)) for a, b in spans):
         if merged and a <= merged[-1][1]:
             merged[-1][1] = max(merged[-1][1], b)
         else:
@@ -477,7 +535,7 @@ def search(lf: LightField | RayBundle, *, measure: str = "laplacian", alpha: flo
         cand = _significant(ds_a, mean_a, sig_a, k_a)
         seconds["survey"] = time.perf_counter() - t0
         # ---- level B: detection inside the candidate regions
-        regions = _regions(cand, la.depth_of_field / 2, lo, hi)
+        regions = _active_regions(ds_a, mean_a, sig_a, k_a, la.depth_of_field, cand)
         grids = [np.arange(a, b_ + lb.step / 2, lb.step) for a, b_ in regions]
         m_b = int(sum(g.size for g in grids))
         bar.total = bar.n + m_b + 8 * len(regions)
@@ -487,32 +545,67 @@ def search(lf: LightField | RayBundle, *, measure: str = "laplacian", alpha: flo
         for g in grids:
             raw.append((g, *_sweep_split(halves_b, g, win, lb.n_pixels, fm, model, bar)))
             n_ref += g.size
-        thresholds["B"] = k_b = _bonferroni_k(alpha, max(m_b, 1))
+        # candidates: peaks of the B curves at the lenient screening threshold; the final
+        # test (false-alarm rate alpha over all m_b samples) is made at level C, where the
+        # pixels are finer and more rays are used, so neighbouring peaks separate better.
+        thresholds["B"] = k_screen = _bonferroni_k(ALPHA_SURVEY, max(m_b, 1))
+        thresholds["C"] = k_final = _bonferroni_k(alpha, 2 * max(m_b, 1))
         floor_b = _robust_sigma([r[2] for r in raw])
-        detected: list[dict[str, float]] = []
-        for g, mean, delta, sd in raw:
+        rays_c = b if lc.n_rays >= len(b) else _strided(b, lc.n_rays)
+        cache: dict[float, tuple[float, float]] = {}
+
+        def at_c(d: float) -> tuple[float, float]:
+            nonlocal n_ref
+            key = round(d / lc.step, 4)
+            if key not in cache:
+                cache[key] = _evaluate(rays_c, d, win, lc.n_pixels, fm, model)
+                n_ref += 1
+                bar.update(1)
+            return cache[key]
+
+        cands: list[dict[str, Any]] = []
+        for r_i, (g, mean, delta, sd) in enumerate(raw):
             sig = _noise(delta, sd, floor_b)
             curves.append(FocusCurve("B", g, mean, sig, lb.n_pixels, 2 * len(halves_b[0]),
                                      lb.depth_of_field))
-            if g.size >= 3:
-                detected.extend(_significant(g, mean, sig, k_b))
+            if g.size < 3:
+                continue
+            peaks = sorted(_significant(g, mean, sig, k_screen if model else k_final),
+                           key=lambda q: q["index"])
+            # dips between neighbouring candidates: the lowest B sample between them
+            dips = [g[peaks[0]["left_base"]]] if peaks else []
+            for p1, p2 in itertools.pairwise(peaks):
+                j = p1["index"] + int(np.argmin(mean[p1["index"]:p2["index"] + 1]))
+                dips.append(g[j])
+            if peaks:
+                dips.append(g[peaks[-1]["right_base"]])
+            for i, p in enumerate(peaks):
+                p.update(region=r_i, dip_left=float(dips[i]), dip_right=float(dips[i + 1]),
+                         z_b=p["prominence"] / p["noise"] if p["noise"] > 0 else np.inf)
+                cands.append(p)
         seconds["detect"] = time.perf_counter() - t0 - seconds["survey"]
-        # ---- level C: refine each detected peak at full resolution
+        # ---- level C: refine every candidate, measure its dips, keep the significant ones
         t1 = time.perf_counter()
-        rays_c = b if lc.n_rays >= len(b) else _strided(b, lc.n_rays)
-        refined = []
-        for p in sorted(detected, key=lambda q: q["distance"]):
-            d_hat, s_hat, n_eval = _refine(rays_c, p["distance"], lc, win, fm, bar)
-            n_ref += n_eval
-            refined.append((d_hat, s_hat, p))
+        bar.total = bar.n + 5 * len(cands) + 1
+        bar.refresh()
+        for c in cands:
+            c["distance"], c["score"], c["sd"] = _refine(at_c, c["distance"], lc.step)
+            c["left"], c["right"] = at_c(c["dip_left"]), at_c(c["dip_right"])
+        if model is not None:
+            kept = _verify(cands, k_final)
+        else:                                   # no noise model at C: the B test decides
+            kept = sorted(cands, key=lambda q: q["distance"])
         seconds["refine"] = time.perf_counter() - t1
         t2 = time.perf_counter()
         found = []
-        for d_hat, s_hat, p in refined:
-            img = (refocus(b, d_hat, win.width, lc.n_pixels, color=True,
+        for c in kept:
+            img = (refocus(b, c["distance"], win.width, lc.n_pixels, color=True,
                            center=(win.center_x, win.center_y)) if render else None)
-            found.append(FoundImage(d_hat, s_hat, p["prominence"], p["noise"], img,
-                                    win.extent, lc.depth_of_field))
+            level = "C" if c.get("z_c", -np.inf) >= c["z_b"] else "B"
+            prom, noise = ((c["prominence_c"], c["noise_c"]) if level == "C"
+                           else (c["prominence"], c["noise"]))
+            found.append(FoundImage(c["distance"], c["score"], prom, noise, img, win.extent,
+                                    lc.depth_of_field, level))
         seconds["render"] = time.perf_counter() - t2
     seconds["search"] = seconds["survey"] + seconds["detect"] + seconds["refine"]
     seconds["total"] = time.perf_counter() - t0
