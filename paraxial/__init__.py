@@ -41,6 +41,7 @@ from .rays import img2rays, rays2img, to_display_uint8
 from .render import RenderResult
 from .render import render as render
 from .scene import Picture, Scene, Sensor, ThinLens
+from .scenes import dof_scene, footprint, glyph_scene, knife_edge, point_source
 from .special_rays import SpecialRays, special_rays
 from .system import System, matrix_product, propagate
 
@@ -62,18 +63,23 @@ __all__ = [
     "ThinLens",
     "coc_radius",
     "dof_limits",
+    "dof_scene",
     "f_number_for",
+    "footprint",
     "free_space",
+    "glyph_scene",
     "image_distance",
     "imaging_system",
     "img2rays",
     "interface",
     "is_real",
     "is_upright",
+    "knife_edge",
     "magnification",
     "matrix_product",
     "mirror",
     "plan",
+    "point_source",
     "propagate",
     "rays2img",
     "render",
