@@ -81,10 +81,10 @@ class SuiteSettings:
         return asdict(self)
 
 
-#: ``--quick``: 5 stops × 4 distances on 64² px at 256 spp / 4 M rays; the DOF scene on
-#: 128² px at 1024 spp / 16 M rays.
+#: ``--quick``: 5 stops × 4 distances on 64² px at 512 spp / 8 M rays (fit σ ≤ ~0.4 of the
+#: tolerance); the DOF scene on 128² px at 1024 spp / 16 M rays.
 QUICK = SuiteSettings("quick", (1.4, 2.8, 5.6, 11.0, 22.0), (1.5, 1.8, 2.5, 4.0),
-                      edge_pixels=64, edge_spp=256, edge_rays=4_000_000,
+                      edge_pixels=64, edge_spp=512, edge_rays=8_000_000,
                       dof_f_numbers=(2.8, 22.0), dof_pixels=128, dof_spp=1024,
                       dof_rays=16_000_000, dof_texture=256)
 #: ``--full``: all 9 stops × 6 distances on 128² px at 1024 spp / 32 M rays; the DOF scene
@@ -224,8 +224,9 @@ def _judge(measured: float, predicted: float, tol: float, resolvable: bool) -> b
 
 def coc_validation(f_numbers: Sequence[float] = QUICK.f_numbers,
                    distances: Sequence[float] = QUICK.distances, *,
-                   f: float = 0.2, focus_distance: float = 2.0, n_pixels: int = 64,
-                   spp: int = 256, n_rays: int = 4_000_000, seed: int = 0,
+                   f: float = 0.2, focus_distance: float = 2.0,
+                   n_pixels: int = QUICK.edge_pixels, spp: int = QUICK.edge_spp,
+                   n_rays: int = QUICK.edge_rays, seed: int = 0,
                    variant: str | None = None, progress: bool = False) -> CocTable:
     """Blur radius predicted vs measured in both engines, over f-numbers and distances.
 
@@ -421,8 +422,9 @@ class DofComparison:
         }
 
 
-def dof_comparison(f_numbers: Sequence[float] = QUICK.dof_f_numbers, *, n_pixels: int = 128,
-                   spp: int = 1024, n_rays: int = 16_000_000, texture_pixels: int = 256,
+def dof_comparison(f_numbers: Sequence[float] = QUICK.dof_f_numbers, *,
+                   n_pixels: int = QUICK.dof_pixels, spp: int = QUICK.dof_spp,
+                   n_rays: int = QUICK.dof_rays, texture_pixels: int = QUICK.dof_texture,
                    seed: int = 0, variant: str | None = None, progress: bool = False
                    ) -> list[DofComparison]:
     """Render the DOF scene at each f-number with both engines and compare.
