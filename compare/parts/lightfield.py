@@ -1,0 +1,273 @@
+"""Part 4 — light fields: refocusing after capture and the hidden-image finder.
+
+What it does, in order:
+
+1. Loads a light-field file (MAT v5/v7/v7.3 or ``.npz``), or — without one — builds the
+   embedded synthetic light field: 7.5 M rays from four scikit-image pictures ~3 mm apart in
+   depth (:func:`paraxial.lightfield.default_lightfield`), whose truth is then known.
+2. Runs the coarse-to-fine finder (:func:`paraxial.lightfield.search`) and renders each found
+   picture sharp in colour; renders the raw, unfocused image at the recording plane.
+3. Checks (embedded light field only): the number found equals the truth, every depth error
+   is below a quarter of the finder's depth of field, and a pure-noise light field of 2 M rays
+   gives nothing. With ``quick=False`` it also times the naive 200-step, 200² px sweep over
+   the same range and checks the speed ratio (≥ 15×) and that the finder is at least as
+   accurate.
+4. Answers the part's questions from these numbers.
+
+Both modes use the full 7.5 M rays (generating them takes a few seconds); ``quick`` only
+skips the naive baseline, which takes ~40 s on 2 cores.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from compare.parts import Check, Figure, PartResult, _jsonable
+from paraxial.atomic import write_text
+from paraxial.lightfield import (
+    default_lightfield,
+    laplacian_energy,
+    load,
+    naive_sweep,
+    noise_lightfield,
+    refocus,
+    search,
+)
+from paraxial.lightfield.refocus import refocused_images
+from paraxial.lightfield.synth import DEFAULT_N_RAYS, DEFAULT_PICTURES
+from paraxial.plotting.lightfield import (
+    CurvePanel,
+    ImageTile,
+    plot_focus_curves,
+    plot_images,
+)
+
+KEY = "lightfield"
+TITLE = "Part 4 — Light fields: refocusing and the hidden-image finder"
+#: Depth errors must stay below this fraction of the finder's finest depth of field.
+DEPTH_TOLERANCE = 0.25
+SPEED_TARGET = 15.0
+NOISE_RAYS = 2_000_000
+MM = 1e3
+
+
+def _match(found: list[float], truth: list[float]) -> list[float]:
+    """|error| of each true depth against the nearest found one (NaN if nothing found)."""
+    if not found:
+        return [float("nan")] * len(truth)
+    return [min(abs(f - t) for f in found) for t in truth]
+
+
+def _raw_window(lf) -> tuple[float, float, float]:
+    """Centre and side (m) of a square holding 99 % of the rays at the recording plane."""
+    x = lf.rays.x[:: max(1, len(lf) // 200_000)].astype(np.float64)
+    y = lf.rays.y[:: max(1, len(lf) // 200_000)].astype(np.float64)
+    qx, qy = np.percentile(x, [0.5, 99.5]), np.percentile(y, [0.5, 99.5])
+    return float(qx.mean()), float(qy.mean()), 1.04 * float(max(np.ptp(qx), np.ptp(qy)))
+
+
+def run(out_dir: Path, *, quick: bool, seed: int, progress: bool,
+        path: str | Path | None = None) -> PartResult:
+    """Run Part 4 into ``out_dir`` (see the module notes); ``path`` is an optional file."""
+    t_start = time.perf_counter()
+    out_dir = Path(out_dir)
+    result = PartResult(KEY, TITLE)
+    m = result.metrics
+
+    # ---- 1. the light field
+    t0 = time.perf_counter()
+    truth = None
+    if path is not None:
+        lf = load(path)
+        source = f"file {path} ({lf.file_format}, layout {lf.layout})"
+    else:
+        lf, truth = default_lightfield(DEFAULT_N_RAYS, seed=seed)
+        source = (f"embedded synthetic light field (seed {seed}): "
+                  f"{', '.join(DEFAULT_PICTURES)} from scikit-image")
+    t_load = time.perf_counter() - t0
+    m.update(source=source, n_rays=len(lf), n_dropped=lf.n_dropped, has_color=lf.has_color,
+             load_or_generate_seconds=t_load)
+
+    # ---- 2. search, renders
+    res = search(lf, render=True, progress=progress)
+    plan = res.plan
+    la, lb, lc = plan.levels
+    win = plan.window
+    found = list(res.found)
+    m.update(search=res.to_dict(), n_found=len(found))
+
+    # raw (unfocused) image at the recording plane
+    cx, cy, w_raw = _raw_window(lf)
+    raw = refocus(lf, 0.0, w_raw, lc.n_pixels, center=(cx, cy))
+    (raw_grey,) = refocused_images(lf.rays, 0.0, win, lc.n_pixels)
+    raw_score = laplacian_energy(raw_grey)
+    m["raw_image_score"] = raw_score
+
+    # ---- 3. figures
+    curves_a = [c for c in res.curves if c.level == "A"]
+    curves_b = [c for c in res.curves if c.level == "B"]
+    survey = CurvePanel(curves_a[0].distance, curves_a[0].score, curves_a[0].noise,
+                        f"survey: {la.n_pixels}² px, {la.n_rays:,} rays")
+    detail = [CurvePanel(c.distance, c.score, c.noise,
+                         f"detection: {lb.n_pixels}² px, {lb.n_rays:,} rays") for c in curves_b]
+    marks = [(f.distance, f"{f.distance * MM:.2f} mm ({f.significance:.0f}σ)") for f in found]
+    tdist = [t.distance for t in truth] if truth else []
+    plot_focus_curves(out_dir / "focus_curve.png", survey, detail, marks, tdist,
+                      title=f"noise-corrected Laplacian energy, {len(lf):,} rays")
+    result.figures.append(Figure(
+        "focus_curve.png",
+        "Focus score (shot-noise-corrected Laplacian energy per ray²) against refocus distance, "
+        "with ±2σ shot-noise bands: top, the survey of the whole searched range (both signs); "
+        "bottom, the finer detection sweeps. Red lines: found pictures with their "
+        "significance; dashed: the truth (embedded light field only)."))
+    if found:
+        tiles = [ImageTile(f.image, f.extent, f"d = {f.distance * MM:.3f} mm") for f in found]
+        plot_images(out_dir / "found.png", tiles,
+                    suptitle="found pictures, refocused in colour (display stretch)")
+        result.figures.append(Figure(
+            "found.png", f"Each found picture refocused at its distance, in colour, "
+                         f"{lc.n_pixels}² px over the fixed {win.width * MM:.2f} mm window "
+                         f"(linear sums; display stretched to the 99.5th percentile)."))
+    plot_images(out_dir / "raw.png", [ImageTile(raw, (cx - w_raw / 2, cx + w_raw / 2,
+                                                      cy - w_raw / 2, cy + w_raw / 2),
+                                                "raw, d = 0 (recording plane)")], columns=1)
+    result.figures.append(Figure(
+        "raw.png", "The unfocused image: every ray binned where it was recorded (d = 0) — what "
+                   "a sensor at the recording plane would have captured."))
+
+    # ---- 4. checks
+    significance = [f.significance for f in found]
+    if truth is not None:
+        err = _match([f.distance for f in found], tdist)
+        dof = lc.depth_of_field
+        m.update(truth=[t.to_dict() for t in truth], depth_errors=err,
+                 depth_errors_over_dof=[e / dof for e in err])
+        result.checks.append(Check(
+            "pictures_found", "number of pictures found equals the number hidden",
+            float(len(found)), f"== {len(truth)}", len(found) == len(truth)))
+        worst = max(err) if err and len(found) == len(truth) else float("inf")
+        result.checks.append(Check(
+            "depth_error", "largest |found − true| refocus distance, in units of the "
+                           "finder's depth of field (pixel/θ_rms at its finest level)",
+            worst / dof, f"< {DEPTH_TOLERANCE}", worst / dof < DEPTH_TOLERANCE))
+    t0 = time.perf_counter()
+    noise_res = search(noise_lightfield(NOISE_RAYS, rng=seed + 1), render=False)
+    m["noise_test"] = {"n_rays": NOISE_RAYS, "n_found": len(noise_res.found),
+                       "seconds": time.perf_counter() - t0}
+    result.checks.append(Check(
+        "pure_noise", f"pictures found in a pure-noise light field of {NOISE_RAYS:,} rays",
+        float(len(noise_res.found)), "== 0", len(noise_res.found) == 0))
+
+    naive: dict[str, Any] | None = None
+    if not quick:
+        t0 = time.perf_counter()
+        curve = naive_sweep(lf, plan.d_range, win, n_steps=200, n_pixels=200,
+                            progress=progress)
+        t_naive = time.perf_counter() - t0
+        naive = {"seconds": t_naive, "step": float(curve.distance[1] - curve.distance[0]),
+                 "ratio": t_naive / res.seconds["search"]}
+        if truth is not None:
+            from scipy.signal import find_peaks
+
+            peaks, _ = find_peaks(curve.score)
+            nd = [float(curve.distance[p]) for p in peaks]
+            naive["depth_errors"] = _match(nd, tdist)
+        m["naive"] = naive
+        result.checks.append(Check(
+            "speed_ratio", "naive 200-step 200² px sweep time / finder time, same range",
+            naive["ratio"], f">= {SPEED_TARGET:.0f}", naive["ratio"] >= SPEED_TARGET))
+        if truth is not None:
+            worst_naive = max(naive["depth_errors"])
+            result.checks.append(Check(
+                "accuracy_vs_naive", "finder's worst depth error / the naive sweep's",
+                max(m["depth_errors"]) / worst_naive, "<= 1",
+                max(m["depth_errors"]) <= worst_naive))
+
+    # ---- 5. answers, from the numbers above
+    lo, hi = plan.d_range
+    s = res.seconds
+    result.answers.append((
+        "How were the hidden pictures found?",
+        f"Each refocus propagates every ray by d (x' = x + d·θx, y' = y + d·θy) and bins it "
+        f"on a fixed {win.width * MM:.2f} mm window (one index pass, one bincount). The "
+        f"search range, {lo * MM:.1f} … {hi * MM:.1f} mm (both signs), follows from the data: "
+        f"the rays are most compact at d* = {plan.compact_distance * MM:.2f} mm and their "
+        f"angular spread (θ_rms = {plan.theta_rms:.4f} rad) bounds how far a picture can be "
+        f"from d*. The depth of field of a refocus is pixel/θ_rms, so each level steps by a "
+        f"fraction of its own: survey {la.n_pixels}² px, {la.n_rays:,} rays, step "
+        f"{la.step * MM:.2f} mm; detection {lb.n_pixels}² px, {lb.n_rays:,} rays, step "
+        f"{lb.step * MM:.2f} mm inside the active regions only; refinement "
+        f"{lc.n_pixels}² px, {lc.n_rays:,} rays, a three-point parabola. "
+        f"{res.n_refocus} refocus passes in {s['search']:.2f} s "
+        f"(+{s['render']:.2f} s for the {len(found)} colour renders)"
+        + (f"; the naive 200-step 200² px sweep over the same range took "
+           f"{naive['seconds']:.1f} s ({naive['ratio']:.0f}× slower)." if naive else ".")))
+    if found:
+        weakest = min(significance)
+        noise_level = float(np.median([f.noise for f in found]))
+        prom_txt = ", ".join(f"{f.distance * MM:.2f} mm: {f.significance:.1f}σ" for f in found)
+    else:
+        weakest, noise_level, prom_txt = float("nan"), float("nan"), "none"
+    raw_far = float(np.median(curves_a[0].score[:5])) if curves_a[0].score.size >= 5 else 0.0
+    result.answers.append((
+        "Which sharpness metric, and how well does it work?",
+        f"The energy of the 5-point Laplacian of the ray-count image, minus its shot-noise "
+        f"bias Σ(16n + 4 neighbours) ≈ 20·N, divided by N² (N = rays in the window), so that "
+        f"it neither grows with noise nor drifts as rays leave the window. Its noise σ comes "
+        f"from the Poisson model of the counts, floored by what two disjoint halves of the "
+        f"rays disagree by (so correlated rays cannot fool it). A peak counts "
+        f"when its prominence above the neighbouring dips exceeds k = "
+        f"{res.thresholds['C']:.2f} σ, the one-sided Gaussian quantile for a family-wise "
+        f"false-alarm rate α = {res.alpha} over all detection samples (Bonferroni). Found "
+        f"{len(found)} picture(s); prominence over noise: {prom_txt} (weakest "
+        f"{weakest:.1f}σ; typical noise σ = {noise_level:.2e}). A pure-noise light field of "
+        f"{NOISE_RAYS:,} rays gave {len(noise_res.found)}. Far from every picture the "
+        f"survey score is {raw_far:.2e}, i.e. ≈ 0 as the correction promises"
+        + (f"; depth errors {', '.join(f'{e * MM:.3f}' for e in m['depth_errors'])} mm "
+           f"against a depth of field of {lc.depth_of_field * MM:.2f} mm." if truth else ".")))
+    gaps = np.diff([f.distance for f in found]) if len(found) > 1 else np.array([])
+    best = max((f.score for f in found), default=float("nan"))
+    result.answers.append((
+        "Why can't a conventional camera refocus after capture?",
+        f"Its sensor adds up all rays reaching a pixel whatever their direction, keeping only "
+        f"(x, y): that is the raw image here (d = 0), focus score {raw_score:.2e} against "
+        f"{best:.2e} for the sharpest refocused picture. Refocusing needs x + d·θ for every "
+        f"ray, and θ is gone once the angles are summed. With a lens, only the plane "
+        f"conjugate to the sensor is sharp, within a depth of field of about pixel/θ_rms "
+        f"(here {lc.depth_of_field * MM:.2f} mm at {win.pixel(lc.n_pixels) * 1e6:.0f} µm "
+        f"pixels)"
+        + (f", while the pictures sit {gaps.min() * MM:.2f}–{gaps.max() * MM:.2f} mm apart: no "
+           f"single focus setting shows two of them sharp." if gaps.size else ".")))
+    p = win.pixel(lc.n_pixels)
+    dmax = max((abs(f.distance) for f in found), default=max(abs(lo), abs(hi)))
+    dth = p / dmax
+    th_span = 2 * 2.576 * plan.theta_rms
+    n_ang = max(1, int(np.ceil(th_span / dth)))
+    result.answers.append((
+        "What would a lens-less camera have to record?",
+        f"Position and direction of every ray — (x, y, θx, θy) — at one plane. To refocus "
+        f"as far as the farthest picture (|d| = {dmax * MM:.0f} mm) with "
+        f"{p * 1e6:.0f} µm pixels, the angles must be known to p/|d| ≈ "
+        f"{dth * 1e3:.2f} mrad (else the binning blur exceeds a pixel), over the whole "
+        f"angular spread (~{th_span:.2f} rad, ±2.6 θ_rms): about {n_ang}² angular samples "
+        f"per pixel, i.e. {n_ang ** 2:,}× the data of a {lc.n_pixels}² px photograph; and "
+        f"enough rays — the finder needed its {len(lf):,} rays to see each picture above "
+        f"the shot noise. The angular spread sets the depth resolution: depth of field ≈ "
+        f"pixel/θ_rms = {lc.depth_of_field * MM:.2f} mm."))
+
+    result.effects.append({"name": "free-space refocus", "ran": True,
+                           "reason": "x' = x + d·θ: exact for paraxial rays in a homogeneous "
+                                     "medium; no lens, no diffraction"})
+    write_text(out_dir / "lightfield.json", json.dumps(_jsonable(
+        {"source": source, "n_rays": len(lf), "found": [f.to_dict() for f in found],
+         "truth": m.get("truth"), "depth_errors": m.get("depth_errors"),
+         "plan": plan.to_dict(), "thresholds": res.thresholds, "seconds": res.seconds,
+         "naive": naive}), indent=2) + "\n")
+    m["results_json"] = "lightfield.json"
+    result.seconds = time.perf_counter() - t_start
+    return result
