@@ -146,7 +146,8 @@ def _fig_coc(path: Path, table: suite.CocTable) -> None:
     ax.set_ylim(0.5 * lo, 1.6 * hi)      # a pinhole render (R = 0) falls off the bottom
     ax.set_ylabel("blur radius R (pixels)")
     ax.set_title(f"Knife-edge blur radius vs f-number ({table.n_pixels}² px, {table.spp} spp, "
-                 f"{table.n_rays / 1e6:g} M rays); dotted: resolvable limit")
+                 f"{table.n_rays / 1e6:g} M rays)\ndotted: resolvable limit "
+                 f"{suite.RESOLVABLE_MIN_PX} px", fontsize=10)
     ax.legend(fontsize=7, ncol=2)
     ax2.axhspan(-1, 1, color="0.9")
     ax2.axhline(0, color="0.5", lw=0.8)
