@@ -101,3 +101,17 @@ def test_crosscheck_runner_writes_its_outputs(tmp_path, monkeypatch):
     result = json.loads((out / "result.json").read_text())
     assert result["key"] == "crosscheck" and len(result["answers"]) == 3
     assert res.metrics["variant"]["name"]
+
+
+def test_raycheck_compare_exits_nonzero_when_a_check_fails(tmp_path, monkeypatch):
+    from compare import cli
+    from compare.parts import Check, PartResult, crosscheck
+
+    def fake(out_dir, *, quick, seed, progress):
+        ok = Check("a", "passes", 1.0, "<= 1", True)
+        bad = Check("b", "fails", 2.0, "<= 1", False)
+        return PartResult(key="crosscheck", title="fake", checks=[ok, bad])
+
+    monkeypatch.setattr(crosscheck, "run", fake)
+    assert cli.main(["compare", "--quick", "--no-progress", "--out", str(tmp_path / "o")]) == 1
+    assert (tmp_path / "o" / "result.json").is_file()
