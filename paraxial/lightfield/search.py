@@ -196,19 +196,29 @@ class SearchResult:
 # planning
 
 
-def _strided(b: RayBundle, n: int, offset: int = 0, stride: int | None = None) -> RayBundle:
-    """Every ``stride``-th ray from ``offset`` (at most ``n``), as contiguous arrays."""
+def _strided(b: RayBundle, n: int, offset: int = 0, stride: int | None = None,
+             center: tuple[float, float] = (0.0, 0.0)) -> RayBundle:
+    """Every ``stride``-th ray from ``offset`` (at most ``n``), as contiguous arrays, with
+    positions shifted by ``-center`` (prepared once, so each refocus skips that pass)."""
     s = max(1, len(b) // max(n, 1)) if stride is None else stride
     sl = slice(offset, offset + s * n, s)
-    return RayBundle._unchecked(*(np.ascontiguousarray(a[sl]) for a in
-                                  (b.x, b.y, b.theta_x, b.theta_y)), None)
+    x, y = (np.ascontiguousarray(a[sl]) for a in (b.x, b.y))
+    dt = x.dtype.type
+    if center[0]:
+        x -= dt(center[0])
+    if center[1]:
+        y -= dt(center[1])
+    return RayBundle._unchecked(x, y, *(np.ascontiguousarray(a[sl])
+                                        for a in (b.theta_x, b.theta_y)), None)
 
 
-def _halves(b: RayBundle, n: int) -> tuple[RayBundle, RayBundle]:
-    """Two disjoint strided subsets of about ``n/2`` rays each."""
+def _halves(b: RayBundle, n: int,
+            center: tuple[float, float] = (0.0, 0.0)) -> tuple[RayBundle, RayBundle]:
+    """Two disjoint strided subsets of about ``n/2`` rays each (positions shifted by
+    ``-center``)."""
     m = min(n, len(b)) // 2
     s = max(1, len(b) // (2 * m))
-    return (_strided(b, m, 0, 2 * s) if s > 0 else b, _strided(b, m, s, 2 * s))
+    return (_strided(b, m, 0, 2 * s, center), _strided(b, m, s, 2 * s, center))
 
 
 def plan_search(lf: LightField | RayBundle, *, window: Window | None = None,
@@ -525,8 +535,12 @@ def search(lf: LightField | RayBundle, *, measure: str = "laplacian", alpha: flo
     with tqdm(total=ds_a.size, desc="light-field search", unit="refocus",
               disable=not progress, leave=False) as bar:
         # ---- level A: survey of the whole range
-        halves_a = _halves(b, la.n_rays)
-        mean_a, delta_a, sd_a = _sweep_split(halves_a, ds_a, win, la.n_pixels, fm, model, bar)
+        # "trace once, refocus many": subsets copied once, centred on the window
+        centre = (win.center_x, win.center_y)
+        local = Window(0.0, 0.0, win.width)
+        halves_a = _halves(b, la.n_rays, centre)
+        mean_a, delta_a, sd_a = _sweep_split(halves_a, ds_a, local, la.n_pixels, fm, model,
+                                             bar)
         n_ref += ds_a.size
         sig_a = _noise(delta_a, sd_a, _robust_sigma([delta_a]))
         curves.append(FocusCurve("A", ds_a, mean_a, sig_a, la.n_pixels, 2 * len(halves_a[0]),
@@ -540,10 +554,10 @@ def search(lf: LightField | RayBundle, *, measure: str = "laplacian", alpha: flo
         m_b = int(sum(g.size for g in grids))
         bar.total = bar.n + m_b + 8 * len(regions)
         bar.refresh()
-        halves_b = _halves(b, lb.n_rays) if grids else None
+        halves_b = _halves(b, lb.n_rays, centre) if grids else None
         raw: list[tuple[NDArray, NDArray, NDArray]] = []
         for g in grids:
-            raw.append((g, *_sweep_split(halves_b, g, win, lb.n_pixels, fm, model, bar)))
+            raw.append((g, *_sweep_split(halves_b, g, local, lb.n_pixels, fm, model, bar)))
             n_ref += g.size
         # candidates: peaks of the B curves at the lenient screening threshold; the final
         # test (false-alarm rate alpha over all m_b samples) is made at level C, where the
@@ -551,14 +565,14 @@ def search(lf: LightField | RayBundle, *, measure: str = "laplacian", alpha: flo
         thresholds["B"] = k_screen = _bonferroni_k(ALPHA_SURVEY, max(m_b, 1))
         thresholds["C"] = k_final = _bonferroni_k(alpha, 2 * max(m_b, 1))
         floor_b = _robust_sigma([r[2] for r in raw])
-        rays_c = b if lc.n_rays >= len(b) else _strided(b, lc.n_rays)
+        rays_c = _strided(b, lc.n_rays, center=centre)
         cache: dict[float, tuple[float, float]] = {}
 
         def at_c(d: float) -> tuple[float, float]:
             nonlocal n_ref
             key = round(d / lc.step, 4)
             if key not in cache:
-                cache[key] = _evaluate(rays_c, d, win, lc.n_pixels, fm, model)
+                cache[key] = _evaluate(rays_c, d, local, lc.n_pixels, fm, model)
                 n_ref += 1
                 bar.update(1)
             return cache[key]
