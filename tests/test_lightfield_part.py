@@ -1,0 +1,54 @@
+"""``raycheck lightfield [FILE]``: the part runner on a file and on the embedded light field."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import skimage.data
+
+from compare.cli import main
+from compare.parts.lightfield import run
+from paraxial.lightfield import save, synthesize
+
+
+def test_cli_on_a_file(tmp_path, capsys):
+    pics = [np.asarray(skimage.data.coffee())[::4, ::4],
+            np.asarray(skimage.data.camera())[::4, ::4]]
+    lf, _ = synthesize(pics, [-0.0261, -0.0374], n_rays=400_000, rng=3, widths=0.008,
+                           max_angle=0.2)
+    path = save(tmp_path / "lightField.mat", lf)
+    out = tmp_path / "out"
+    assert main(["lightfield", str(path), "--out", str(out), "--no-progress"]) == 0
+    for name in ("focus_curve.png", "found.png", "raw.png", "lightfield.json", "result.json"):
+        assert (out / name).stat().st_size > 0
+    res = json.loads((out / "lightfield.json").read_text())
+    assert [round(f["distance"], 3) for f in res["found"]] == [-0.037, -0.026]
+    assert res["truth"] is None                      # a file carries no truth
+    result = json.loads((out / "result.json").read_text())
+    assert len(result["answers"]) == 4
+    assert all(any(ch.isdigit() for ch in a) for _, a in result["answers"])
+    assert "PASS" in capsys.readouterr().out
+
+
+def test_cli_refuses_a_bad_file(tmp_path, capsys):
+    bad = tmp_path / "bad.mat"
+    bad.write_text("not a light field\n")
+    assert main(["lightfield", str(bad), "--out", str(tmp_path / "o"), "--no-progress"]) == 2
+    assert "not a MATLAB" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.slow
+def test_embedded_light_field_part(tmp_path):
+    """The report's configuration: 7.5 M rays, four pictures ~3 mm apart, truth known."""
+    result = run(tmp_path, quick=True, seed=20261213, progress=False)
+    checks = {c.name: c for c in result.checks}
+    assert set(checks) == {"pictures_found", "depth_error", "pure_noise"}
+    assert result.passed, [(c.name, c.value) for c in result.checks]
+    truth = [t["distance"] for t in result.metrics["truth"]]
+    found = [f["distance"] for f in result.metrics["search"]["found"]]
+    assert np.allclose(found, truth, atol=0.25 * result.metrics["search"]["plan"]["levels"][2]
+                       ["depth_of_field"])
+    assert {f.path for f in result.figures} == {"focus_curve.png", "found.png", "raw.png"}
