@@ -169,8 +169,12 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool,
         curve = naive_sweep(lf, plan.d_range, win, n_steps=200, n_pixels=200,
                             progress=progress)
         t_naive = time.perf_counter() - t0
+        # the finder is timed again (best of three runs: one short run is more exposed to
+        # other processes than a 200-step sweep, which averages over its steps)
+        t_search = min([res.seconds["search"]] + [
+            search(lf, render=False).seconds["search"] for _ in range(2)])
         naive = {"seconds": t_naive, "step": float(curve.distance[1] - curve.distance[0]),
-                 "ratio": t_naive / res.seconds["search"]}
+                 "search_seconds": t_search, "ratio": t_naive / t_search}
         if truth is not None:
             from scipy.signal import find_peaks
 

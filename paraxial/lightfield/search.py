@@ -50,7 +50,7 @@ ALPHA = 0.01
 #: each and so resolve less depth but see fainter pictures. A surveys, B detects, C refines.
 #: The floor on the pixel count keeps a smooth ray envelope (no picture) below the noise.
 LEVELS: tuple[tuple[str, int, int, int], ...] = (
-    ("A", 300_000, 400, 32), ("B", 2_000_000, 800, 40), ("C", 3_000_000, 300, 48))
+    ("A", 200_000, 400, 32), ("B", 2_000_000, 800, 40), ("C", 3_000_000, 300, 48))
 #: Screening false-alarm probability at the survey level (misses are costly, extra regions cheap).
 ALPHA_SURVEY = 0.2
 
@@ -418,22 +418,27 @@ def _refine(f, d0: float, h: float) -> tuple[float, float, float]:
     return centre, y0, s0
 
 
-def _verify(cands: list[dict[str, Any]], k: float) -> list[dict[str, Any]]:
+def _verify(cands: list[dict[str, Any]], k: float, at_c) -> list[dict[str, Any]]:
     """Keep the candidates significant at level B or at level C.
 
-    Each candidate carries its level-B significance ``z_b`` and, measured at level C, the
-    refined peak ``score``/``sd`` and its neighbouring dips ``left``/``right`` as
-    ``(score, sd)``. Its level-C prominence is the peak's height above the higher dip. A
-    candidate is kept when either level puts it more than ``k`` σ above its base (``k`` is
-    Bonferroni-corrected for both tests). The weakest failing candidate is dropped first;
-    its two dips merge into the lower one, which becomes the shared dip of its neighbours (as
-    the prominence of the remaining peaks then demands), and the test repeats.
+    Each candidate carries its level-B significance ``z_b``, its refined level-C peak
+    ``score``/``sd`` and the distances ``left``/``right`` of its neighbouring dips;
+    ``at_c(d) -> (score, sd)`` measures level C (cached). A candidate is kept when either
+    level puts it more than ``k`` σ above its base (``k`` is Bonferroni-corrected for both
+    tests); its level-C prominence is the peak's height above the higher dip, measured only
+    when level B alone does not decide. The weakest failing candidate is dropped first; its
+    two dips merge into the lower one, which becomes the shared dip of its neighbours (as the
+    prominence of the remaining peaks then demands), and the test repeats.
     """
     alive = sorted(cands, key=lambda c: c["distance"])
     while alive:
         z = []
         for c in alive:
-            base = c["left"] if c["left"][0] >= c["right"][0] else c["right"]
+            if c["z_b"] > k:
+                z.append(c["z_b"])
+                continue
+            left, right = at_c(c["left"]), at_c(c["right"])
+            base = left if left[0] >= right[0] else right
             prom = c["score"] - base[0]
             noise = float(np.hypot(c["sd"], base[1]))
             c["prominence_c"], c["noise_c"] = prom, noise
@@ -443,7 +448,7 @@ def _verify(cands: list[dict[str, Any]], k: float) -> list[dict[str, Any]]:
         if z[worst] > k:
             break
         gone = alive.pop(worst)
-        lower = gone["left"] if gone["left"][0] <= gone["right"][0] else gone["right"]
+        lower = min(gone["left"], gone["right"], key=lambda d: at_c(d)[0])
         if 1 <= worst < len(alive):                # it had a neighbour on each side
             left_n, right_n = alive[worst - 1], alive[worst]
             if left_n["region"] == gone["region"] == right_n["region"]:
@@ -584,7 +589,7 @@ def search(lf: LightField | RayBundle, *, measure: str = "laplacian", alpha: flo
                                      lb.depth_of_field))
             if g.size < 3:
                 continue
-            peaks = sorted(_significant(g, mean, sig, k_screen if model else k_final),
+            peaks = sorted(_significant(g, mean, sig, k_screen),
                            key=lambda q: q["index"])
             # dips between neighbouring candidates: the lowest B sample between them
             dips = [g[peaks[0]["left_base"]]] if peaks else []
@@ -604,11 +609,12 @@ def search(lf: LightField | RayBundle, *, measure: str = "laplacian", alpha: flo
         bar.refresh()
         for c in cands:
             c["distance"], c["score"], c["sd"] = _refine(at_c, c["distance"], lc.step)
-            c["left"], c["right"] = at_c(c["dip_left"]), at_c(c["dip_right"])
+            c["left"], c["right"] = c["dip_left"], c["dip_right"]
         if model is not None:
-            kept = _verify(cands, k_final)
+            kept = _verify(cands, k_final, at_c)
         else:                                   # no noise model at C: the B test decides
-            kept = sorted(cands, key=lambda q: q["distance"])
+            kept = sorted((c for c in cands if c["z_b"] > k_final),
+                          key=lambda q: q["distance"])
         seconds["refine"] = time.perf_counter() - t1
         t2 = time.perf_counter()
         found = []
