@@ -8,20 +8,27 @@ How it works (every choice below is derived from the data; there is no tuned thr
    the search range. A picture at depth ``D`` spreads its rays over ``|D − d*|·Δθ`` at
    ``d*`` (``Δθ`` the 99 % angular span), so ``|D − d*| ≤ span/Δθ``; the range is
    ``±(|d*| + 1.25·span/Δθ)``, both signs of ``d``.
-2. **Levels.** The depth of field of a refocus is about ``pixel/θ_rms``; each level samples
-   ``d`` at a third of its own depth of field, so no picture falls between two samples.
-   Level A (survey): the whole range, coarse pixels, ~150 k rays. Level B (detection): the
-   regions where A saw something, pixels ~3× finer, ~1 M rays. Level C (refinement): each
-   detected peak at full resolution with up to 2 M rays, a three-point parabola in steps of
-   half its depth of field. Colour is used only for the final renders.
-3. **Noise test.** At levels A and B every sample is scored on two disjoint halves of the
-   rays. Both halves estimate the same noise-free curve, so half their difference has the
-   noise of their mean; its local r.m.s. (floored by the robust global value,
-   1.4826·median|δ|) is the noise ``σ(d)``. A local maximum counts as a picture when its
-   prominence exceeds ``k·sqrt(σ_peak² + σ_base²)`` with
-   ``k = Φ⁻¹(1 − α/m)``: a one-sided Gaussian test at family-wise false-alarm rate ``α``
-   (default 0.01) made Bonferroni-safe over the ``m`` samples of the level. Pure noise then
-   yields nothing with probability ≥ 1 − α.
+2. **Levels** (:data:`LEVELS`). The depth of field of a refocus is about ``pixel/θ_rms``;
+   each level samples ``d`` at a third of its own depth of field, so no picture falls between
+   two samples, and bins a fixed budget of rays per pixel (shot noise of the score ∝ 1/rays).
+   Level A (survey): the whole range, ≥ 32² px, ≤ 200 k rays. Level B (detection): only the
+   stretches where A stands above its baseline (padded by half A's depth of field), ≥ 40²
+   px, ≤ 2 M rays. Level C (refinement): each candidate peak with ≤ 3 M rays on finer pixels,
+   a three-point parabola in steps of half C's depth of field. Colour only for the final
+   renders. Every subset is strided (no assumption that the file is shuffled), copied once
+   and centred on the window ("trace once, refocus many").
+3. **Noise test.** The noise ``σ(d)`` of the corrected Laplacian score comes from its
+   Poisson model (:func:`~paraxial.lightfield.focus.laplacian_energy_std`), floored by a
+   model-free bound: at A and B every sample is also scored on two disjoint halves of the
+   rays, and the r.m.s. of half their difference, divided by √2, is (in expectation) a lower
+   bound on the noise of the full score, whatever the statistics of the rays.
+   A local maximum of the B curve is a candidate at a lenient screening level; it counts as a
+   picture when its prominence above the neighbouring dips exceeds ``k·sqrt(σ_peak² +
+   σ_dip²)`` at level B or, re-measured, at level C, with ``k = Φ⁻¹(1 − α/(2m))``: a
+   one-sided Gaussian test at family-wise false-alarm rate ``α`` (default 0.01), made
+   Bonferroni-safe over the ``m`` detection samples and the two levels. Pure noise then
+   yields nothing with probability ≥ 1 − α. Pixel floors keep the smooth envelope of the
+   rays (no picture) below the noise.
 """
 
 from __future__ import annotations
@@ -554,7 +561,7 @@ def search(lf: LightField | RayBundle, *, measure: str = "laplacian", alpha: flo
         cand = _significant(ds_a, mean_a, sig_a, k_a)
         seconds["survey"] = time.perf_counter() - t0
         # ---- level B: detection inside the candidate regions
-        regions = _active_regions(ds_a, mean_a, sig_a, k_a, la.depth_of_field, cand)
+        regions = _active_regions(ds_a, mean_a, sig_a, k_a, la.depth_of_field / 2, cand)
         grids = [np.arange(a, b_ + lb.step / 2, lb.step) for a, b_ in regions]
         m_b = int(sum(g.size for g in grids))
         bar.total = bar.n + m_b + 8 * len(regions)
