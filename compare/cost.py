@@ -619,6 +619,16 @@ def match_depths(found: Sequence[float], truth: Sequence[float], radius: float
     return sorted(pairs, key=lambda p: p[1])
 
 
+def _copied(rays: Any) -> Any:
+    """A bundle with its own arrays: each run sees the pristine rays, whatever a search does
+    to its input (a slice is a view into the shared light field)."""
+    from paraxial.bundle import RayBundle
+
+    col = None if rays.color is None else np.array(rays.color)
+    return RayBundle(np.array(rays.x), np.array(rays.y), np.array(rays.theta_x),
+                     np.array(rays.theta_y), col)
+
+
 def _lightfield_row_text(r: dict[str, Any]) -> str:
     text = f"{r['setting']} @ {r['n_rays']} rays: {r['n_matched']}/{r['n_true']} found"
     if r["extra"]:
@@ -666,7 +676,7 @@ def lightfield_sweep(settings: CostSettings, *, seed: int, progress: bool = Fals
     for label, kw, frac in tqdm(runs, desc="cost light-field finder", disable=not progress,
                                 leave=False):
         n = max(1000, round(frac * len(lf)))
-        sub = lf.rays[:n]
+        sub = _copied(lf.rays[:n])
         t1 = time.perf_counter()
         res = search(sub, render=False, **kw)
         seconds = time.perf_counter() - t1

@@ -204,3 +204,16 @@ def test_lightfield_sweep_rows_are_consistent(tmp_path):
         if r["setting"] == st.lightfield_settings[0][0] and r["fraction"] == 1.0)
     plot_lightfield(out["rows"], out["tolerance"], tmp_path / "lf.png")
     assert (tmp_path / "lf.png").stat().st_size > 1000
+
+
+def test_lightfield_runs_get_private_copies_of_the_rays():
+    from compare.cost import _copied
+    from paraxial.bundle import RayBundle
+
+    rng = np.random.default_rng(0)
+    b = RayBundle(*(rng.random(100).astype(np.float32) for _ in range(4)),
+                  rng.random((3, 100)).astype(np.float32))
+    c = _copied(b[:50])
+    for name in ("x", "y", "theta_x", "theta_y", "color"):
+        assert not np.shares_memory(getattr(c, name), getattr(b, name))
+        np.testing.assert_array_equal(getattr(c, name), getattr(b, name)[..., :50])
