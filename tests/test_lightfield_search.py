@@ -115,6 +115,17 @@ def test_found_records_renders_and_plan():
     assert res.seconds["search"] > 0 and res.n_refocus > 0
 
 
+def test_search_leaves_the_light_field_untouched():
+    lf, _ = synthesize([_pic("coffee", 4)], [-0.0301], n_rays=200_000, rng=12, widths=0.008,
+                       max_angle=0.2, offsets=[(1e-3, -5e-4)])
+    before = [a.copy() for a in (lf.rays.x, lf.rays.y, lf.rays.theta_x, lf.rays.theta_y)]
+    first = [f.distance for f in find_images(lf, render=False)]
+    for a, b in zip(before, (lf.rays.x, lf.rays.y, lf.rays.theta_x, lf.rays.theta_y),
+                    strict=True):
+        np.testing.assert_array_equal(a, b)
+    assert [f.distance for f in find_images(lf, render=False)] == first
+
+
 def test_search_on_a_loaded_file(tmp_path):
     lf, truth = synthesize([_pic("chelsea", 4)], [-0.0333], n_rays=300_000, rng=10,
                            widths=0.008, max_angle=0.2)

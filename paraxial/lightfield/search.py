@@ -209,7 +209,8 @@ def _strided(b: RayBundle, n: int, offset: int = 0, stride: int | None = None,
     positions shifted by ``-center`` (prepared once, so each refocus skips that pass)."""
     s = max(1, len(b) // max(n, 1)) if stride is None else stride
     sl = slice(offset, offset + s * n, s)
-    x, y = (np.ascontiguousarray(a[sl]) for a in (b.x, b.y))
+    # always a copy: a contiguous full-length slice is a view, and it is shifted in place below
+    x, y = (np.array(a[sl], copy=True, order="C") for a in (b.x, b.y))
     dt = x.dtype.type
     if center[0]:
         x -= dt(center[0])
