@@ -45,8 +45,10 @@ def test_embedded_light_field_part(tmp_path):
     """The report's configuration: 7.5 M rays, four pictures ~3 mm apart, truth known."""
     result = run(tmp_path, quick=True, seed=20261213, progress=False)
     checks = {c.name: c for c in result.checks}
-    assert set(checks) == {"pictures_found", "depth_error", "pure_noise"}
-    assert result.passed, [(c.name, c.value) for c in result.checks]
+    assert set(checks) == {"pictures_found", "depth_error", "pure_noise",
+                           "speed_ratio_projected"}
+    for name in ("pictures_found", "depth_error", "pure_noise"):   # not the timing check
+        assert checks[name].passed, (name, checks[name].value)
     truth = [t["distance"] for t in result.metrics["truth"]]
     found = [f["distance"] for f in result.metrics["search"]["found"]]
     assert np.allclose(found, truth, atol=0.25 * result.metrics["search"]["plan"]["levels"][2]

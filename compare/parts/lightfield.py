@@ -15,7 +15,8 @@ What it does, in order:
 4. Answers the part's questions from these numbers.
 
 Both modes use the full 7.5 M rays (generating them takes a few seconds); ``quick`` only
-skips the naive baseline, which takes ~40 s on 2 cores.
+times only 10 of the naive baseline's 200 steps and projects its time (the whole sweep takes
+~20–40 s on 2 cores).
 """
 
 from __future__ import annotations
@@ -164,7 +165,21 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool,
         float(len(noise_res.found)), "== 0", len(noise_res.found) == 0))
 
     naive: dict[str, Any] | None = None
-    if not quick:
+    if quick:
+        # quick mode: time 10 of the naive sweep's 200 steps (same range, 200² px, every ray)
+        # and scale by 20 — a projection, labelled as such; --full runs the whole sweep
+        t0 = time.perf_counter()
+        naive_sweep(lf, plan.d_range, win, n_steps=10, n_pixels=200)
+        t_proj = 20 * (time.perf_counter() - t0)
+        naive = {"seconds": t_proj, "projected_from_steps": 10,
+                 "search_seconds": res.seconds["search"],
+                 "ratio": t_proj / res.seconds["search"]}
+        m["naive"] = naive
+        result.checks.append(Check(
+            "speed_ratio_projected", "naive 200-step 200² px sweep time (projected from 10 "
+                                     "of its steps) / finder time, same range",
+            naive["ratio"], f">= {SPEED_TARGET:.0f}", naive["ratio"] >= SPEED_TARGET))
+    else:
         t0 = time.perf_counter()
         curve = naive_sweep(lf, plan.d_range, win, n_steps=200, n_pixels=200,
                             progress=progress)
@@ -194,6 +209,13 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool,
 
     # ---- 5. answers, from the numbers above
     lo, hi = plan.d_range
+    naive_text = "."
+    if naive is not None:
+        projected = "projected_from_steps" in naive
+        naive_text = (f"; the naive 200-step 200² px sweep over the same range "
+                      f"{'would take' if projected else 'took'} {naive['seconds']:.1f} s"
+                      f"{' (projected from 10 of its steps)' if projected else ''}, "
+                      f"{naive['ratio']:.0f}× longer.")
     s = res.seconds
     result.answers.append((
         "How were the hidden pictures found?",
@@ -209,8 +231,7 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool,
         f"{lc.n_pixels}² px, {lc.n_rays:,} rays, a three-point parabola. "
         f"{res.n_refocus} refocus passes in {s['search']:.2f} s "
         f"(+{s['render']:.2f} s for the {len(found)} colour renders)"
-        + (f"; the naive 200-step 200² px sweep over the same range took "
-           f"{naive['seconds']:.1f} s ({naive['ratio']:.0f}× slower)." if naive else ".")))
+        + naive_text))
     if found:
         weakest = min(significance)
         noise_level = float(np.median([f.noise for f in found]))
