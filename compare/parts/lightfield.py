@@ -175,10 +175,11 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool,
                  "search_seconds": res.seconds["search"],
                  "ratio": t_proj / res.seconds["search"]}
         m["naive"] = naive
-        result.checks.append(Check(
-            "speed_ratio_projected", "naive 200-step 200² px sweep time (projected from 10 "
-                                     "of its steps) / finder time, same range",
-            naive["ratio"], f">= {SPEED_TARGET:.0f}", naive["ratio"] >= SPEED_TARGET))
+        if truth is not None:        # the 15× target is defined on the embedded 7.5 M rays
+            result.checks.append(Check(
+                "speed_ratio_projected", "naive 200-step 200² px sweep time (projected from 10 "
+                                         "of its steps) / finder time, same range",
+                naive["ratio"], f">= {SPEED_TARGET:.0f}", naive["ratio"] >= SPEED_TARGET))
     else:
         t0 = time.perf_counter()
         curve = naive_sweep(lf, plan.d_range, win, n_steps=200, n_pixels=200,
@@ -197,10 +198,10 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool,
             nd = [float(curve.distance[p]) for p in peaks]
             naive["depth_errors"] = _match(nd, tdist)
         m["naive"] = naive
-        result.checks.append(Check(
-            "speed_ratio", "naive 200-step 200² px sweep time / finder time, same range",
-            naive["ratio"], f">= {SPEED_TARGET:.0f}", naive["ratio"] >= SPEED_TARGET))
         if truth is not None:
+            result.checks.append(Check(
+                "speed_ratio", "naive 200-step 200² px sweep time / finder time, same range",
+                naive["ratio"], f">= {SPEED_TARGET:.0f}", naive["ratio"] >= SPEED_TARGET))
             worst_naive = max(naive["depth_errors"])
             result.checks.append(Check(
                 "accuracy_vs_naive", "finder's worst depth error / the naive sweep's",
