@@ -286,9 +286,28 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool,
         f"the shot noise. The angular spread sets the depth resolution: depth of field ≈ "
         f"pixel/θ_rms = {lc.depth_of_field * MM:.2f} mm."))
 
-    result.effects.append({"name": "free-space refocus", "ran": True,
-                           "reason": "x' = x + d·θ: exact for paraxial rays in a homogeneous "
-                                     "medium; no lens, no diffraction"})
+    lam = 550e-9
+    result.effects.append({
+        "scene": "light-field refocus", "engine": "paraxial (x' = x + d·θ, binning)",
+        "effects": {
+            "defocus": {"needed": True, "ran": True, "modelled": True,
+                        "magnitude": lc.depth_of_field, "unit": "m",
+                        "reason": "refocusing is defocus: a picture at D blurs by |d − D|·θ; "
+                                  "depth of field pixel/θ_rms of the finest level"},
+            "color": {"needed": lf.has_color, "ran": lf.has_color, "modelled": lf.has_color,
+                      "magnitude": 3 if lf.has_color else 1, "unit": "channels",
+                      "reason": "rays carry RGB weights: grey counts for the search, "
+                                "colour only for the final renders"},
+            "occlusion": {"needed": False, "ran": False, "modelled": False,
+                          "magnitude": 0, "unit": "",
+                          "reason": "the recorded rays already include whatever blocked "
+                                    "them; refocusing only moves them"},
+            "diffraction": {"needed": False, "ran": False, "modelled": False,
+                            "magnitude": lam / plan.theta_rms, "unit": "m",
+                            "reason": f"λ/θ_rms = {lam / plan.theta_rms * 1e6:.1f} µm at "
+                                      f"550 nm, far below the "
+                                      f"{win.pixel(lc.n_pixels) * 1e6:.0f} µm pixels"},
+        }})
     write_text(out_dir / "lightfield.json", json.dumps(_jsonable(
         {"source": source, "n_rays": len(lf), "found": [f.to_dict() for f in found],
          "truth": m.get("truth"), "depth_errors": m.get("depth_errors"),
