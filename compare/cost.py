@@ -527,12 +527,14 @@ def image_sweep(render: Renderer, settings: Sequence[int], *, ref_setting: int, 
 
 def edge_sweep(render: Callable[[int, int], _Timed], settings: Sequence[int], *,
                predicted_radius: float, pixel_pitch: float, repeats: int, seed: int,
-               engine: str, scene: str, knob: str, progress: bool = False) -> Curve:
+               engine: str, scene: str, knob: str, progress: bool = False,
+               effects_sink: list[dict[str, Any]] | None = None) -> Curve:
     """Blur-radius error of knife-edge renders against the closed-form CoC radius.
 
     Each setting is rendered ``repeats`` times with independent seeds; the point's
     ``blur_error`` is the RMS relative error ``|R_fit − R| / R`` over the repeats, its
-    ``seconds`` the median time of one render.
+    ``seconds`` the median time of one render. The effect plan of the first render is
+    appended to ``effects_sink`` (as ``{"scene", "engine", "effects"}``) when given.
     """
     from tqdm.auto import tqdm
 
@@ -548,6 +550,9 @@ def edge_sweep(render: Callable[[int, int], _Timed], settings: Sequence[int], *,
         radii, secs = [], []
         for _ in range(repeats):
             t = render(int(s), seeds[k])
+            if k == 0 and effects_sink is not None:
+                effects_sink.append({"scene": scene, "engine": engine,
+                                     "effects": _plan_dict(getattr(t.result, "effects", None))})
             k += 1
             fit = fit_edge_radius(t.result, pixel_pitch=pixel_pitch)
             radii.append(float(fit.radius))
@@ -810,7 +815,7 @@ def run_cost_study(settings: CostSettings, *, seed: int, progress: bool = False)
                                  settings.edge_ray_counts, predicted_radius=r_pred,
                                  pixel_pitch=pitch, repeats=settings.edge_repeats,
                                  seed=s_edge_p, engine="paraxial", scene=edge_label,
-                                 knob="rays", progress=progress))
+                                 knob="rays", progress=progress, effects_sink=study.effects))
     phase("paraxial_edge")
 
     if settings.run_mitsuba:
@@ -838,7 +843,8 @@ def run_cost_study(settings: CostSettings, *, seed: int, progress: bool = False)
         study.edge.append(edge_sweep(eng_e.render, settings.edge_spps, predicted_radius=r_pred,
                                      pixel_pitch=pitch, repeats=settings.edge_repeats,
                                      seed=s_edge_m, engine="mitsuba", scene=edge_label,
-                                     knob="spp", progress=progress))
+                                     knob="spp", progress=progress,
+                                     effects_sink=study.effects))
         phase("mitsuba_edge")
         study.resolution = resolution_sweep(settings, seed=s_res, progress=progress)
         phase("mitsuba_resolution")

@@ -217,3 +217,19 @@ def test_lightfield_runs_get_private_copies_of_the_rays():
     for name in ("x", "y", "theta_x", "theta_y", "color"):
         assert not np.shares_memory(getattr(c, name), getattr(b, name))
         np.testing.assert_array_equal(getattr(c, name), getattr(b, name)[..., :50])
+
+
+def test_raycheck_cost_command(tmp_path, monkeypatch):
+    import json
+
+    from compare.cli import main
+    from compare.cost import CostSettings as CS
+
+    monkeypatch.setattr(CS, "quick", classmethod(lambda cls: cls.tiny()))
+    rc = main(["cost", "--out", str(tmp_path / "cost"), "--no-progress", "--seed", "3"])
+    doc = json.loads((tmp_path / "cost" / "result.json").read_text())
+    assert rc == (0 if doc["passed"] else 1)
+    assert doc["metrics"]["seed"] == 3 and doc["metrics"]["settings"]["n_pixels"] == 32
+    assert {e["engine"] for e in doc["effects"]} == {"paraxial"}
+    for f in doc["figures"]:
+        assert (tmp_path / "cost" / f["path"]).is_file()
