@@ -45,6 +45,8 @@ import numpy as np
 from paraxial._validate import positive_int
 from paraxial.scene import Picture, Scene
 
+from .variants import ensure_variant
+
 Camera = Literal["thinlens", "perspective"]
 
 
@@ -156,7 +158,8 @@ def build(scene: Scene, *, spp: int, seed: int = 0, effects: Any | None = None,
           camera: Camera | None = None) -> dict[str, Any]:
     """The Mitsuba scene dictionary for ``scene`` (pass it to ``mi.load_dict``).
 
-    A variant must be set first (:func:`mitsuba_scenes.variants.select_variant`).
+    If no Mitsuba variant is set yet, :func:`mitsuba_scenes.variants.select_variant` picks one
+    (the dictionary holds variant-specific transforms).
 
     Parameters
     ----------
@@ -176,6 +179,7 @@ def build(scene: Scene, *, spp: int, seed: int = 0, effects: Any | None = None,
     """
     if not isinstance(scene, Scene):
         raise TypeError(f"scene must be a paraxial.scene.Scene, got {type(scene).__name__}")
+    ensure_variant()
     cam = choose_camera(effects) if camera is None else _check_camera(camera)
     depth = n_layers(scene) + 2
     d: dict[str, Any] = {

@@ -48,12 +48,27 @@ class VariantChoice:
     skipped: dict[str, str] = field(default_factory=dict)
 
 
+MIN_LLVM = (16,)
+"""Oldest libLLVM major version the llvm variants render with (LLVM 15 aborts)."""
+
+
 def _try_variant(mi, name: str) -> None:
     """Set ``name`` and run a tiny smoke test; raise if either fails."""
     mi.set_variant(name)
     # A variant can set and still fail on first use (e.g. a JIT backend that cannot
     # compile); evaluating one small array exercises the backend.
     import drjit as dr
+
+    if name.startswith("llvm"):
+        # libLLVM < 16 sets and sums fine but aborts the whole process (no exception) on the
+        # first render ("Cannot select ... fminimum"), so refuse it before that can happen.
+        version = tuple(dr.detail.llvm_version())
+        if version < MIN_LLVM:
+            raise RuntimeError(
+                f"Dr.Jit loaded libLLVM {'.'.join(map(str, version))}; the llvm variants need "
+                f"libLLVM >= {MIN_LLVM[0]} (install Debian's libllvm19, or point "
+                f"DRJIT_LIBLLVM_PATH at a newer libLLVM)"
+            )
 
     total = dr.sum(mi.Float([1.0, 2.0])) if not name.startswith("scalar") else mi.Float(3.0)
     if float(np.asarray(total).reshape(-1)[0]) != 3.0:
@@ -123,3 +138,11 @@ def select_variant(preferred: str | None = None) -> VariantChoice:
         log.info("using Mitsuba variant %s", name)
         return VariantChoice(name, reason, skipped)
     raise RuntimeError(f"no Mitsuba variant worked: {skipped}")
+
+
+def ensure_variant() -> str:
+    """The Mitsuba variant in use, selecting one with :func:`select_variant` if none is set."""
+    import mitsuba as mi
+
+    current = mi.variant()
+    return current if current is not None else select_variant().name

@@ -1,4 +1,4 @@
-"""paraxial must import and work without Mitsuba; mitsuba_scenes must not set a variant on import."""
+"""paraxial works without Mitsuba; importing mitsuba_scenes imports no Mitsuba."""
 
 from __future__ import annotations
 

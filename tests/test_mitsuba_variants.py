@@ -86,3 +86,19 @@ def test_select_variant_preferred_and_errors(monkeypatch):
         select_variant("scalar_rgb")
     with pytest.raises(RuntimeError, match="no Mitsuba variant worked"):
         select_variant()
+
+
+def test_old_libllvm_is_refused_before_it_can_abort_a_render(monkeypatch):
+    # With libLLVM 15, llvm_ad_rgb sets and evaluates small arrays but aborts the process on
+    # the first render; select_variant must skip it (and say why) instead of choosing it.
+    import drjit as dr
+    import mitsuba as mi
+
+    monkeypatch.setattr(dr.detail, "llvm_version", lambda: (15, 0, 6))
+    choice = select_variant()
+    assert not choice.name.startswith("llvm")
+    assert mi.variant() == choice.name
+    llvm = [n for n in PREFERENCE if n.startswith("llvm")]
+    assert llvm and all("libLLVM 15.0.6" in choice.skipped[n] for n in llvm)
+    with pytest.raises(RuntimeError, match="libLLVM >= 16"):
+        select_variant(llvm[0])
