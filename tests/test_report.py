@@ -80,6 +80,20 @@ def test_page_is_offline_and_links_are_local(tmp_path):
         assert (out / s).is_file()
 
 
+def test_every_in_page_link_has_a_target(tmp_path):
+    specs = [PartSpec("alpha", "Alpha", make_runner("alpha")),
+             PartSpec("beta", "Beta", make_runner("beta", passed=False))]
+    build(tmp_path, specs)
+    page = (tmp_path / "rep" / "index.html").read_text()
+    targets = set(re.findall(r'id="([^"]+)"', page))
+    links = re.findall(r'href="#([^"]+)"', page)
+    assert {"part-alpha", "part-beta", "summary"} <= set(links)
+    assert set(links) <= targets
+    # the summary lists every check once, each part's section lists its own
+    assert page.count("<code>beta_check</code>") == 2
+    assert page.count("<code>figures_present</code>") == 1
+
+
 def test_metrics_json_holds_every_check_and_number(tmp_path):
     specs = [PartSpec("alpha", "Alpha", make_runner("alpha", value=1.25)),
              PartSpec("beta", "Beta", make_runner("beta", value=0.125))]

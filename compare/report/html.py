@@ -183,6 +183,7 @@ def build_context(report: Report, doc: Mapping[str, Any]) -> dict[str, Any]:
     """The template's variables, all derived from ``doc`` (the metrics.json content)."""
     titles = {e.spec.key: e.result.title for e in report.parts}
     summary = [{"part": c["part"], "part_title": titles.get(c["part"], "Report"), **c,
+                "anchor": f"part-{c['part']}" if c["part"] in titles else None,
                 "value_text": fmt(c["value"])} for c in doc["checks"]]
     sections = []
     effects = []
