@@ -427,19 +427,17 @@ def _answers(table: suite.CocTable, comps: list[suite.DofComparison], ref: dict[
           f"d = {worst.distance:g} m, {worst.mitsuba_err_px:+.3f} px against a tolerance of "
           f"{worst.tolerance / worst.pixel_pitch:.3f} px)." if worst else
           "No point of the sweep was resolvable.")
-    parts = []
+    parts, rparts = [], []
     for c in comps:
         b = ", ".join(f"{k} {v:.4f}" for k, v in c.brightness.items())
+        b_ref = ", ".join(f"{k} ×{v:.3g}" for k, v in c.brightness_reference.items())
         parts.append(f"f/{c.f_number:g}: SSIM {c.ssim.ssim:.4f}, gain {c.gain_fit:.5g} vs "
                      f"predicted {c.gain_predicted:.5g} ({c.gain_rel_err:+.3%}), brightness "
                      f"ratios {b}")
-    a2 = "; ".join(parts) + "."
-    rparts = []
-    for c in comps:
-        b = ", ".join(f"{k} ×{v:.3g}" for k, v in c.brightness_reference.items())
         rparts.append(f"at f/{c.f_number:g} its SSIM is {c.ssim_reference.ssim:.3f} (uniform "
-                      f"law {c.ssim.ssim:.3f}) and Mitsuba is brighter than it by {b} at the "
-                      f"predicted gain")
+                      f"law {c.ssim.ssim:.3f}) and Mitsuba is brighter than it by {b_ref} at "
+                      f"the predicted gain")
+    a2 = "; ".join(parts) + "."
     fr, fu = ref["fit_reference"], ref["fit_uniform"]
     a3 = (f"On a knife edge at f/{ref['f_number']:g}, d = {ref['distance']:g} m (predicted "
           f"R = {ref['predicted_px']:.2f} px) only {ref['n_on_sensor'] / ref['n_rays']:.2%} of "
