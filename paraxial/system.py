@@ -63,7 +63,9 @@ def propagate(
     out : (ndarray, ndarray), optional
         Preallocated outputs of the input shape and result dtype (C-contiguous). Each may
         be one of the inputs itself (``out=(y, theta)`` updates the rays in place, with
-        two small scratch blocks); any other overlap with the inputs is refused.
+        two small scratch blocks; with ``check_finite`` the inputs are checked in a first
+        pass, so a refused call leaves them unchanged); any other overlap with the inputs
+        is refused.
 
     Returns
     -------
@@ -114,10 +116,14 @@ def propagate(
         tmp = np.empty(size, dtype)
         if in_place:
             new_y, new_t = np.empty(size, dtype), np.empty(size, dtype)
+            if check_finite:  # refuse bad rays before any of them is overwritten
+                for i in range(0, yf.size, _BLOCK):
+                    _check_block("y", yf[i:i + _BLOCK], y)
+                    _check_block("theta", tf[i:i + _BLOCK], theta)
         for i in range(0, yf.size, _BLOCK):
             j = min(i + _BLOCK, yf.size)
             ys, ts = yf[i:j], tf[i:j]
-            if check_finite:
+            if check_finite and not in_place:
                 _check_block("y", ys, y)
                 _check_block("theta", ts, theta)
             if in_place:  # read the whole block before writing any of it
@@ -385,8 +391,8 @@ class System:
 
     # --- first-order properties (system in air: n_in = n_out) -------------------------------
     def _power_term(self) -> float:
-        c = float(self.matrix[1, 0])
-        return c
+        """The ``C`` element (−power, 1/m) of the system matrix."""
+        return float(self.matrix[1, 0])
 
     @property
     def effective_focal_length(self) -> float:

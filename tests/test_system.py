@@ -362,3 +362,16 @@ def test_propagate_in_place():
     buf = np.zeros(n + 1, np.float32)
     with pytest.raises(ValueError, match="overlaps"):
         propagate(M_TEST, buf[:-1], np.zeros(n, np.float32), out=(buf[1:], np.empty(n, np.float32)))
+
+
+def test_propagate_in_place_refusal_leaves_rays_unchanged():
+    # a NaN in the last block must be refused before the first blocks are overwritten
+    n = 2 * system_mod._BLOCK + 5
+    y = np.linspace(-1.0, 1.0, n, dtype=np.float32)
+    th = np.ones(n, np.float32)
+    th[-1] = np.nan
+    y0, th0 = y.copy(), th.copy()
+    with pytest.raises(ValueError, match=r"^theta has 1 non-finite"):
+        propagate(M_TEST, y, th, out=(y, th))
+    np.testing.assert_array_equal(y, y0)
+    np.testing.assert_array_equal(th, th0)
