@@ -39,7 +39,8 @@ from numpy.typing import NDArray
 
 from ._validate import positive_int
 
-__all__ = ["SNOW_GLOBE_ASPECT", "TURKEY_ASPECT", "glyph_f", "snow_globe", "turkey"]
+__all__ = ["MIN_TEXELS", "SNOW_GLOBE_ASPECT", "TURKEY_ASPECT", "check_texels", "glyph_f",
+           "snow_globe", "turkey"]
 
 TURKEY_ASPECT = 0.65
 """Height / width of :func:`turkey` (a wide platter)."""
@@ -47,7 +48,8 @@ TURKEY_ASPECT = 0.65
 SNOW_GLOBE_ASPECT = 1.15
 """Height / width of :func:`snow_globe` (sphere on a base)."""
 
-_MIN_N = 16
+MIN_TEXELS = 16
+"""Fewest texels across that the drawings accept."""
 
 Color = tuple[float, float, float]
 
@@ -229,14 +231,15 @@ def _segment_distance(xs, ys, ax, ay, bx, by):
     return np.hypot(xs - (ax + t * dx), ys - (ay + t * dy))
 
 
-def _check_n(n: object) -> int:
-    n = positive_int("n", n)
-    if n < _MIN_N:
-        raise ValueError(f"n must be >= {_MIN_N} texels to draw the picture, got {n}")
+def check_texels(name: str, n: object) -> int:
+    """Return ``n`` as an int >= :data:`MIN_TEXELS`, or raise naming the parameter ``name``."""
+    n = positive_int(name, n)
+    if n < MIN_TEXELS:
+        raise ValueError(f"{name} must be >= {MIN_TEXELS} texels to draw the picture, got {n}")
     return n
 
 
-def _frozen_copy(img: NDArray[np.float32]) -> NDArray[np.float32]:
+def _copy_of_cached(img: NDArray[np.float32]) -> NDArray[np.float32]:
     """A writable copy of a cached drawing (callers may modify what they get)."""
     return img.copy()
 
@@ -383,7 +386,7 @@ def turkey(n: int = 512) -> NDArray[np.float32]:
         Straight RGBA in [0, 1]; alpha 1 on the turkey and platter, 0 outside (steam is
         partly transparent).
     """
-    return _frozen_copy(_turkey(_check_n(n)))
+    return _copy_of_cached(_turkey(check_texels("n", n)))
 
 
 # ------------------------------------------------------------------------------------------
@@ -523,7 +526,7 @@ def snow_globe(n: int = 512) -> NDArray[np.float32]:
     ndarray, shape (round(1.15 n), n, 4), float32
         Straight RGBA in [0, 1]; alpha 1 on the sphere and base, 0 outside.
     """
-    return _frozen_copy(_snow_globe(_check_n(n)))
+    return _copy_of_cached(_snow_globe(check_texels("n", n)))
 
 
 # ------------------------------------------------------------------------------------------
@@ -555,4 +558,4 @@ def glyph_f(n: int = 64) -> NDArray[np.float32]:
     ndarray, shape (n, n, 4), float32
         White (RGB = 1) with alpha 1 on the letter, 0 elsewhere (antialiased edges).
     """
-    return _frozen_copy(_glyph_f(_check_n(n)))
+    return _copy_of_cached(_glyph_f(check_texels("n", n)))

@@ -153,7 +153,7 @@ def dof_scene(f_number: float, *, n_pixels: int = 256, texture_pixels: int = 512
         ``objects = (turkey, snow globe)``, named ``"turkey"`` and ``"snow globe"``.
     """
     n_pixels = positive_int("n_pixels", n_pixels)
-    texture_pixels = positive_int("texture_pixels", texture_pixels)
+    texture_pixels = artwork.check_texels("texture_pixels", texture_pixels)
     lens = ThinLens(DOF_FOCAL_LENGTH, f_number)
     sensor = Sensor(DOF_SENSOR_WIDTH, n_pixels)
     turkey_img = artwork.turkey(texture_pixels)
@@ -302,7 +302,7 @@ def glyph_scene(distance: float = DOF_FOCUS_DISTANCE, *, f: float = DOF_FOCAL_LE
     offset : (float, float)
         Lateral position of the glyph's centre (m).
     texture_pixels : int
-        Texels across.
+        Texels across (>= 16).
 
     Returns
     -------
@@ -313,6 +313,7 @@ def glyph_scene(distance: float = DOF_FOCUS_DISTANCE, *, f: float = DOF_FOCAL_LE
     fill = positive_scalar("fill", fill)
     if fill > 1.0:
         raise ValueError(f"fill must be <= 1, got {fill!r}")
+    texture_pixels = artwork.check_texels("texture_pixels", texture_pixels)
     lens, sensor = _camera(f, f_number, focus_distance, sensor_width, n_pixels)
     tex = artwork.glyph_f(texture_pixels)
     probe = Scene(lens, focus_distance, sensor, (Picture(tex, 1.0, d),))

@@ -134,6 +134,8 @@ def test_glyph_scene():
 @pytest.mark.parametrize("call, match", [
     (lambda: dof_scene(-1.0), "f_number"),
     (lambda: dof_scene(2.0, n_pixels=0), "n_pixels"),
+    (lambda: dof_scene(2.0, texture_pixels=8), "^texture_pixels must be >= 16"),
+    (lambda: glyph_scene(texture_pixels=4), "^texture_pixels must be >= 16"),
     (lambda: knife_edge(0.1), "distance"),  # inside f
     (lambda: knife_edge(4.0, texture_pixels=33), "texture_pixels"),
     (lambda: knife_edge(4.0, margin=0.5), "margin"),
