@@ -59,16 +59,22 @@ def _out(x: NDArray[np.float64]) -> FloatOrArray:
     return float(x) if x.ndim == 0 else x
 
 
+def _broadcast(**arrays: NDArray) -> list[NDArray]:
+    """Broadcast the named arrays together, or raise a ``ValueError`` naming them all."""
+    try:
+        return np.broadcast_arrays(*arrays.values())
+    except ValueError:
+        shapes = ", ".join(str(a.shape) for a in arrays.values())
+        raise ValueError(f"{', '.join(arrays)} must broadcast together, got shapes "
+                         f"{shapes}") from None
+
+
 def _lens_inputs(f: ArrayLike, f_number: ArrayLike,
                  focus_distance: ArrayLike) -> tuple[NDArray, NDArray, NDArray]:
     f_a = _positive_array("f", f)
     n_a = _positive_array("f_number", f_number)
     s_a = _positive_array("focus_distance", focus_distance, allow_inf=True)
-    try:
-        f_b, s_b = np.broadcast_arrays(f_a, s_a)
-    except ValueError:
-        raise ValueError(f"f and focus_distance must broadcast together, got shapes "
-                         f"{f_a.shape} and {s_a.shape}") from None
+    f_b, s_b = _broadcast(f=f_a, focus_distance=s_a)
     inside = ~(s_b > f_b)
     if inside.any():
         i = np.unravel_index(int(np.argmax(inside)), s_b.shape) if s_b.ndim else ()
@@ -131,13 +137,7 @@ def coc_radius(f: ArrayLike, f_number: ArrayLike, focus_distance: ArrayLike,
     """
     f_a, n_a, s_a = _lens_inputs(f, f_number, focus_distance)
     d_a = _positive_array("object_distance", object_distance, allow_inf=True)
-    try:
-        np.broadcast_shapes(f_a.shape, n_a.shape, s_a.shape, d_a.shape)
-    except ValueError:
-        raise ValueError(
-            "f, f_number, focus_distance and object_distance must broadcast together, got "
-            f"shapes {f_a.shape}, {n_a.shape}, {s_a.shape}, {d_a.shape}"
-        ) from None
+    _broadcast(f=f_a, f_number=n_a, focus_distance=s_a, object_distance=d_a)
     a = f_a / (2.0 * n_a)
     z2 = _sensor_distance(f_a, s_a)
     return _out(np.asarray(a * z2 * _defocus(s_a, d_a), dtype=np.float64))
@@ -232,7 +232,7 @@ def dof_limits(f: ArrayLike, f_number: ArrayLike, focus_distance: ArrayLike,
     """
     f_a, n_a, s_a = _lens_inputs(f, f_number, focus_distance)
     c_a = _positive_array("c", c)
-    f_b, n_b, s_b, c_b = np.broadcast_arrays(f_a, n_a, s_a, c_a)
+    f_b, n_b, s_b, c_b = _broadcast(f=f_a, f_number=n_a, focus_distance=s_a, c=c_a)
     a = f_b / (2.0 * n_b)
     hyper = a * f_b / c_b + f_b
     s_inf = np.isinf(s_b)

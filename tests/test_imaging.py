@@ -29,6 +29,11 @@ def exact_z2(z1: float, f: float) -> Fraction:
     return 1 / (1 / Fraction(f) - 1 / Fraction(z1))
 
 
+#: |z1| from 1e-9 m to 1e6 m, either sign; f of either sign (the issue's hard range)
+OBJECT_DISTANCES = st.floats(-1e6, 1e6).filter(lambda z: abs(z) >= 1e-9)
+FOCAL_LENGTHS = st.one_of(st.floats(1e-3, 10.0), st.floats(-10.0, -1e-3))
+
+
 def cond(z1, f):
     """Relative condition number of z2 (and m) with respect to a perturbation of 1/f."""
     return 1.0 + abs(z1 / (z1 - f))
@@ -49,8 +54,7 @@ def test_textbook_cases():
 
 
 @settings(max_examples=300, deadline=None)
-@given(st.floats(-1e6, 1e6).filter(lambda z: abs(z) >= 1e-9),
-       st.one_of(st.floats(1e-3, 10.0), st.floats(-10.0, -1e-3)))
+@given(OBJECT_DISTANCES, FOCAL_LENGTHS)
 def test_eq13_eq15_are_accurate_to_a_few_ulp(z1, f):
     if z1 == f:
         return
@@ -61,8 +65,7 @@ def test_eq13_eq15_are_accurate_to_a_few_ulp(z1, f):
 
 
 @settings(max_examples=300, deadline=None)
-@given(st.floats(-1e6, 1e6).filter(lambda z: abs(z) >= 1e-9),
-       st.one_of(st.floats(1e-3, 10.0), st.floats(-10.0, -1e-3)))
+@given(OBJECT_DISTANCES, FOCAL_LENGTHS)
 def test_matrix_solve_agrees_with_eq13_eq15(z1, f):
     if z1 == f:
         return
@@ -192,19 +195,19 @@ def test_solve_image_plane_generic():
 @pytest.mark.parametrize(
     "call, name",
     [
-        (lambda: image_distance(np.nan, 0.1), "z1"),
-        (lambda: image_distance(np.inf, 0.1), "z1"),
-        (lambda: image_distance([0.1, np.nan], 0.1), "z1"),
-        (lambda: image_distance(0.2, np.nan), "f"),
-        (lambda: image_distance(0.2, 0.0), "f"),
-        (lambda: magnification(-np.inf, 0.1), "z1"),
-        (lambda: magnification(0.2, [0.1, 0.0]), "f"),
-        (lambda: imaging_system(np.nan, 0.1), "z1"),
-        (lambda: imaging_system(np.inf, 0.1), "z1"),
-        (lambda: imaging_system(0.2, np.nan), "f"),
-        (lambda: imaging_system(0.2, 0.0), "f"),
-        (lambda: solve_conjugates([0.2, np.inf], 0.1), "z1"),
-        (lambda: is_real(np.nan), "z2"),
+        (lambda: image_distance(np.nan, 0.1), r"^z1\b"),
+        (lambda: image_distance(np.inf, 0.1), r"^z1\b"),
+        (lambda: image_distance([0.1, np.nan], 0.1), r"^z1\b"),
+        (lambda: image_distance(0.2, np.nan), r"^f\b"),
+        (lambda: image_distance(0.2, 0.0), r"^f\b"),
+        (lambda: magnification(-np.inf, 0.1), r"^z1\b"),
+        (lambda: magnification(0.2, [0.1, 0.0]), r"^f\b"),
+        (lambda: imaging_system(np.nan, 0.1), r"^z1\b"),
+        (lambda: imaging_system(np.inf, 0.1), r"^z1\b"),
+        (lambda: imaging_system(0.2, np.nan), r"^f\b"),
+        (lambda: imaging_system(0.2, 0.0), r"^f\b"),
+        (lambda: solve_conjugates([0.2, np.inf], 0.1), r"^z1\b"),
+        (lambda: is_real(np.nan), r"^z2\b"),
     ],
 )
 def test_bad_inputs_raise_naming_the_argument(call, name):
