@@ -221,13 +221,10 @@ def jittered_positions(table: TexelTable, counts: NDArray[np.int64], rng: np.ran
     return x, y
 
 
-def sample_disk(n: int, radius: float, rng: np.random.Generator
-                ) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
-    """``n`` points uniform over a disk of ``radius`` (m) at 0: ``r = R·√U``, ``φ = 2πV``."""
-    r = rng.random(n, dtype=np.float32)
-    np.sqrt(r, out=r)
-    r *= np.float32(radius)
-    phi = rng.random(n, dtype=np.float32)
+def _random_azimuth(r: NDArray[np.float32], rng: np.random.Generator
+                    ) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
+    """``(r·cos φ, r·sin φ)`` for radii ``r`` with ``φ`` uniform in [0, 2π), in float32."""
+    phi = rng.random(r.size, dtype=np.float32)
     phi *= np.float32(2 * np.pi)
     u = np.cos(phi)
     u *= r
@@ -236,9 +233,22 @@ def sample_disk(n: int, radius: float, rng: np.random.Generator
     return u, phi
 
 
+def sample_disk(n: int, radius: float, rng: np.random.Generator
+                ) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
+    """``n`` points uniform over a disk of ``radius`` (m) at 0: ``r = R·√U``, ``φ = 2πV``."""
+    r = rng.random(n, dtype=np.float32)
+    np.sqrt(r, out=r)
+    r *= np.float32(radius)
+    return _random_azimuth(r, rng)
+
+
 def cone_slopes(n: int, max_angle: float, law: str, rng: np.random.Generator
                 ) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
-    """Ray angles (slopes) of a cone around +z of half-angle ``max_angle`` for a cone law."""
+    """Ray angles (slopes) of a cone around +z of half-angle ``max_angle`` for a cone law.
+
+    ``"reference"``: ``|θ| = asin(U·sin θmax)``; ``"uniform"``: ``|θ| = tan θmax·√U``
+    (uniform over the disk of slopes); the azimuth is uniform for both.
+    """
     t = rng.random(n, dtype=np.float32)
     if law == "reference":
         t *= np.float32(np.sin(max_angle))
@@ -246,13 +256,7 @@ def cone_slopes(n: int, max_angle: float, law: str, rng: np.random.Generator
     else:
         np.sqrt(t, out=t)
         t *= np.float32(np.tan(max_angle))
-    phi = rng.random(n, dtype=np.float32)
-    phi *= np.float32(2 * np.pi)
-    tx = np.cos(phi)
-    tx *= t
-    np.sin(phi, out=phi)
-    phi *= t
-    return tx, phi
+    return _random_azimuth(t, rng)
 
 
 def img2rays(img: ArrayLike, width: float, n_rays: int, max_angle: float | None, *,
