@@ -78,12 +78,7 @@ def pixel_index(x: ArrayLike, y: ArrayLike, width: float, n_pixels: int) -> Pixe
     -------
     PixelIndex
     """
-    width = positive_scalar("width", width)
-    n = positive_int("n_pixels", n_pixels)
-    x = np.asarray(x)
-    y = np.asarray(y)
-    if x.shape != y.shape or x.ndim != 1:
-        raise ValueError(f"x and y must be 1-D of equal length, got {x.shape} and {y.shape}")
+    x, y, width, n = _checked(x, y, width, n_pixels)
     flat = _flat_index(x, y, width, n)
     keep = flat != n * n
     if bool(keep.all()):
@@ -118,13 +113,19 @@ def flat_index(x: ArrayLike, y: ArrayLike, width: float, n_pixels: int) -> NDArr
     >>> flat_index([0.0, 0.5, 0.9], [0.0, -0.5, 0.0], 1.0, 2)
     array([3, 3, 4])
     """
+    return _flat_index(*_checked(x, y, width, n_pixels))
+
+
+def _checked(x: ArrayLike, y: ArrayLike, width: float, n_pixels: int
+             ) -> tuple[NDArray, NDArray, float, int]:
+    """The inputs of :func:`pixel_index` / :func:`flat_index`, validated."""
     width = positive_scalar("width", width)
     n = positive_int("n_pixels", n_pixels)
     x = np.asarray(x)
     y = np.asarray(y)
     if x.shape != y.shape or x.ndim != 1:
         raise ValueError(f"x and y must be 1-D of equal length, got {x.shape} and {y.shape}")
-    return _flat_index(x, y, width, n)
+    return x, y, width, n
 
 
 def _flat_index(x: NDArray, y: NDArray, width: float, n: int) -> NDArray[np.intp]:
