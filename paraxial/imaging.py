@@ -18,6 +18,7 @@ which build the ray-transfer matrices and solve ``B = 0`` for the image plane.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -48,6 +49,27 @@ def _out(x: NDArray[np.float64]) -> FloatOrArray:
     return float(x) if x.ndim == 0 else x
 
 
+def _closed_form(z1: ArrayLike, f: ArrayLike,
+                 ratio: Callable[[NDArray, NDArray], tuple[NDArray, NDArray]], *,
+                 pole: Callable[[NDArray], ArrayLike],
+                 window: Callable[[NDArray], ArrayLike]) -> FloatOrArray:
+    """Evaluate ``numerator / denominator = ratio(z1, f)`` of Eq. 13 or Eq. 15, vectorised.
+
+    Where the denominator is exactly 0 (``z1 == f``) the result is ``pole(f)`` (no
+    division, so no warning); where ``f = ±inf`` (a flat window) it is ``window(z1)``;
+    results beyond the float range are ``±inf`` without a warning.
+    """
+    z1a, fa = _inputs(z1, f)
+    flat = np.isinf(fa)
+    f_safe = np.where(flat, 1.0, fa)
+    with np.errstate(over="ignore"):
+        num, den = ratio(z1a, f_safe)
+        zero = den == 0.0  # the pole, or a flat window's placeholder f = 1 at z1 = 1
+        out = num / np.where(zero, 1.0, den)
+    out = np.where(zero & ~flat, pole(f_safe), out)
+    return _out(np.where(flat, window(z1a), out))
+
+
 def image_distance(z1: ArrayLike, f: ArrayLike) -> FloatOrArray:
     """Image distance ``z2`` (m) from the thin-lens equation ``1/z1 + 1/z2 = 1/f`` (Eq. 13).
 
@@ -75,16 +97,8 @@ def image_distance(z1: ArrayLike, f: ArrayLike) -> FloatOrArray:
     >>> image_distance(0.1, 0.1)
     inf
     """
-    z1a, fa = _inputs(z1, f)
-    flat = np.isinf(fa)
-    f_safe = np.where(flat, 1.0, fa)
-    denom = z1a - f_safe
-    at_focus = (denom == 0.0) & ~flat
-    with np.errstate(over="ignore"):
-        z2 = f_safe * z1a / np.where(at_focus, 1.0, denom)
-    z2 = np.where(at_focus, np.inf, z2)
-    z2 = np.where(flat, -z1a, z2)
-    return _out(z2)
+    return _closed_form(z1, f, lambda z, g: (g * z, z - g), pole=lambda g: np.inf,
+                        window=lambda z: -z)
 
 
 def magnification(z1: ArrayLike, f: ArrayLike) -> FloatOrArray:
@@ -99,16 +113,8 @@ def magnification(z1: ArrayLike, f: ArrayLike) -> FloatOrArray:
     >>> magnification(0.25, 0.1)
     -0.6666666666666667
     """
-    z1a, fa = _inputs(z1, f)
-    flat = np.isinf(fa)
-    f_safe = np.where(flat, 1.0, fa)
-    denom = f_safe - z1a
-    at_focus = (denom == 0.0) & ~flat
-    with np.errstate(over="ignore"):
-        m = f_safe / np.where(at_focus, 1.0, denom)
-    m = np.where(at_focus, np.copysign(np.inf, -f_safe), m)
-    m = np.where(flat, 1.0, m)
-    return _out(m)
+    return _closed_form(z1, f, lambda z, g: (g, g - z), pole=lambda g: np.copysign(np.inf, -g),
+                        window=lambda z: 1.0)
 
 
 def is_real(z2: ArrayLike) -> bool | NDArray[np.bool_]:

@@ -166,6 +166,11 @@ def test_classification_bands_for_a_converging_lens():
 def test_flat_window():
     assert image_distance(0.3, np.inf) == -0.3
     assert magnification(0.3, -np.inf) == 1.0
+    # z1 = 1 m once hit a division by zero (a RuntimeWarning, an error under pytest)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        np.testing.assert_array_equal(image_distance([1.0, 2.0], np.inf), [-1.0, -2.0])
+        np.testing.assert_array_equal(magnification([1.0, 2.0], -np.inf), [1.0, 1.0])
     s = imaging_system(0.3, np.inf)
     assert s.z2 == pytest.approx(-0.3) and s.m == pytest.approx(1.0)
 
