@@ -33,6 +33,13 @@ handled here, once (DESIGN.md, "Mitsuba 3.9 thinlens"):
 * **Depth.** Each mask pass-through costs one path bounce, so the ``path`` integrator gets
   ``max_depth = layers + 2`` (every picture plus the backdrop) and Russian roulette only
   beyond that.
+* **The effect plan.** Without ``defocus`` the camera is a pinhole. Without ``occlusion``
+  (no farther object's rays can meet a nearer object's opaque part,
+  :func:`paraxial.plan.footprint_overlaps`) the pictures are built *opaque*: a ray through a
+  transparent texel would only have reached the black backdrop, so premultiplied radiance
+  on an opaque black surface gives the same image with no mask pass-through (and
+  ``max_depth = 2``). Mitsuba's RGB variants always trace three channels, so a grey scene
+  is not reduced to one; :func:`honoured_effects` records all of this per effect.
 """
 
 from __future__ import annotations
@@ -63,6 +70,73 @@ def choose_camera(effects: Any | None) -> Camera:
     if effects is not None and not effects.needed("defocus"):
         return "perspective"
     return "thinlens"
+
+
+def choose_occlusion(effects: Any | None) -> bool:
+    """Whether pictures need alpha masks (pass-through): ``False`` only if the plan says the
+    scene has no occlusion (unknown plan: masks)."""
+    return effects is None or bool(effects.needed("occlusion"))
+
+
+def honoured_effects(effects: Any | None, *, camera: str, occlusion: bool
+                     ) -> dict[str, dict[str, Any]]:
+    """What a Mitsuba render with this ``camera`` and mask setting simulates, per effect.
+
+    Parameters
+    ----------
+    effects : EffectPlan or None
+        The plan (for the magnitudes quoted); ``None`` gives the bare mechanism.
+    camera : {"thinlens", "perspective"}
+    occlusion : bool
+        Whether the pictures were built with alpha masks (pass-through).
+
+    Returns
+    -------
+    dict
+        ``name -> {"ran": bool, "how": str}`` for every effect the plan knows.
+    """
+    def mag(name: str) -> str:
+        if effects is None:
+            return ""
+        e = effects.effects[name]
+        return f" ({e.magnitude:.3g} {e.unit}, threshold {e.threshold:.3g})"
+
+    def needed(name: str) -> bool | None:
+        return None if effects is None else bool(effects.needed(name))
+
+    out: dict[str, dict[str, Any]] = {}
+    if camera == "thinlens":
+        why = ("thin-lens camera" if needed("defocus") is not False else
+               "thin-lens camera although the plan calls defocus negligible (camera forced, "
+               "e.g. for an f-number sweep)")
+        out["defocus"] = {"ran": True, "how": why + mag("defocus")}
+    else:
+        why = ("pinhole (perspective) camera: the largest blur is below the threshold"
+               if needed("defocus") is not True else
+               "pinhole (perspective) camera FORCED although the plan needs defocus")
+        out["defocus"] = {"ran": False, "how": why + mag("defocus")}
+    if occlusion:
+        why = ("alpha masks with pass-through (max_depth = layers + 2)" if needed("occlusion")
+               is not False else "alpha masks kept although no footprints overlap (forced)")
+        out["occlusion"] = {"ran": True, "how": why + mag("occlusion")}
+    else:
+        why = ("no footprints overlap: pictures built opaque (premultiplied radiance over "
+               "black, the same image) with max_depth = 2" if needed("occlusion") is not True
+               else "masks switched OFF although footprints overlap (forced)")
+        out["occlusion"] = {"ran": False, "how": why + mag("occlusion")}
+    grey = needed("color") is False
+    out["color"] = {"ran": True, "how": (
+        "grey scene, but Mitsuba's RGB variant traces three (identical) channels; no mono "
+        "variant is used" if grey else "RGB variant: three channels") + mag("color")}
+    out["vignetting"] = {"ran": False, "how": (
+        "the thin lens samples its aperture uniformly (the plan's aperture law): no cone "
+        "clipping, no mechanical vignetting") + mag("vignetting")}
+    out["diffraction"] = {"ran": False, "how": "not modelled: geometric rays only"
+                          + mag("diffraction")}
+    out["paraxial_error"] = {"ran": False, "how": (
+        "not modelled: an ideal thin lens (exact ray directions, no aberrations) with a "
+        "radiance camera (no cos⁴ fall-off)") + mag("paraxial_error")}
+    return out
 
 
 def _check_camera(camera: str) -> Camera:
@@ -111,8 +185,12 @@ def _texture(data: np.ndarray) -> dict[str, Any]:
             "raw": True, "filter_type": "nearest", "wrap_mode": "clamp"}
 
 
-def picture_dict(picture: Picture) -> dict[str, Any]:
-    """One picture as an emissive, alpha-masked ``rectangle`` facing the lens."""
+def picture_dict(picture: Picture, *, masked: bool = True) -> dict[str, Any]:
+    """One picture as an emissive, alpha-masked ``rectangle`` facing the lens.
+
+    ``masked=False`` builds it opaque (premultiplied radiance on black, no pass-through):
+    the same image when nothing lies behind it but the black backdrop.
+    """
     import mitsuba as mi
 
     rgba = np.asarray(picture.rgba, dtype=np.float32)[::-1]  # Mitsuba: bitmap row 0 at bottom
@@ -124,7 +202,7 @@ def picture_dict(picture: Picture) -> dict[str, Any]:
                 .look_at(origin=[-x, y, d], target=[-x, y, 0.0], up=[0.0, 1.0, 0.0])
                 .scale([picture.width / 2.0, picture.height / 2.0, 1.0]))
     black: dict[str, Any] = {"type": "diffuse", "reflectance": {"type": "rgb", "value": 0.0}}
-    if bool((alpha >= 1.0).all()):
+    if not masked or bool((alpha >= 1.0).all()):
         bsdf = black
     else:
         bsdf = {"type": "mask", "opacity": _texture(alpha), "bsdf": black}
@@ -155,7 +233,7 @@ def backdrop_dict(scene: Scene) -> dict[str, Any]:
 
 
 def build(scene: Scene, *, spp: int, seed: int = 0, effects: Any | None = None,
-          camera: Camera | None = None) -> dict[str, Any]:
+          camera: Camera | None = None, occlusion: bool | None = None) -> dict[str, Any]:
     """The Mitsuba scene dictionary for ``scene`` (pass it to ``mi.load_dict``).
 
     If no Mitsuba variant is set yet, :func:`mitsuba_scenes.variants.select_variant` picks one
@@ -169,9 +247,12 @@ def build(scene: Scene, *, spp: int, seed: int = 0, effects: Any | None = None,
     seed : int
         Sampler seed.
     effects : paraxial.plan.EffectPlan or None
-        Only ``effects.needed("defocus")`` is consulted here: ``False`` selects a pinhole.
+        ``effects.needed("defocus")`` False selects a pinhole; ``effects.needed("occlusion")``
+        False builds the pictures opaque (module notes).
     camera : {"thinlens", "perspective"} or None
         Force a camera; ``None`` chooses from ``effects`` (thin lens when unknown).
+    occlusion : bool or None
+        Force alpha masks on or off; ``None`` chooses from ``effects`` (masks when unknown).
 
     Returns
     -------
@@ -181,7 +262,8 @@ def build(scene: Scene, *, spp: int, seed: int = 0, effects: Any | None = None,
         raise TypeError(f"scene must be a paraxial.scene.Scene, got {type(scene).__name__}")
     ensure_variant()
     cam = choose_camera(effects) if camera is None else _check_camera(camera)
-    depth = n_layers(scene) + 2
+    masked = choose_occlusion(effects) if occlusion is None else bool(occlusion)
+    depth = (n_layers(scene) if masked else 0) + 2
     d: dict[str, Any] = {
         "type": "scene",
         "integrator": {"type": "path", "max_depth": depth, "rr_depth": depth + 1,
@@ -189,7 +271,7 @@ def build(scene: Scene, *, spp: int, seed: int = 0, effects: Any | None = None,
         "sensor": sensor_dict(scene, spp=spp, seed=seed, camera=cam),
     }
     for i, obj in enumerate(scene.objects):
-        d[f"object_{i}"] = picture_dict(obj)
+        d[f"object_{i}"] = picture_dict(obj, masked=masked)
     d["backdrop"] = backdrop_dict(scene)
     return d
 

@@ -29,7 +29,7 @@ from tqdm.auto import tqdm
 from paraxial._validate import positive_int, positive_scalar
 from paraxial.scene import Scene
 
-from .build import Camera, build, choose_camera, fov_degrees
+from .build import Camera, build, choose_camera, choose_occlusion, fov_degrees, honoured_effects
 from .variants import VariantChoice, select_variant
 
 #: Largest number of samples per pixel rendered in one ``mi.render`` call.
@@ -57,12 +57,15 @@ class MitsubaResult:
     seconds : float
         Wall time of the render calls (excludes scene loading).
     effects : EffectPlan or None
-        The effect plan the render honoured.
+        The effect plan of ``scene`` (as rendered) that the render honoured.
     scene : Scene
         The scene as rendered (with the f-number/focus actually set).
     seed : int
     camera : str
         ``"thinlens"`` or ``"perspective"`` (pinhole).
+    occlusion : bool
+        Whether the pictures had alpha masks (pass-through); ``False`` when the plan found
+        no overlapping footprints (see :mod:`mitsuba_scenes.build`).
     load_seconds : float
         Time spent building and loading the scene (0 for re-renders of a loaded scene).
     variant_choice : VariantChoice or None
@@ -77,6 +80,7 @@ class MitsubaResult:
     scene: Scene
     seed: int = 0
     camera: str = "thinlens"
+    occlusion: bool = True
     load_seconds: float = 0.0
     variant_choice: VariantChoice | None = None
     units: str = "radiance (picture units)"
@@ -92,6 +96,30 @@ class MitsubaResult:
         """``(x_min, x_max, y_min, y_max)`` of the sensor (m)."""
         h = self.scene.sensor.width / 2
         return (-h, h, -h, h)
+
+    @property
+    def effects_honoured(self) -> dict[str, dict[str, Any]]:
+        """Per effect: whether this render simulated it and how (:func:`honoured_effects`)."""
+        return honoured_effects(self.effects, camera=self.camera, occlusion=self.occlusion)
+
+    @property
+    def effects_ran(self) -> list[str]:
+        """Names of the effects this render simulated."""
+        return [n for n, h in self.effects_honoured.items() if h["ran"]]
+
+    def effects_record(self) -> dict[str, Any]:
+        """The plan as JSON data with Mitsuba's own ``ran`` (list and per effect) and ``how``.
+
+        The plan's ``warnings`` (needed effects no engine models, with their size) are kept.
+        """
+        honoured = self.effects_honoured
+        rec: dict[str, Any] = (self.effects.to_dict() if self.effects is not None
+                               else {"effects": {}, "warnings": []})
+        effects = {n: dict(e) for n, e in rec.get("effects", {}).items()}
+        for n, h in honoured.items():
+            effects.setdefault(n, {"name": n}).update(h)
+        return rec | {"effects": effects, "ran": self.effects_ran, "camera": self.camera,
+                      "occlusion_masks": self.occlusion}
 
     @property
     def samples_per_second(self) -> float:
@@ -116,9 +144,12 @@ class MitsubaRenderer:
     variant : str or None
         Mitsuba variant; ``None`` lets :func:`select_variant` choose (cuda → llvm → scalar).
     effects : EffectPlan or None
-        ``None`` computes ``paraxial.plan.plan(scene)``.
+        ``None`` computes ``paraxial.plan.plan(scene)`` (and again for every f-number or
+        focus set later, so each result carries the plan of the scene it shows).
     camera : {"thinlens", "perspective"} or None
         Force the camera; ``None`` chooses from ``effects``. Sweeps need ``"thinlens"``.
+    occlusion : bool or None
+        Force alpha masks on/off; ``None`` chooses from ``effects``.
 
     Examples
     --------
@@ -127,7 +158,7 @@ class MitsubaRenderer:
     """
 
     def __init__(self, scene: Scene, *, variant: str | None = None, effects: Any | None = None,
-                 camera: Camera | None = None) -> None:
+                 camera: Camera | None = None, occlusion: bool | None = None) -> None:
         import mitsuba as mi
 
         if not isinstance(scene, Scene):
@@ -135,10 +166,14 @@ class MitsubaRenderer:
         self.variant_choice = select_variant(variant)
         self.variant = self.variant_choice.name
         t0 = time.perf_counter()
+        self._own_plan = effects is None
         self.effects = _default_effects(scene) if effects is None else effects
+        self._camera_from_plan = camera is None
         self.camera: Camera = choose_camera(self.effects) if camera is None else camera
+        self._occlusion_from_plan = occlusion is None
+        self.occlusion = choose_occlusion(self.effects) if occlusion is None else bool(occlusion)
         self._mi_scene = mi.load_dict(build(scene, spp=1, seed=0, effects=self.effects,
-                                            camera=self.camera))
+                                            camera=self.camera, occlusion=self.occlusion))
         self._params = mi.traverse(self._mi_scene)
         self.scene = scene
         self.load_seconds = time.perf_counter() - t0
@@ -153,6 +188,16 @@ class MitsubaRenderer:
             scene = scene.with_focus(positive_scalar("focus_distance", focus_distance))
         if scene is self.scene:
             return scene
+        effects = _default_effects(scene) if self._own_plan else self.effects
+        if self._occlusion_from_plan and not self.occlusion and effects.needed("occlusion"):
+            raise ValueError(
+                f"at f/{scene.lens.f_number:g} the footprints overlap, but the loaded scene was "
+                f"built without alpha masks (its plan found no overlap); create the renderer at "
+                f"the widest aperture of the sweep, or with occlusion=True")
+        if self._camera_from_plan and self.camera == "perspective" and effects.needed("defocus"):
+            raise ValueError(
+                f"the new settings need defocus ({effects.effects['defocus'].magnitude:.3g} px), "
+                f"but the loaded camera is a pinhole; create the renderer with camera='thinlens'")
         p = self._params
         if self.camera == "thinlens":
             p["sensor.aperture_radius"] = scene.lens.aperture_radius
@@ -163,6 +208,7 @@ class MitsubaRenderer:
         p["sensor.x_fov"] = fov_degrees(scene)
         p.update()
         self.scene = scene
+        self.effects = effects
         return scene
 
     def render(self, *, spp: int, seed: int = 0, f_number: float | None = None,
@@ -208,13 +254,13 @@ class MitsubaRenderer:
         image = (acc / spp).astype(np.float32)
         return MitsubaResult(image=image, variant=self.variant, spp=spp, seconds=seconds,
                              effects=self.effects, scene=scene, seed=int(seed),
-                             camera=self.camera, load_seconds=0.0,
+                             camera=self.camera, occlusion=self.occlusion, load_seconds=0.0,
                              variant_choice=self.variant_choice)
 
 
 def render(scene: Scene, *, spp: int, seed: int = 0, variant: str | None = None,
            effects: Any | None = None, progress: bool = False,
-           camera: Camera | None = None) -> MitsubaResult:
+           camera: Camera | None = None, occlusion: bool | None = None) -> MitsubaResult:
     """Render ``scene`` with Mitsuba's thin-lens camera (or a pinhole if defocus isn't needed).
 
     Parameters
@@ -232,12 +278,15 @@ def render(scene: Scene, *, spp: int, seed: int = 0, variant: str | None = None,
         tqdm bar over the render passes.
     camera : {"thinlens", "perspective"} or None
         Force a camera instead of following ``effects``.
+    occlusion : bool or None
+        Force alpha masks on/off instead of following ``effects``.
 
     Returns
     -------
     MitsubaResult
         ``image`` is (n, n, 3) float32, upright, radiance.
     """
-    r = MitsubaRenderer(scene, variant=variant, effects=effects, camera=camera)
+    r = MitsubaRenderer(scene, variant=variant, effects=effects, camera=camera,
+                        occlusion=occlusion)
     res = r.render(spp=spp, seed=seed, progress=progress)
     return replace(res, load_seconds=r.load_seconds)

@@ -152,3 +152,78 @@ def test_exr_round_trip_is_exact(tmp_path):
     assert not list(tmp_path.glob(".*tmp*"))                             # atomic: no leftovers
     with pytest.raises(FileNotFoundError):
         read_exr(tmp_path / "missing.exr")
+
+
+def _side_by_side(f_number=22.0, gap_far_x=0.02):
+    """A near picture at 2 m (left, half transparent) and a far one at 4 m (right): at f/22
+    the far object's rays pass ~1 cm beside the near one on its plane (no overlap); at f/1.4
+    the aperture grows the ray bundle by 3.6 cm and they overlap."""
+    near = np.ones((4, 4, 4), np.float32)
+    near[..., 3] = 0.5
+    far = np.ones((4, 4, 4), np.float32)
+    far[..., :3] = (0.2, 0.6, 0.9)
+    objs = (Picture(near, 0.05, S, offset=(-0.04, 0.0), name="near"),
+            Picture(far, 0.06, 4.0, offset=(gap_far_x, 0.0), name="far"))
+    return Scene(ThinLens(F, f_number), S, Sensor(W, 32), objs, name="side by side")
+
+
+def test_no_overlap_drops_the_masks_and_changes_nothing():
+    from paraxial.plan import plan
+
+    scene = _side_by_side()
+    p = plan(scene)
+    assert not p.needed("occlusion")
+    assert build(scene, spp=4)["integrator"]["max_depth"] == 4      # no plan: masks
+    d = build(scene, spp=4, effects=p)
+    assert d["integrator"]["max_depth"] == 2
+    assert all(d[f"object_{i}"]["bsdf"]["type"] == "diffuse" for i in range(2))
+    lean = render(scene, spp=16, seed=4, camera="thinlens")
+    full = render(scene, spp=16, seed=4, camera="thinlens", occlusion=True)
+    assert not lean.occlusion and full.occlusion
+    assert "occlusion" not in lean.effects_ran and "occlusion" in full.effects_ran
+    assert lean.image.max() > 0.4                       # both pictures are in the frame
+    # the switched-off effect was negligible: the same image (one path bounce less)
+    np.testing.assert_allclose(lean.image, full.image, atol=1e-6)
+
+
+def test_switching_off_needed_occlusion_hides_the_far_object():
+    scene = _two_layers()
+    res = render(scene, spp=8, seed=1, camera="perspective")
+    off = render(scene, spp=8, seed=1, camera="perspective", occlusion=False)
+    assert res.occlusion and not off.occlusion
+    # through the near picture's transparent half the far green is gone (black backdrop)
+    left = slice(2, 20)
+    np.testing.assert_allclose(res.image[:, left].mean(axis=(0, 1)), [0, 1, 0], atol=1e-6)
+    np.testing.assert_allclose(off.image[:, left], 0.0, atol=1e-6)
+    assert "FORCED" not in res.effects_honoured["occlusion"]["how"]
+    assert "forced" in off.effects_honoured["occlusion"]["how"]
+
+
+def test_sweep_replans_and_refuses_what_the_loaded_scene_cannot_show():
+    scene = _side_by_side(22.0)
+    r = MitsubaRenderer(scene, camera="thinlens")
+    assert not r.occlusion
+    res = r.render(spp=2, seed=0, f_number=11.0)
+    # the result carries the plan of the scene it shows (blur at f/11, not f/22)
+    pred = max(float(coc_radius(F, 11.0, S, o.distance)) for o in scene.objects)
+    assert res.effects.effects["defocus"].magnitude == pytest.approx(
+        pred / scene.sensor.pixel_pitch, rel=1e-9)
+    with pytest.raises(ValueError, match="overlap"):
+        r.set(f_number=1.4)
+    pin = MitsubaRenderer(knife_edge(2.0, f_number=8.0, n_pixels=64, texture_pixels=2))
+    assert pin.camera == "perspective"                  # in focus: no blur, a pinhole
+    with pytest.raises(ValueError, match="pinhole"):
+        pin.set(focus_distance=10.0)                    # R = 2.6 px on the 2 m edge
+
+
+def test_result_records_what_ran_and_the_unmodelled_warnings():
+    scene = knife_edge(4.0, f_number=2.8, n_pixels=16, texture_pixels=2)
+    res = render(scene, spp=2, seed=0)
+    rec = res.effects_record()
+    assert res.camera == "thinlens" and rec["ran"] == res.effects_ran
+    assert rec["effects"]["defocus"]["ran"] and "thin-lens" in rec["effects"]["defocus"]["how"]
+    assert not rec["effects"]["diffraction"]["ran"]
+    assert rec["effects"]["color"]["ran"] and "grey" in rec["effects"]["color"]["how"]
+    # needed-but-unmodelled effects stay warnings with their size
+    assert rec["warnings"] == res.effects.warnings
+    assert any(w.startswith("paraxial_error not modelled") for w in rec["warnings"])
