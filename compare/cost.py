@@ -377,6 +377,15 @@ def _plan_dict(effects: Any) -> Any:
     return to_dict() if callable(to_dict) else str(effects)
 
 
+def _effects_of(result: Any) -> Any:
+    """What a render result ran: a Mitsuba result's own record (camera, masks, ``ran``),
+    else the plan the (paraxial) result honoured."""
+    record = getattr(result, "effects_record", None)
+    if callable(record):
+        return record()
+    return _plan_dict(getattr(result, "effects", None))
+
+
 @dataclass
 class _Timed:
     image: NDArray[np.float64]
@@ -552,7 +561,7 @@ def edge_sweep(render: Callable[[int, int], _Timed], settings: Sequence[int], *,
             t = render(int(s), seeds[k])
             if k == 0 and effects_sink is not None:
                 effects_sink.append({"scene": scene, "engine": engine,
-                                     "effects": _plan_dict(getattr(t.result, "effects", None))})
+                                     "effects": _effects_of(t.result)})
             k += 1
             fit = fit_edge_radius(t.result, pixel_pitch=pixel_pitch)
             radii.append(float(fit.radius))
@@ -800,7 +809,7 @@ def run_cost_study(settings: CostSettings, *, seed: int, progress: bool = False)
     cp = sp.curve
     study.image.append(cp)
     study.effects.append({"scene": scene_label, "engine": "paraxial",
-                          "effects": _plan_dict(getattr(sp.last, "effects", None))})
+                          "effects": _effects_of(sp.last)})
     phase("paraxial_image")
 
     edge_scene = knife_edge(settings.edge_distance, f_number=settings.edge_f_number,
@@ -821,13 +830,13 @@ def run_cost_study(settings: CostSettings, *, seed: int, progress: bool = False)
     if settings.run_mitsuba:
         eng = _MitsubaEngine(scene)
         study.startup_seconds["mitsuba_dof"] = eng.startup_seconds
-        study.effects.append({"scene": scene_label, "engine": "mitsuba",
-                              "camera": eng.renderer.camera,
-                              "variant": eng.renderer.variant,
-                              "effects": _plan_dict(eng.renderer.effects)})
         sm = image_sweep(eng.render, settings.spps, ref_setting=settings.ref_spp,
                          seed=s_img_m, engine="mitsuba", scene=scene_label, knob="spp",
                          progress=progress, time_repeats=settings.time_repeats)
+        study.effects.append({"scene": scene_label, "engine": "mitsuba",
+                              "camera": eng.renderer.camera,
+                              "variant": eng.renderer.variant,
+                              "effects": _effects_of(sm.last)})
         cm = sm.curve
         study.image.append(cm)
         cross_ssim(cp, sp.images, sm.reference)

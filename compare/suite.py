@@ -159,6 +159,8 @@ class CocTable:
         ``(f_number, distance) -> {"paraxial": EdgeFit, "mitsuba": EdgeFit}``.
     images : dict
         ``(f_number, distance) -> {"paraxial": upright image, "mitsuba": image}``.
+    effects : dict
+        ``(f_number, distance) -> {"paraxial": [effects ran], "mitsuba": [effects ran]}``.
     """
 
     rows: list[CocRow]
@@ -170,6 +172,8 @@ class CocTable:
     fits: dict[tuple[float, float], dict[str, EdgeFit]] = field(default_factory=dict, repr=False)
     images: dict[tuple[float, float], dict[str, NDArray[np.float32]]] = field(
         default_factory=dict, repr=False)
+    effects: dict[tuple[float, float], dict[str, list[str]]] = field(default_factory=dict,
+                                                                    repr=False)
 
     @property
     def judged(self) -> list[CocRow]:
@@ -272,6 +276,7 @@ def coc_validation(f_numbers: Sequence[float] = QUICK.f_numbers,
     rows: list[CocRow] = []
     fits: dict[tuple[float, float], dict[str, EdgeFit]] = {}
     images: dict[tuple[float, float], dict[str, NDArray[np.float32]]] = {}
+    effects: dict[tuple[float, float], dict[str, list[str]]] = {}
     t0 = time.perf_counter()
     variant_name = ""
     bar = tqdm(total=len(stops) * len(dists), desc="knife edges", unit="edge",
@@ -310,9 +315,12 @@ def coc_validation(f_numbers: Sequence[float] = QUICK.f_numbers,
                 fits[(n_f, d)] = {"paraxial": fp, "mitsuba": fm}
                 images[(n_f, d)] = {"paraxial": np.ascontiguousarray(px.upright),
                                     "mitsuba": mres.image}
+                effects[(n_f, d)] = {"paraxial": list(px.effects_ran),
+                                     "mitsuba": mres.effects_ran}
                 bar.update(1)
     return CocTable(rows=rows, variant=variant_name, n_pixels=n_pixels, spp=spp,
-                    n_rays=n_rays, seconds=time.perf_counter() - t0, fits=fits, images=images)
+                    n_rays=n_rays, seconds=time.perf_counter() - t0, fits=fits, images=images,
+                    effects=effects)
 
 
 # ------------------------------------------------------------------------- DOF scene

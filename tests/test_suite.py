@@ -101,6 +101,17 @@ def test_crosscheck_runner_writes_its_outputs(tmp_path, monkeypatch):
     result = json.loads((out / "result.json").read_text())
     assert result["key"] == "crosscheck" and len(result["answers"]) == 3
     assert res.metrics["variant"]["name"]
+    # every Mitsuba render says what it ran (the two-object DOF scene needs masks) and keeps
+    # the plan's unmodelled-effect warnings
+    mit = [e for e in res.effects if "Mitsuba" in e["render"]]
+    assert len(mit) == 2
+    for e in mit:
+        assert {"defocus", "occlusion", "color"} <= set(e["plan"]["ran"])
+        assert not e["plan"]["effects"]["diffraction"]["ran"]
+        assert any(w.startswith("paraxial_error not modelled: 0.00") for w in
+                   e["plan"]["warnings"])
+    edges = res.effects[-1]
+    assert edges["mitsuba_ran"].startswith("defocus 4/4")
 
 
 def test_raycheck_compare_exits_nonzero_when_a_check_fails(tmp_path, monkeypatch):

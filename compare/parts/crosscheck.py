@@ -288,6 +288,7 @@ def _reference_edge(cfg: suite.SuiteSettings, seed: int) -> dict[str, Any]:
 
 
 def _effects(cmp: list[suite.DofComparison], table: suite.CocTable) -> list[dict[str, Any]]:
+    """Effect records of every render: the plan each result carried and what it ran."""
     recs: list[dict[str, Any]] = []
     for c in cmp:
         for label, r in (("paraxial uniform law", c.paraxial), ("paraxial reference law",
@@ -295,14 +296,25 @@ def _effects(cmp: list[suite.DofComparison], table: suite.CocTable) -> list[dict
             recs.append({"render": f"dof scene f/{c.f_number:g}, {label}", "law": r.law,
                          "plan": r.effects.to_dict()})
         recs.append({"render": f"dof scene f/{c.f_number:g}, Mitsuba {c.mitsuba.variant}",
-                     "camera": c.mitsuba.camera,
-                     "note": "thin-lens camera forced (the f-number is swept via mi.traverse); "
-                             "defocus, occlusion (mask BSDF), colour; no vignetting, "
-                             "no diffraction"})
-    recs.append({"render": f"knife edges ({len(table.rows)} renders per engine)",
-                 "note": "paraxial: plan per scene — defocus is switched off (pinhole) where "
-                         "the blur is under the plan's 0.5 px threshold, so those rows read "
-                         "R = 0 and are not judged; Mitsuba: thin lens throughout"})
+                     "camera": c.mitsuba.camera, "plan": c.mitsuba.effects_record()})
+    n = len(table.rows)
+    runs: dict[str, dict[str, int]] = {"paraxial": {}, "mitsuba": {}}
+    for ran in table.effects.values():
+        for eng, names in ran.items():
+            for name in names:
+                runs[eng][name] = runs[eng].get(name, 0) + 1
+    pinhole = sorted(f"f/{k[0]:g} at {k[1]:g} m" for k, v in table.effects.items()
+                     if "defocus" not in v["paraxial"])
+    rec: dict[str, Any] = {
+        "render": f"knife edges ({n} renders per engine)",
+        "paraxial_ran": ", ".join(f"{k} {v}/{n}" for k, v in runs["paraxial"].items()) or "none",
+        "mitsuba_ran": ", ".join(f"{k} {v}/{n}" for k, v in runs["mitsuba"].items()) or "none",
+        "note": "Mitsuba keeps the thin lens for the f-number sweep (mi.traverse) even where "
+                "the blur is below the plan's threshold"}
+    if pinhole:
+        rec["paraxial_pinhole"] = (f"paraxial renders without defocus (blur under the plan's "
+                                   f"threshold, not judged): {', '.join(pinhole)}")
+    recs.append(rec)
     return recs
 
 
