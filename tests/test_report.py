@@ -218,11 +218,13 @@ def test_effect_groups_understand_plan_dicts_and_lists():
     g = effect_groups("p", [
         {"scene": "s", "engine": "mitsuba", "camera": "thinlens",
          "effects": {"effects": {"defocus": {"needed": False, "magnitude": 0.1, "unit": "px",
-                                             "reason": "r", "modelled": True}},
+                                             "reason": "r", "modelled": True, "ran": False,
+                                             "how": "pinhole"}},
                      "warnings": ["w"]}},
         {"scene": "t", "effects": ["defocus", "occlusion"]},
         "odd"])
     assert g[0]["label"] == "s · mitsuba" and g[0]["rows"][0]["needed"] == "no"
+    assert g[0]["rows"][0]["how"] == "pinhole" and g[0]["rows"][0]["ran"] == "no"
     assert g[0]["warnings"] == ["w"] and ("camera", "thinlens") in g[0]["notes"]
     assert [r["effect"] for r in g[1]["rows"]] == ["defocus", "occlusion"]
     assert g[2]["notes"] == [("value", "odd")]

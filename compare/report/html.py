@@ -25,7 +25,8 @@ MAX_INLINE_LIST = 12
 #: Most rows shown of a metrics table (all rows are in metrics.json).
 MAX_TABLE_ROWS = 80
 
-_EFFECT_FIELDS = ("needed", "ran", "modelled", "magnitude", "unit", "threshold", "reason")
+_EFFECT_FIELDS = ("needed", "ran", "modelled", "magnitude", "unit", "threshold", "reason",
+                  "how")
 
 
 def fmt(value: Any) -> str:
