@@ -22,9 +22,11 @@ Examples
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import NDArray
 
 from . import artwork
 from ._validate import finite_scalar, positive_int, positive_scalar
@@ -183,9 +185,19 @@ def dof_scene(f_number: float, *, n_pixels: int = 256, texture_pixels: int = 512
     return Scene(lens, DOF_FOCUS_DISTANCE, sensor, objects, name=f"dof f/{f_number:g}")
 
 
-def _camera(f: float, f_number: float, focus_distance: float, sensor_width: float,
-            n_pixels: int) -> tuple[ThinLens, Sensor]:
-    return ThinLens(f, f_number), Sensor(sensor_width, n_pixels)
+def _one_picture(tex: NDArray[np.float32], d: float, width_for: Callable[[Scene], float], *,
+                 f: float, f_number: float, focus_distance: float, sensor_width: float,
+                 n_pixels: int, offset: tuple[float, float] = (0.0, 0.0), name: str
+                 ) -> Scene:
+    """A camera looking at the one picture ``tex`` at distance ``d`` (m).
+
+    The camera is validated first (a probe scene with the picture 1 m wide); the picture's
+    width is then ``width_for(probe)`` (m), so it can depend on ``z2`` or the blur.
+    """
+    lens, sensor = ThinLens(f, f_number), Sensor(sensor_width, n_pixels)
+    probe = Scene(lens, focus_distance, sensor, (Picture(tex, 1.0, d),))
+    pic = Picture(tex, width_for(probe), d, offset, name=name)
+    return Scene(lens, probe.focus_distance, sensor, (pic,), name=f"{name} at {d:g} m")
 
 
 def knife_edge(distance: float, *, f: float = DOF_FOCAL_LENGTH, f_number: float = 4.0,
@@ -235,16 +247,16 @@ def knife_edge(distance: float, *, f: float = DOF_FOCAL_LENGTH, f_number: float 
     margin = finite_scalar("margin", margin)
     if margin < 1.0:
         raise ValueError(f"margin must be >= 1, got {margin!r}")
-    lens, sensor = _camera(f, f_number, focus_distance, sensor_width, n_pixels)
     tex = np.zeros((texture_pixels, texture_pixels, 4), dtype=np.float32)
     tex[..., 3] = 1.0
     tex[:, texture_pixels // 2:, :3] = 1.0
-    probe = Scene(lens, focus_distance, sensor, (Picture(tex, 1.0, d),))
-    z2 = probe.sensor_distance
-    r = float(coc_radius(lens.f, lens.f_number, probe.focus_distance, d))
-    width = 2.0 * margin * (sensor.width / 2 + r) * d / z2
-    pic = Picture(tex, width, d, (0.0, 0.0), name="knife edge")
-    return Scene(lens, probe.focus_distance, sensor, (pic,), name=f"knife edge at {d:g} m")
+
+    def width(probe: Scene) -> float:
+        r = float(coc_radius(probe.lens.f, probe.lens.f_number, probe.focus_distance, d))
+        return 2.0 * margin * (probe.sensor.width / 2 + r) * d / probe.sensor_distance
+
+    return _one_picture(tex, d, width, f=f, f_number=f_number, focus_distance=focus_distance,
+                        sensor_width=sensor_width, n_pixels=n_pixels, name="knife edge")
 
 
 def point_source(distance: float, *, f: float = DOF_FOCAL_LENGTH, f_number: float = 4.0,
@@ -272,12 +284,11 @@ def point_source(distance: float, *, f: float = DOF_FOCAL_LENGTH, f_number: floa
     """
     d = positive_scalar("distance", distance)
     size_px = positive_scalar("size_px", size_px)
-    lens, sensor = _camera(f, f_number, focus_distance, sensor_width, n_pixels)
-    tex = np.ones((1, 1, 4), dtype=np.float32)
-    probe = Scene(lens, focus_distance, sensor, (Picture(tex, 1.0, d),))
-    width = size_px * sensor.pixel_pitch * d / probe.sensor_distance
-    pic = Picture(tex, width, d, offset, name="point")
-    return Scene(lens, probe.focus_distance, sensor, (pic,), name=f"point at {d:g} m")
+    return _one_picture(
+        np.ones((1, 1, 4), dtype=np.float32), d,
+        lambda probe: size_px * probe.sensor.pixel_pitch * d / probe.sensor_distance,
+        f=f, f_number=f_number, focus_distance=focus_distance, sensor_width=sensor_width,
+        n_pixels=n_pixels, offset=offset, name="point")
 
 
 def glyph_scene(distance: float = DOF_FOCUS_DISTANCE, *, f: float = DOF_FOCAL_LENGTH,
@@ -314,9 +325,8 @@ def glyph_scene(distance: float = DOF_FOCUS_DISTANCE, *, f: float = DOF_FOCAL_LE
     if fill > 1.0:
         raise ValueError(f"fill must be <= 1, got {fill!r}")
     texture_pixels = artwork.check_texels("texture_pixels", texture_pixels)
-    lens, sensor = _camera(f, f_number, focus_distance, sensor_width, n_pixels)
-    tex = artwork.glyph_f(texture_pixels)
-    probe = Scene(lens, focus_distance, sensor, (Picture(tex, 1.0, d),))
-    width = fill * sensor.width * d / probe.sensor_distance
-    pic = Picture(tex, width, d, offset, name="F")
-    return Scene(lens, probe.focus_distance, sensor, (pic,), name=f"F at {d:g} m")
+    return _one_picture(
+        artwork.glyph_f(texture_pixels), d,
+        lambda probe: fill * probe.sensor.width * d / probe.sensor_distance,
+        f=f, f_number=f_number, focus_distance=focus_distance, sensor_width=sensor_width,
+        n_pixels=n_pixels, offset=offset, name="F")
