@@ -207,6 +207,12 @@ def opaque_bounds(picture: Picture) -> tuple[float, float, float, float] | None:
     return (x0 + cols[0] * p, x0 + (cols[-1] + 1) * p, y0 - (rows[-1] + 1) * p, y0 - rows[0] * p)
 
 
+def _reach(bounds: tuple[float, float, float, float]) -> float:
+    """Largest distance (m) from the axis of a corner of ``(x_min, x_max, y_min, y_max)``."""
+    x0, x1, y0, y1 = bounds
+    return math.hypot(max(abs(x0), abs(x1)), max(abs(y0), abs(y1)))
+
+
 def _box_distance(a: tuple[float, ...], b: tuple[float, ...]) -> float:
     dx = max(a[0] - b[1], b[0] - a[1], 0.0)
     dy = max(a[2] - b[3], b[2] - a[3], 0.0)
@@ -264,8 +270,7 @@ def cone_half_angle(scene: Scene, picture: Picture, law: str,
         if not m < math.pi / 2:
             raise ValueError(f"max_angle must be < π/2 rad, got {m!r}")
         return m
-    b = emitting_table(picture).bounds
-    r = math.hypot(max(abs(b[0]), abs(b[1])), max(abs(b[2]), abs(b[3])))
+    r = _reach(emitting_table(picture).bounds)
     reach = (scene.lens.aperture_radius + r) / picture.distance
     return math.atan(reach) if law == "uniform" else min(reach, 1.5)
 
@@ -383,8 +388,7 @@ def plan(scene: Scene, *, blur_threshold_px: float = 0.5, diffraction_threshold_
                 continue
             m = cone_half_angle(scene, o, law, max_angle)
             rho = o.distance * (math.tan(m) if law == "uniform" else m)
-            b = tab.bounds
-            r = math.hypot(max(abs(b[0]), abs(b[1])), max(abs(b[2]), abs(b[3])))
+            r = _reach(tab.bounds)
             frac = _uncovered_fraction(r, rho, a)
             if frac > worst:
                 worst, worst_name = frac, o.name
@@ -424,8 +428,7 @@ def plan(scene: Scene, *, blur_threshold_px: float = 0.5, diffraction_threshold_
     # paraxial error
     theta_obj, obj_name = 0.0, ""
     for o in objs:
-        b = emitting_table(o).bounds
-        r = math.hypot(max(abs(b[0]), abs(b[1])), max(abs(b[2]), abs(b[3])))
+        r = _reach(emitting_table(o).bounds)
         th = math.atan((r + a) / o.distance)
         if th > theta_obj:
             theta_obj, obj_name = th, o.name
