@@ -7,8 +7,9 @@ f-numbers), then writes into ``out_dir``:
 * ``exr/`` — the DOF renders of both engines (upright; paraxial in E/L, Mitsuba in radiance)
   and the knife edges at the extreme stops, with metadata in the headers; ``previews/`` —
   PNG previews of those EXRs (tone-mapped for display only);
-* ``dof_f<N>.png`` — side by side: paraxial (uniform law), Mitsuba, reference law,
-  difference map ``Mitsuba − g·paraxial`` and the local SSIM map;
+* ``dof_f<N>.png`` — side by side: paraxial (uniform law), Mitsuba, reference law; below,
+  the difference maps ``Mitsuba − g·paraxial`` and ``Mitsuba − g·reference`` and the local
+  SSIM map;
 * ``coc.png`` — predicted blur radius against f-number with both engines' measurements and
   error bars, and the errors in units of the tolerance; ``edge_profiles.png`` — fitted
   knife-edge profiles (both engines, and the reference law with both kernel models);
@@ -73,7 +74,15 @@ def _write_exr_and_preview(out: Path, stem: str, image: NDArray[Any], meta: dict
 # ------------------------------------------------------------------------- figures
 
 
+def _diff_panel(fig: Any, ax: Any, d: NDArray[Any], lim: float, title: str) -> None:
+    h = ax.imshow(d, cmap="RdBu_r", vmin=-lim, vmax=lim, interpolation="nearest")
+    ax.set_title(title, fontsize=9)
+    fig.colorbar(h, ax=ax, shrink=0.8)
+
+
 def _fig_dof(path: Path, cmp: suite.DofComparison) -> None:
+    """Two rows: the three renders on one display scale; below, both difference maps (on
+    one colour scale) and the local SSIM of the uniform law."""
     from paraxial.plotting import new_figure, save_figure
 
     mit = cmp.mitsuba.image
@@ -85,21 +94,20 @@ def _fig_dof(path: Path, cmp: suite.DofComparison) -> None:
         (_tone(mit, scale), f"Mitsuba thinlens ({cmp.mitsuba.spp} spp)"),
         (_tone(g_ref * cmp.reference.upright, scale), f"reference law × {g_ref:.4g}"),
     ]
-    fig = new_figure(figsize=(15.0, 3.6))
-    axs = fig.subplots(1, 5)
-    for ax, (im, title) in zip(axs[:3], panels, strict=False):
+    fig = new_figure(figsize=(11.0, 7.6))
+    axs = fig.subplots(2, 3)
+    for ax, (im, title) in zip(axs[0], panels, strict=True):
         ax.imshow(im, interpolation="nearest")
         ax.set_title(title, fontsize=9)
-    d = cmp.ssim.diff_map
-    lim = float(np.percentile(np.abs(d), 99.5)) or 1.0
-    h = axs[3].imshow(d, cmap="RdBu_r", vmin=-lim, vmax=lim, interpolation="nearest")
-    axs[3].set_title("Mitsuba − gain·paraxial (radiance)", fontsize=9)
-    fig.colorbar(h, ax=axs[3], shrink=0.8)
-    h = axs[4].imshow(cmp.ssim.ssim_map, cmap="viridis", vmin=0, vmax=1,
-                      interpolation="nearest")
-    axs[4].set_title(f"local SSIM (mean {cmp.ssim.ssim:.4f})", fontsize=9)
-    fig.colorbar(h, ax=axs[4], shrink=0.8)
-    for ax in axs:
+    d, d_ref = cmp.ssim.diff_map, cmp.ssim_reference.diff_map
+    lim = float(np.percentile(np.abs(np.concatenate([d.ravel(), d_ref.ravel()])), 99.5)) or 1.0
+    _diff_panel(fig, axs[1, 0], d, lim, "Mitsuba − gain·paraxial (radiance)")
+    _diff_panel(fig, axs[1, 1], d_ref, lim, "Mitsuba − gain·reference law")
+    h = axs[1, 2].imshow(cmp.ssim.ssim_map, cmap="viridis", vmin=0, vmax=1,
+                         interpolation="nearest")
+    axs[1, 2].set_title(f"local SSIM, uniform law (mean {cmp.ssim.ssim:.4f})", fontsize=9)
+    fig.colorbar(h, ax=axs[1, 2], shrink=0.8)
+    for ax in axs.ravel():
         ax.set_xticks([])
         ax.set_yticks([])
     fig.suptitle(f"DOF scene at f/{cmp.f_number:g}: SSIM {cmp.ssim.ssim:.4f} (reference law "
@@ -377,7 +385,8 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool) -> PartResult:
         _fig_dof(out / name, c)
         figures.append(Figure(name, f"DOF scene at f/{c.f_number:g}: paraxial (uniform law), "
                                     f"Mitsuba and the reference law, each at its fitted gain; "
-                                    f"difference map and local SSIM."))
+                                    f"below, both laws' difference maps to Mitsuba (one colour "
+                                    f"scale) and the local SSIM of the uniform law."))
     key = next(((r.f_number, r.distance) for r in table.judged
                 if r.f_number == 2.8 and r.distance == 4.0),
                (table.judged[0].f_number, table.judged[0].distance) if table.judged
