@@ -86,7 +86,10 @@ class RayBundle:
 
     @classmethod
     def concatenate(cls, bundles: Sequence[RayBundle]) -> RayBundle:
-        """Join bundles end to end; colour is kept only if every bundle has it."""
+        """Join bundles end to end (at least one); either all have ``color`` or none.
+
+        Mixing bundles with and without colour raises ``ValueError``.
+        """
         if not bundles:
             raise ValueError("bundles must not be empty")
         cat = {n: np.concatenate([getattr(b, n) for b in bundles])

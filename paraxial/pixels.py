@@ -11,7 +11,8 @@ def as_rgba(img: ArrayLike, name: str = "img") -> NDArray[np.float32]:
 
     Integer images are scaled by their dtype's maximum (255 for uint8, 65535 for uint16);
     float images must already lie in [0, 1]. Grey ``(H, W)`` or ``(H, W, 1)`` is repeated
-    to RGB; a missing alpha channel means fully opaque. Values are treated as *linear*
+    to RGB, ``(H, W, 2)`` is grey + alpha; a missing alpha channel means fully opaque.
+    Boolean images count as 0/1. Values are treated as *linear*
     radiance (no sRGB decoding), so that the paraxial and Mitsuba images compare directly.
 
     Raises
@@ -23,7 +24,8 @@ def as_rgba(img: ArrayLike, name: str = "img") -> NDArray[np.float32]:
     if arr.ndim == 2:
         arr = arr[:, :, None]
     if arr.ndim != 3 or arr.shape[2] not in (1, 2, 3, 4):
-        raise ValueError(f"{name} must be (H, W), (H, W, 1|3|4), got shape {np.shape(img)}")
+        raise ValueError(f"{name} must be (H, W) or (H, W, C) with C in 1|2|3|4 (grey, "
+                         f"grey + alpha, RGB, RGBA), got shape {np.shape(img)}")
     if arr.shape[0] == 0 or arr.shape[1] == 0:
         raise ValueError(f"{name} must not be empty, got shape {arr.shape}")
     if arr.dtype.kind == "u":
