@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import importlib
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 from compare.parts import Runner, format_summary, run_to_directory
@@ -37,3 +39,23 @@ def run_part(runner: Runner, args: argparse.Namespace) -> int:
         print("some checks FAILED", file=sys.stderr)
         return 1
     return 0
+
+
+def part_command(runner_module: str, default_out: str
+                 ) -> tuple[Callable[[argparse.ArgumentParser], None],
+                            Callable[[argparse.Namespace], int]]:
+    """``(add_arguments, run)`` of a subcommand that runs one part and nothing else.
+
+    ``runner_module`` names the module whose ``run`` is the part runner; it is imported
+    only when the command runs (so ``raycheck --help`` stays fast). Use as
+    ``add_arguments, run = part_command("compare.parts.cost", "out/cost")``.
+    """
+    def add_arguments(parser: argparse.ArgumentParser) -> None:
+        """Arguments: the common ``--out/--seed/--quick/--full/--no-progress``."""
+        add_common_arguments(parser, default_out=default_out)
+
+    def run(args: argparse.Namespace) -> int:
+        """Run the part into ``args.out``; exit status 1 if a check failed."""
+        return run_part(importlib.import_module(runner_module).run, args)
+
+    return add_arguments, run
