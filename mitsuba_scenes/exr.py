@@ -95,13 +95,24 @@ def read_exr(path: str | os.PathLike[str]) -> tuple[NDArray[np.float32], dict[st
     image : ndarray (H, W, 3) float32
     metadata : dict
         The decoded ``raycheck`` JSON attribute (empty for foreign files).
+
+    Raises
+    ------
+    FileNotFoundError
+        No file at ``path``.
+    ValueError
+        The file is not a readable OpenEXR image, or has no RGB channels.
     """
     import OpenEXR
 
     p = Path(path)
     if not p.is_file():
         raise FileNotFoundError(f"no EXR file at {p}")
-    with OpenEXR.File(str(p)) as f:
+    try:
+        exr = OpenEXR.File(str(p))
+    except RuntimeError as exc:  # OpenEXR's only message is "Unable to open ... for read"
+        raise ValueError(f"{p} is not a readable OpenEXR file ({exc})") from exc
+    with exr as f:
         header = f.header()
         channels = f.channels()
         if "RGB" in channels:

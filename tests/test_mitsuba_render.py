@@ -152,6 +152,9 @@ def test_exr_round_trip_is_exact(tmp_path):
     assert not list(tmp_path.glob(".*tmp*"))                             # atomic: no leftovers
     with pytest.raises(FileNotFoundError):
         read_exr(tmp_path / "missing.exr")
+    (tmp_path / "text.exr").write_text("not an image")
+    with pytest.raises(ValueError, match="not a readable OpenEXR"):
+        read_exr(tmp_path / "text.exr")
 
 
 def _side_by_side(f_number=22.0, gap_far_x=0.02):

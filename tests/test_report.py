@@ -145,6 +145,15 @@ def test_cli_exit_status(tmp_path, monkeypatch):
     assert (tmp_path / "bad" / "index.html").is_file()  # a failed check still reports
 
 
+def test_negative_seed_is_refused_with_a_clear_message(capsys):
+    from compare.cli import main
+
+    with pytest.raises(SystemExit) as info:
+        main(["report", "--seed", "-1"])
+    assert info.value.code == 2
+    assert "--seed: must be a non-negative integer, got -1" in capsys.readouterr().err
+
+
 def boom(out_dir, *, quick, seed, progress):
     (out_dir / "half.png").write_bytes(b"partial")
     raise RuntimeError("runner exploded")

@@ -13,11 +13,22 @@ from compare.parts import Runner, format_summary, run_to_directory
 DEFAULT_SEED = 20261213
 
 
+def _seed(text: str) -> int:
+    """A ``--seed`` value: a non-negative integer (NumPy's SeedSequence refuses negatives)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a non-negative integer, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be a non-negative integer, got {value}")
+    return value
+
+
 def add_common_arguments(parser: argparse.ArgumentParser, default_out: str) -> None:
     """``--out``, ``--seed``, ``--quick/--full`` and ``--no-progress``."""
     parser.add_argument("--out", type=Path, default=Path(default_out),
                         help=f"output directory (default: {default_out}); replaced atomically")
-    parser.add_argument("--seed", type=int, default=DEFAULT_SEED,
+    parser.add_argument("--seed", type=_seed, default=DEFAULT_SEED,
                         help=f"random seed; the same seed reproduces the numbers "
                              f"(default: {DEFAULT_SEED})")
     mode = parser.add_mutually_exclusive_group()
