@@ -131,6 +131,17 @@ def test_off_axis_reference_shift_against_monte_carlo_model(part):
     np.testing.assert_allclose(off["chief_ray_point_m"], -Z2 / D * p, rtol=1e-12)
 
 
+def test_f22_panel_between_small_and_large_dof(part):
+    """f/22 ends the study's range; the globe's blur there is 2.6 px: partly sharp."""
+    m = part[2]["metrics"]
+    end = m["globe_sharpness_ratio_study_end_over_large"]
+    assert end["f_number"] == 22.0
+    assert end["R_px"] == pytest.approx(r_blur(22.0) / (W / N_PX), rel=1e-12)
+    wide_open = m["sharpness_ratio_small_over_large"]["snow globe"]["value"]
+    assert wide_open + 0.05 < end["value"] < 0.9
+    assert set(m["sharpness"]) == {"small", "study_end", "large"}
+
+
 def test_sharpness_and_answers(part):
     m = part[2]["metrics"]
     ratio = m["sharpness_ratio_small_over_large"]

@@ -463,10 +463,17 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool) -> PartResult:
                         float(lim_large.far) - D_FAR, ">= 0", float(lim_large.far) >= D_FAR,
                         "m"))
 
-    # --- 2b. the scene at both f-numbers (two independent halves each) --------------------
+    # --- 2b. the scene at both f-numbers (independent split renders each) ----------------
+    # and at f/22, the end of the study's f-number range, which the large depth of field
+    # lies beyond: the reader sees how far the study's own stops get
+    n_end = float(max(THIRD_STOPS))
+    shots = [("small", n_small, "small depth of field")]
+    if n_small < n_end < n_large:
+        shots.append(("study_end", n_end, "largest stop of the study"))
+    shots.append(("large", n_large, "large depth of field"))
     panels, sharp = [], {}
     scene_results = {}
-    for label, n in (("small", n_small), ("large", n_large)):
+    for label, n, what in shots:
         sc = dof_scene(n, n_pixels=n_px, texture_pixels=cfg.texture_pixels)
         parts = [_render(sc, cfg.scene_rays // SPLITS, rng(), progress=progress)
                  for _ in range(SPLITS)]
@@ -481,8 +488,12 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool) -> PartResult:
         r_g = float(coc_radius(F, n, S, D_FAR))
         panels.append(ImagePanel(
             up, up_ext,
-            f"f/{n:g} ({label} depth of field)\nturkey R = {r_t / pitch:.2g} px, "
+            f"f/{n:g} ({what})\nturkey R = {r_t / pitch:.2g} px, "
             f"globe R = {r_g / pitch:.3g} px"))
+    has_end = "study_end" in sharp
+    ratio_end = (_ratio(sharp["study_end"]["snow globe"], sharp["large"]["snow globe"])
+                 if has_end else None)
+    r_globe_end = float(coc_radius(F, n_end, S, D_FAR))
     fig_scene = "dof_scene_small_large.png"
     plot_image_panels(out_dir / fig_scene, panels,
                       suptitle=f"f = 200 mm focused at 2 m, 25 mm sensor, {n_px}² px, "
@@ -490,8 +501,12 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool) -> PartResult:
                                "its own 99.5th percentile for display)")
     res.figures.append(Figure(fig_scene, (
         f"The turkey (2 m, in focus) and the snow globe (4 m) at f/{n_small:g} (small depth of "
-        f"field: globe blur R = {r_globe_small * 1e3:.2f} mm = {r_globe_small / pitch:.0f} px) "
-        f"and at f/{n_large:g} (large depth of field: R = {r_globe_large * 1e6:.0f} µm = "
+        f"field: globe blur R = {r_globe_small * 1e3:.2f} mm = {r_globe_small / pitch:.0f} px)"
+        + (f"; at f/{n_end:g}, the largest stop of the study's range (R = "
+           f"{r_globe_end * 1e6:.0f} µm = {r_globe_end / pitch:.1f} px > c: the globe keeps "
+           f"{ratio_end[0]:.2f} ± {ratio_end[1]:.2f} of its sharp gradient energy)"
+           if has_end else "")
+        + f" and at f/{n_large:g} (large depth of field: R = {r_globe_large * 1e6:.0f} µm = "
         f"{r_globe_large / pitch:.2f} px ≤ c = 1 px). Upright view, axes in metres on the "
         f"sensor; the f/{n_large:g} image is {(n_large / n_small) ** 2:.0f}× darker "
         "physically (display-scaled here).")))
@@ -502,6 +517,22 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool) -> PartResult:
     metrics["sharpness_ratio_small_over_large"] = {
         "turkey": {"value": ratio_turkey[0], "se": ratio_turkey[1]},
         "snow globe": {"value": ratio_globe[0], "se": ratio_globe[1]}}
+    if has_end:
+        metrics["globe_sharpness_ratio_study_end_over_large"] = {
+            "f_number": n_end, "R_px": r_globe_end / pitch, "value": ratio_end[0],
+            "se": ratio_end[1]}
+        # at f/22 the globe is blurred by R = 2.6 px: sharper than wide open, not yet sharp
+        lo, hi = ratio_globe[0] + Z_MAX * ratio_globe[1], 1.0 - Z_MAX * ratio_end[1]
+        checks.append(Check("globe_partly_sharp_at_study_end",
+                            f"snow-globe gradient energy at f/{n_end:g} (R = "
+                            f"{r_globe_end / pitch:.2f} px) over f/{n_large:g}: between the "
+                            f"f/{n_small:g} value and 1 (4σ)", ratio_end[0],
+                            f"({lo:.3f}, {hi:.3f})", lo < ratio_end[0] < hi))
+        end_verdict = ("sharper than wide open, not yet sharp" if lo < ratio_end[0] < hi else
+                       "no sharper than wide open" if ratio_end[0] <= lo else
+                       f"as sharp as at f/{n_large:g}")
+    else:
+        end_verdict = ""
     tol_t = Z_MAX * ratio_turkey[1] + 0.05
     checks.append(Check("turkey_equally_sharp",
                         f"turkey gradient energy (split renders) at f/{n_small:g} over "
@@ -729,7 +760,8 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool) -> PartResult:
         choice=choice, in_range=in_range, n_small=n_small, n_large=n_large,
         lim_small=lim_small, lim_large=lim_large, n_diff=n_diff, best_blur=best_blur,
         airy_large=airy_per_n * n_large,
-        sharp=sharp, ratio_turkey=ratio_turkey, ratio_globe=ratio_globe, laws=law_rows,
+        sharp=sharp, ratio_turkey=ratio_turkey, ratio_globe=ratio_globe, ratio_end=ratio_end,
+        n_end=n_end, end_verdict=end_verdict, laws=law_rows,
         globe_rel=globe_rel, bright=bright, more=more, n_law=n_law, r_law=r_law,
         off_axis=metrics["off_axis_point"]))
     res.seconds = time.perf_counter() - t_start
@@ -874,8 +906,10 @@ def _answers(**v: Any) -> list[tuple[str, str]]:
         f"= {float(coc_radius(F, n_small, S, D_FAR)) / c:.0f} px) and back at f/{n_large:g} "
         f"(R = {float(coc_radius(F, n_large, S, D_FAR)) * 1e6:.0f} µm = "
         f"{float(coc_radius(F, n_large, S, D_FAR)) / c:.2f} px). Between them the globe is "
-        f"within c from f/{choice.exact:.1f} on; at f/22 its blur is still "
-        f"{float(coc_radius(F, 22.0, S, D_FAR)) / c:.1f} px."))
+        f"within c from f/{choice.exact:.1f} on; at f/{v['n_end']:g}, the end of the study's "
+        f"range, its blur is still {float(coc_radius(F, v['n_end'], S, D_FAR)) / c:.1f} px"
+        + (f" and it keeps {pm(v['ratio_end'], 2)} of its sharp gradient energy (the middle "
+           f"panel): {v['end_verdict']}." if v["ratio_end"] is not None else ".")))
     a, r = laws["aperture"], laws["reference"]
     g_ap, g_ref, bright = v["globe_rel"]["aperture"], v["globe_rel"]["reference"], v["bright"]
     out.append((
