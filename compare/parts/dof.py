@@ -41,6 +41,8 @@ from paraxial.dof import (
     f_number_for,
     traced_coc_radius,
 )
+from paraxial.render import RenderResult, render
+from paraxial.scene import Scene
 from paraxial.scenes import (
     DOF_FOCAL_LENGTH,
     DOF_FOCUS_DISTANCE,
@@ -296,19 +298,15 @@ def _box(extent: tuple[float, float, float, float], n: int,
 # ------------------------------------------------------------------------------------------
 # the runner
 # ------------------------------------------------------------------------------------------
-def _render(scene, n_rays: int, rng: np.random.Generator, *, law: str = "aperture",
-            progress: bool = False):
-    from paraxial.render import render
-
+def _render(scene: Scene, n_rays: int, rng: np.random.Generator, *, law: str = "aperture",
+            progress: bool = False) -> RenderResult:
+    """:func:`paraxial.render.render` with this part's defaults."""
     return render(scene, n_rays, rng=rng, law=law, progress=progress)
 
 
-def _effects_record(result: Any, label: str) -> dict[str, Any]:
-    eff = getattr(result, "effects", None)
-    rec: dict[str, Any] = {"render": label, "law": getattr(result, "law", None)}
-    if eff is not None and hasattr(eff, "to_dict"):
-        rec["plan"] = eff.to_dict()
-    return rec
+def _effects_record(result: RenderResult, label: str) -> dict[str, Any]:
+    """The effect plan a render honoured, labelled for the part's effect record."""
+    return {"render": label, "law": result.law, "plan": result.effects.to_dict()}
 
 
 def run(out_dir: Path, *, quick: bool, seed: int, progress: bool) -> PartResult:
@@ -352,7 +350,7 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool) -> PartResult:
     r_focus = float(coc_radius(F, 2.8, S, TURKEY_DISTANCE))
     checks.append(Check("R_zero_at_focus", "closed-form R of the turkey (d = s = 2 m)",
                         r_focus, "== 0 exactly", r_focus == 0.0, "m"))
-    z2 = dof_scene(2.0, n_pixels=16, texture_pixels=16).sensor_distance
+    z2 = dof_scene(2.0, n_pixels=16, texture_pixels=16).sensor_distance  # f, s fixed: any N
     k_expected = (F / 2.0) * z2 * abs(1 / S - 1 / D_FAR)
     metrics["R_times_N_m"] = float(k_const.mean())
     metrics["R_times_N_expected_m"] = k_expected
@@ -427,8 +425,7 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool) -> PartResult:
     # diffraction: Airy radius 1.22·λ·N_w with the working f-number N_w = z2/(2a) = N·z2/f
     # (the sensor is z2, not f, behind the lens); it equals the geometric blur K/N at
     # N = √(K·f / (1.22·λ·z2))
-    z2_scene = dof_scene(n_small, n_pixels=16, texture_pixels=16).sensor_distance
-    airy_per_n = 1.22 * WAVELENGTH * z2_scene / F
+    airy_per_n = 1.22 * WAVELENGTH * z2 / F
     n_diff = math.sqrt(k_n1 / airy_per_n)
     best_blur = k_n1 / n_diff
     metrics["c_m"] = c
@@ -808,12 +805,15 @@ def _crop(img: NDArray, extent: tuple[float, float, float, float], centre: tuple
     return img[i0:i1, j0:j1], (x0 + j0 * px, x0 + j1 * px, y1 - i1 * py, y1 - i0 * py)
 
 
-def _upright_extent(ext) -> tuple[float, float, float, float]:
+def _upright_extent(ext: tuple[float, float, float, float]
+                    ) -> tuple[float, float, float, float]:
+    """The sensor extent as it falls, turned by 180° (the upright view's extent)."""
     x0, x1, y0, y1 = (float(v) for v in ext)
     return (-x1, -x0, -y1, -y0)
 
 
-def _scene_boxes(scene, up_ext, n_px: int, blur: float) -> dict[str, tuple[slice, slice]]:
+def _scene_boxes(scene: Scene, up_ext: tuple[float, float, float, float], n_px: int,
+                 blur: float) -> dict[str, tuple[slice, slice]]:
     """Regions of the upright DoF image that show only one object each.
 
     Turkey: its footprint below the globe's footprint grown by the largest globe blur
