@@ -99,7 +99,7 @@ def main(argv: list[str] | None = None) -> int:
         fast_rate, base_rate = args.rays / best, args.rays / t_base
         p_fast = float(res.image.astype(np.float64).sum())
         p_base = float(base.sum())
-        ratio = base_rate and fast_rate / base_rate
+        ratio = fast_rate / base_rate
         print(f"dof_scene f/{n_f:g}: render {best:6.3f} s = {fast_rate / 1e6:5.1f} M rays/s "
               f"(effects ran: {', '.join(res.effects_ran)}; on sensor {res.n_on_sensor:,})")
         print(f"  baseline {t_base:6.3f} s = {base_rate / 1e6:5.2f} M rays/s   ratio "
