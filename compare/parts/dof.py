@@ -835,6 +835,7 @@ def _fmt_mm(x: float) -> str:
 
 def _answers(**v: Any) -> list[tuple[str, str]]:
     k, z2, c, n_px = v["k"], v["z2"], v["c"], v["n_px"]
+    pitch = DOF_SENSOR_WIDTH / n_px
     r_cf = v["r_cf"]
     meas_n, meas_r, _ = v["meas"]
     edge_n, edge_r, _ = v["edge"]
@@ -867,9 +868,12 @@ def _answers(**v: Any) -> list[tuple[str, str]]:
               f"{float(coc_radius(F, 22.0, S, D_FAR)) / c:.2f} px)")
     out.append((
         "What acceptable blur c is used, and why?",
-        f"c = one sensor pixel, {c * 1e6:.1f} µm (25 mm / {n_px} px), as a radius. A blur "
-        "disk smaller than a pixel cannot be told from a point in the recorded image, while a "
-        "larger one visibly spreads light into neighbouring pixels. A tighter c is not "
+        f"c = one sensor pixel, {c * 1e6:.1f} µm (25 mm / {n_px} px), as a radius (a disk two "
+        f"pixels across). At R = c the blur's rms radius, R/√2 = {c / math.sqrt(2) / pitch:.2f}"
+        f" px, is comparable to the {1 / math.sqrt(6):.2f} px rms spread the pixel grid itself "
+        "gives a sharp point (a uniform pixel: p/√6), so an object within c looks about as "
+        "sharp as the sensor can record it (the globe at the large depth of field shows it); "
+        "a larger blur visibly spreads detail over neighbouring pixels. A tighter c is not "
         f"physical here: diffraction (Airy radius 1.22·λ·N_w, working f-number N_w = N·z2/f, "
         f"λ = 550 nm; not modelled by either engine) equals the "
         f"geometric blur of the globe at f/{v['n_diff']:.0f}, where both are "
