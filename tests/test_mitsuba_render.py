@@ -180,13 +180,19 @@ def test_no_overlap_drops_the_masks_and_changes_nothing():
     d = build(scene, spp=4, effects=p)
     assert d["integrator"]["max_depth"] == 2
     assert all(d[f"object_{i}"]["bsdf"]["type"] == "diffuse" for i in range(2))
-    lean = render(scene, spp=16, seed=4, camera="thinlens")
-    full = render(scene, spp=16, seed=4, camera="thinlens", occlusion=True)
+    lean = render(scene, spp=32, seed=4, camera="thinlens")
+    full = render(scene, spp=32, seed=4, camera="thinlens", occlusion=True)
     assert not lean.occlusion and full.occlusion
     assert "occlusion" not in lean.effects_ran and "occlusion" in full.effects_ran
     assert lean.image.max() > 0.4                       # both pictures are in the frame
-    # the switched-off effect was negligible: the same image (one path bounce less)
-    np.testing.assert_allclose(lean.image, full.image, atol=1e-6)
+    # the switched-off effect was negligible: the same image up to sampling noise. (The
+    # wavefront variants give identical pixels; scalar_rgb draws a pixel's samples from one
+    # stream, so a mask's extra random number moves later samples at partly covered pixels.)
+    d = (lean.image - full.image).astype(np.float64)
+    assert abs(d.sum()) <= 4.0 * np.sqrt((d * d).sum())
+    # premultiplied radiance: the half-transparent near picture reads α·L = 0.5 either way
+    near = lean.image[:, :15]                            # the near picture: columns 7-13
+    np.testing.assert_allclose(np.median(near[near > 0.3]), 0.5, atol=1e-6)
 
 
 def test_switching_off_needed_occlusion_hides_the_far_object():
