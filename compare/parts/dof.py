@@ -124,7 +124,8 @@ class SpotStats:
     outside : float
         Fraction of the energy beyond ``1.1·R``.
     profile_r, profile : ndarray
-        Radial profile: bin centres in units of ``R`` and irradiance over the disk mean.
+        Radial profile: bin centres in units of ``R`` and irradiance over the disk mean
+        (NaN for a bin that holds no pixel centre, e.g. beyond the image).
     """
 
     r_rms: float
@@ -197,8 +198,7 @@ def spot_stats(image: NDArray, pixel_pitch: float, radius: float, n_rays: int, *
     e_bin = np.bincount(idx[ok], weights=w.ravel()[ok], minlength=n_bins)
     n_pix = np.bincount(idx[ok], minlength=n_bins)
     disk_mean = 1.0 / (math.pi * radius**2)  # energy fraction per m² of a flat disk
-    with np.errstate(invalid="ignore", divide="ignore"):
-        prof = np.where(n_pix > 0, e_bin / np.maximum(n_pix, 1) / (p * p) / disk_mean, np.nan)
+    prof = np.where(n_pix > 0, e_bin / np.maximum(n_pix, 1) / (p * p) / disk_mean, np.nan)
     centres = 0.5 * (edges[1:] + edges[:-1]) / radius
     return SpotStats(r_rms, r_rms_err, (cx, cy), inside, inside_err,
                      peak / mean if mean > 0 else math.nan, outside, centres, prof)
@@ -226,9 +226,9 @@ def pixelized_inside_fraction(law: str, radius: float, pixel_pitch: float,
         raise ValueError(f"law must be 'aperture' or 'reference', got {law!r}")
 
     def prim(x: NDArray, y: NDArray) -> NDArray:
-        with np.errstate(divide="ignore", invalid="ignore"):
-            a = np.where(x > 0, x * np.arcsinh(y / np.where(x > 0, x, 1.0)), 0.0)
-            b = np.where(y > 0, y * np.arcsinh(x / np.where(y > 0, y, 1.0)), 0.0)
+        # x·asinh(y/x) → 0 as x → 0: the guarded division never divides by zero
+        a = np.where(x > 0, x * np.arcsinh(y / np.where(x > 0, x, 1.0)), 0.0)
+        b = np.where(y > 0, y * np.arcsinh(x / np.where(y > 0, y, 1.0)), 0.0)
         return a + b
 
     e = k * p
