@@ -53,9 +53,8 @@ def real_array(name: str, value: ArrayLike, *, allow_inf: bool = False) -> NDArr
     Raises ``ValueError`` naming ``name`` with the number and first index of bad entries.
     """
     arr = np.asarray(value)
-    if arr.dtype.kind not in "fiu" or arr.dtype == np.float16:
-        if arr.dtype.kind == "b" or arr.dtype.kind not in "fiu":
-            raise TypeError(f"{name} must be a real numeric array, got dtype {arr.dtype}")
+    if arr.dtype.kind not in "fiu":  # bool, complex, str, object
+        raise TypeError(f"{name} must be a real numeric array, got dtype {arr.dtype}")
     if arr.dtype != np.float32:
         arr = arr.astype(np.float64, copy=False)
     bad = np.isnan(arr) if allow_inf else ~np.isfinite(arr)
