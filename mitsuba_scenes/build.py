@@ -39,7 +39,11 @@ handled here, once (DESIGN.md, "Mitsuba 3.9 thinlens"):
   transparent texel would only have reached the black backdrop, so premultiplied radiance
   on an opaque black surface gives the same image with no mask pass-through (and
   ``max_depth = 2``). Mitsuba's RGB variants always trace three channels, so a grey scene
-  is not reduced to one; :func:`honoured_effects` records all of this per effect.
+  is not reduced to one: the ``*_mono`` variants would (they give the same values), but
+  measured here they render no faster (128² px, 1024 spp knife edge with llvm: 0.77 s mono,
+  0.77–0.80 s RGB — the cost is in the ray queries, not the channels), and a second variant
+  would mean a second JIT compile and two variants to report. :func:`honoured_effects`
+  records all of this per effect.
 """
 
 from __future__ import annotations
@@ -127,7 +131,8 @@ def honoured_effects(effects: Any | None, *, camera: str, occlusion: bool
     grey = needed("color") is False
     out["color"] = {"ran": True, "how": (
         "grey scene, but Mitsuba's RGB variant traces three (identical) channels; no mono "
-        "variant is used" if grey else "RGB variant: three channels") + mag("color")}
+        "variant is used (it renders no faster: the cost is in the ray queries)" if grey
+        else "RGB variant: three channels") + mag("color")}
     out["vignetting"] = {"ran": False, "how": (
         "the thin lens samples its aperture uniformly (the plan's aperture law): no cone "
         "clipping, no mechanical vignetting") + mag("vignetting")}
