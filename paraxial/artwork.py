@@ -52,6 +52,8 @@ MIN_TEXELS = 16
 """Fewest texels across that the drawings accept."""
 
 Color = tuple[float, float, float]
+#: A canvas window: (row slice, column slice), texel-centre x (1, w) and y (h, 1) in drawing units.
+_Window = tuple[tuple[slice, slice], NDArray[np.float64], NDArray[np.float64]]
 
 
 class _Canvas:
@@ -70,7 +72,7 @@ class _Canvas:
         self._clip: NDArray[np.float64] | None = None
 
     # --- coordinates -------------------------------------------------------------------
-    def _window(self, x0: float, x1: float, y0: float, y1: float):
+    def _window(self, x0: float, x1: float, y0: float, y1: float) -> _Window | None:
         """Pixel index window covering the box (with a one-texel margin) and its centres."""
         pad = 2.0 * self.px
         j0 = max(0, int(np.floor((x0 - pad) * self.w)))
@@ -87,7 +89,8 @@ class _Canvas:
         return np.clip(0.5 - d / self.px, 0.0, 1.0)
 
     # --- compositing -------------------------------------------------------------------
-    def _paint(self, win, cov: NDArray[np.float64], color: Color, opacity: float) -> None:
+    def _paint(self, win: _Window, cov: NDArray[np.float64], color: Color,
+               opacity: float) -> None:
         sl = win[0]
         a = cov * opacity
         if self._clip is not None:
@@ -221,7 +224,8 @@ class _Canvas:
         return out
 
 
-def _segment_distance(xs, ys, ax, ay, bx, by):
+def _segment_distance(xs: NDArray[np.float64], ys: NDArray[np.float64], ax: float, ay: float,
+                      bx: float, by: float) -> NDArray[np.float64]:
     """Distance from points (xs, ys) to the segment a–b."""
     dx, dy = bx - ax, by - ay
     ll = dx * dx + dy * dy

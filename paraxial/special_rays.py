@@ -65,10 +65,12 @@ class SpecialRay:
 
     @property
     def real_segments(self) -> tuple[Segment, ...]:
+        """The segments light actually travels (drawn solid)."""
         return tuple(s for s in self.segments if not s.virtual)
 
     @property
     def virtual_segments(self) -> tuple[Segment, ...]:
+        """Back-extensions and construction lines carrying no light (drawn dashed)."""
         return tuple(s for s in self.segments if s.virtual)
 
 
@@ -129,6 +131,7 @@ class SpecialRays:
 
     @property
     def kind(self) -> str:
+        """``"real, inverted"``, ``"virtual, upright"``, etc."""
         return f"{'real' if self.real else 'virtual'}, {'upright' if self.upright else 'inverted'}"
 
 

@@ -90,6 +90,7 @@ class Settings:
 
     @classmethod
     def for_mode(cls, quick: bool) -> Settings:
+        """The quick (report, tests) or full ray budgets."""
         if quick:
             return cls(scene_rays=4_000_000, scene_pixels=256, texture_pixels=384,
                        psf_rays=1_000_000, psf_pixels=96, edge_rays=1_000_000, edge_pixels=64,
