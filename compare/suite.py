@@ -42,7 +42,7 @@ from paraxial._validate import positive_int, positive_scalar
 from paraxial.scene import Scene
 
 from .blur import EdgeFit, fit_edge_radius
-from .metrics import SsimResult, ssim
+from .metrics import SsimResult, mean_ratio, ssim
 
 #: Relative tolerance on a measured blur radius.
 TOL_REL = 0.01
@@ -352,15 +352,10 @@ def object_masks(scene: Scene) -> dict[str, NDArray[np.bool_]]:
 
 def brightness_ratios(paraxial: NDArray[Any], mitsuba: NDArray[Any], scene: Scene,
                       gain: float) -> dict[str, float]:
-    """``mean(Mitsuba) / mean(gain · paraxial)`` over each object's mask."""
-    out = {}
-    for name, m in object_masks(scene).items():
-        if not m.any():
-            out[name] = math.nan
-            continue
-        den = gain * float(np.mean(paraxial[m]))
-        out[name] = float(np.mean(mitsuba[m])) / den if den > 0 else math.nan
-    return out
+    """``mean(Mitsuba) / mean(gain · paraxial)`` over each object's mask
+    (:func:`compare.metrics.mean_ratio`; NaN for an object with no pixel of its own)."""
+    return {name: mean_ratio(paraxial, mitsuba, m, gain=gain) if m.any() else math.nan
+            for name, m in object_masks(scene).items()}
 
 
 @dataclass
