@@ -108,5 +108,5 @@ def test_returns_independent_copies():
 
 @pytest.mark.parametrize("bad", [0, -3, 8, 2.5, True])
 def test_bad_n(bad):
-    with pytest.raises((ValueError, TypeError), match="n"):
+    with pytest.raises((ValueError, TypeError), match=r"^n must be"):
         artwork.snow_globe(bad)
