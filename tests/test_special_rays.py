@@ -92,5 +92,5 @@ def test_z_end_and_errors():
                          ({"y1": 0.0}, "y1"), ({"f": 0.0}, "f"), ({"f": np.inf}, "f"),
                          ({"z_end": -1.0}, "z_end")]:
         args = {"z1": 0.25, "y1": 0.01, "f": 0.1} | kwargs
-        with pytest.raises(ValueError, match=name):
-            special_rays(**args)
+        with pytest.raises(ValueError, match=rf"^{name}\b"):  # named first ("f" alone is
+            special_rays(**args)                                # in every "finite")
