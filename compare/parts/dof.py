@@ -760,6 +760,7 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool) -> PartResult:
         airy_large=airy_per_n * n_large,
         sharp=sharp, ratio_turkey=ratio_turkey, ratio_globe=ratio_globe, ratio_end=ratio_end,
         n_end=n_end, end_verdict=end_verdict, laws=law_rows,
+        diffraction=scene_results["large"][1].effects.effects["diffraction"],
         globe_rel=globe_rel, bright=bright, more=more, n_law=n_law, r_law=r_law,
         off_axis=metrics["off_axis_point"]))
     res.seconds = time.perf_counter() - t_start
@@ -887,10 +888,14 @@ def _answers(**v: Any) -> list[tuple[str, str]]:
         f"focus: the turkey is sharp, the globe at 4 m is not (R = "
         f"{float(coc_radius(F, n_small, S, D_FAR)) / c:.1f} px). The smallest f-number keeping "
         f"the globe within c is N = {choice.exact:.2f} (exact), the stop f/{n_large:g}; its "
-        f"depth of field is {dof_large_text}, which contains both 2 m and 4 m. Within the "
+        f"depth of field is {dof_large_text}, which "
+        f"{'contains' if ll.near <= TURKEY_DISTANCE and ll.far >= D_FAR else 'misses'} "
+        f"the 2 m and 4 m objects. Within the "
         f"f/1.4–f/22 range that would be {within}. At f/{n_large:g} the Airy radius is "
-        f"{v['airy_large'] * 1e6:.0f} µm = {v['airy_large'] / c:.2f} px, still below c (and "
-        "below the effect plan's 0.5 px threshold for modelling diffraction), and the image "
+        f"{v['airy_large'] * 1e6:.0f} µm = {v['airy_large'] / c:.2f} px, "
+        f"{'below' if v['airy_large'] < c else 'above'} c (and "
+        f"{'below' if not v['diffraction'].needed else 'above'} the effect plan's "
+        f"{v['diffraction'].threshold:g} px threshold for modelling diffraction), and the image "
         f"is {(n_large / n_small) ** 2:.0f}× darker than at "
         f"f/{n_small:g} (irradiance ∝ 1/N²)."))
     sharp = v["sharp"]

@@ -190,10 +190,14 @@ def run(out_dir: Path, *, quick: bool = True, seed: int = 0, progress: bool = Fa
             f" at P2 to {c['special_rays_meet_rel']:.1g} (relative)."))
     answers.append((
         "How are real/virtual and upright/inverted related?",
-        f"Of {z1.size} object distances, {n_real} give a real image and all {real_inverted} of "
-        f"these are inverted (m < 0); the other {z1.size - n_real} are virtual and "
-        f"{virtual_upright} of them upright: real ⇔ inverted, virtual ⇔ upright, as m = −z2/z1 "
-        f"with z1 > 0 requires. The switch is at z1 = f = {F * 1e3:g} mm, where z2 and m "
+        f"Of {z1.size} object distances, {n_real} give a real image and "
+        f"{'all ' if real_inverted == n_real else ''}{real_inverted} of these are inverted "
+        f"(m < 0); the other {z1.size - n_real} are virtual and {virtual_upright} of them "
+        f"upright: "
+        + ("real ⇔ inverted, virtual ⇔ upright, as m = −z2/z1 with z1 > 0 requires"
+           if real_inverted == n_real and virtual_upright == z1.size - n_real else
+           "the rule real ⇔ inverted, virtual ⇔ upright (m = −z2/z1, z1 > 0) FAILS here")
+        + f". The switch is at z1 = f = {F * 1e3:g} mm, where z2 and m "
         f"jump through ±∞. The image is magnified (|m| > 1) for z1 from "
         f"{mag_z1.min() * 1e3:.3g} mm to {mag_z1.max() * 1e3:.4g} mm on this grid (theory: "
         f"0 < z1 < 2f = {2 * F * 1e3:g} mm), reduced beyond."))
