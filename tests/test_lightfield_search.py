@@ -153,3 +153,13 @@ def test_bad_arguments():
     with pytest.raises(ValueError, match="d_range"):
         plan_search(lf, d_range=(0.1, -0.1))
     assert issubclass(LightFieldFileError, ValueError)
+
+
+def test_unshuffled_file_every_picture_found():
+    """A file written picture by picture: every ray subset must span the whole file (an
+    integer stride over 300 k rays for a 200 k-ray survey once read only the first two
+    pictures' rays, and the last picture was missed)."""
+    lf, truth = synthesize([_pic("coffee", 4), _pic("astronaut", 4), _pic("chelsea", 4)],
+                           [-0.0262, -0.0341, -0.0437], n_rays=300_000, rng=3, widths=0.008,
+                           max_angle=0.2, shuffle=False)
+    _check(find_images(lf, render=False), truth)

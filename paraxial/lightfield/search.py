@@ -9,14 +9,16 @@ How it works (every choice below is derived from the data; there is no tuned thr
    ``d*`` (``Δθ`` the 99 % angular span), so ``|D − d*| ≤ span/Δθ``; the range is
    ``±(|d*| + 1.25·span/Δθ)``, both signs of ``d``.
 2. **Levels** (:data:`LEVELS`). The depth of field of a refocus is about ``pixel/θ_rms``;
-   each level samples ``d`` at a third of its own depth of field, so no picture falls between
-   two samples, and bins a fixed budget of rays per pixel (shot noise of the score ∝ 1/rays).
-   Level A (survey): the whole range, ≥ 32² px, ≤ 200 k rays. Level B (detection): only the
-   stretches where A stands above its baseline (padded by half A's depth of field), ≥ 40²
-   px, ≤ 2 M rays. Level C (refinement): each candidate peak with ≤ 3 M rays on finer pixels,
-   a three-point parabola in steps of half C's depth of field. Colour only for the final
-   renders. Every subset is strided (no assumption that the file is shuffled), copied once
-   and centred on the window ("trace once, refocus many").
+   each level samples ``d`` at a fraction of its own depth of field
+   (:data:`STEP_FRACTIONS`), so no picture falls between two samples, and sizes its pixels
+   for a fixed budget of rays per pixel (shot noise of the score ∝ 1/rays). Level A
+   (survey): the whole range, ≥ 32² px, ≤ 200 k rays, steps of a third of its depth of
+   field. Level B (detection): only the stretches where A stands above its baseline (padded
+   by half A's depth of field), ≥ 40² px, ≤ 2 M rays, steps of a third of its depth of
+   field. Level C (refinement): each candidate peak with ≤ 3 M rays on finer
+   pixels, a three-point parabola in steps of half C's depth of field. Colour only for the
+   final renders. Every subset is spread evenly over the whole file (no assumption that it
+   is shuffled), copied once and centred on the window ("trace once, refocus many").
 3. **Noise test.** The noise ``σ(d)`` of the corrected Laplacian score comes from its
    Poisson model (:func:`~paraxial.lightfield.focus.laplacian_energy_std`), floored by a
    model-free bound: at A and B every sample is also scored on two disjoint halves of the
@@ -52,12 +54,16 @@ from .refocus import Window, refocus, refocused_images
 
 #: Default family-wise false-alarm probability of the detection test (level B).
 ALPHA = 0.01
-#: The levels: (name, most rays used, rays per pixel, fewest pixels per side). The shot noise
-#: of a focus score at a given resolution falls as 1/(rays); coarser pixels carry more rays
-#: each and so resolve less depth but see fainter pictures. A surveys, B detects, C refines.
-#: The floor on the pixel count keeps a smooth ray envelope (no picture) below the noise.
-LEVELS: tuple[tuple[str, int, int, int], ...] = (
-    ("A", 200_000, 400, 32), ("B", 2_000_000, 800, 40), ("C", 3_000_000, 300, 48))
+#: The levels: (name, most rays used, rays that set the pixel size, rays per pixel, fewest
+#: pixels per side). The pixel size of a level is fixed by binning a budget of rays per pixel
+#: (coarser pixels carry more rays each and so see fainter pictures, but resolve less depth);
+#: the floor on the pixel count keeps a smooth ray envelope (no picture) below the noise.
+#: A surveys, B detects, C refines.
+LEVELS: tuple[tuple[str, int, int, int, int], ...] = (
+    ("A", 200_000, 200_000, 400, 32), ("B", 2_000_000, 2_000_000, 800, 40),
+    ("C", 3_000_000, 3_000_000, 300, 48))
+#: Each level's sweep step as a fraction of its own depth of field (A, B, C).
+STEP_FRACTIONS: tuple[float, float, float] = (1 / 3, 1 / 3, 1 / 2)
 #: Screening false-alarm probability at the survey level (misses are costly, extra regions cheap).
 ALPHA_SURVEY = 0.2
 
@@ -203,30 +209,45 @@ class SearchResult:
 # planning
 
 
-def _strided(b: RayBundle, n: int, offset: int = 0, stride: int | None = None,
-             center: tuple[float, float] = (0.0, 0.0)) -> RayBundle:
-    """Every ``stride``-th ray from ``offset`` (at most ``n``), as contiguous arrays, with
-    positions shifted by ``-center`` (prepared once, so each refocus skips that pass)."""
-    s = max(1, len(b) // max(n, 1)) if stride is None else stride
-    sl = slice(offset, offset + s * n, s)
-    # always a copy: a contiguous full-length slice is a view, and it is shifted in place below
-    x, y = (np.array(a[sl], copy=True, order="C") for a in (b.x, b.y))
+def _spread_index(n_total: int, n: int) -> NDArray[np.intp] | slice:
+    """Indices of ``min(n, n_total)`` rays spread evenly over the whole file (no assumption
+    that it is shuffled: a file written picture by picture still gives each picture its
+    share). All of them as a slice when ``n >= n_total``."""
+    if n >= n_total:
+        return slice(0, n_total)
+    return (np.arange(n, dtype=np.float64) * (n_total / n)).astype(np.intp)
+
+
+def _subset(b: RayBundle, idx: NDArray[np.intp] | slice,
+            center: tuple[float, float] = (0.0, 0.0)) -> RayBundle:
+    """The rays ``idx`` as contiguous copies, positions shifted by ``-center`` (prepared once,
+    so each refocus skips that pass)."""
+    # always a copy: a full-length slice is a view, and it is shifted in place below
+    x, y = (np.array(a[idx], copy=True, order="C") for a in (b.x, b.y))
     dt = x.dtype.type
     if center[0]:
         x -= dt(center[0])
     if center[1]:
         y -= dt(center[1])
-    return RayBundle._unchecked(x, y, *(np.ascontiguousarray(a[sl])
+    return RayBundle._unchecked(x, y, *(np.ascontiguousarray(a[idx])
                                         for a in (b.theta_x, b.theta_y)), None)
+
+
+def _strided(b: RayBundle, n: int,
+             center: tuple[float, float] = (0.0, 0.0)) -> RayBundle:
+    """``min(n, len(b))`` rays spread evenly over the file, as contiguous (centred) copies."""
+    return _subset(b, _spread_index(len(b), max(n, 1)), center)
 
 
 def _halves(b: RayBundle, n: int,
             center: tuple[float, float] = (0.0, 0.0)) -> tuple[RayBundle, RayBundle]:
-    """Two disjoint strided subsets of about ``n/2`` rays each (positions shifted by
-    ``-center``)."""
+    """Two disjoint subsets of ``min(n, len(b)) // 2`` rays each, interleaved over the whole
+    file (positions shifted by ``-center``)."""
     m = min(n, len(b)) // 2
-    s = max(1, len(b) // (2 * m))
-    return (_strided(b, m, 0, 2 * s, center), _strided(b, m, s, 2 * s, center))
+    idx = _spread_index(len(b), 2 * m)
+    if isinstance(idx, slice):
+        idx = np.arange(2 * m)
+    return (_subset(b, idx[0::2], center), _subset(b, idx[1::2], center))
 
 
 def plan_search(lf: LightField | RayBundle, *, window: Window | None = None,
@@ -276,8 +297,8 @@ def plan_search(lf: LightField | RayBundle, *, window: Window | None = None,
     # Resolution from the ray count: the shot noise of a sharpness score falls with the rays
     # per pixel, so each level bins a fixed budget of rays per pixel (LEVELS).
     sizes = []
-    for _, m, rpp, lowest in LEVELS:
-        sizes.append(int(np.clip(round(np.sqrt(min(m, n_total) / rpp)), lowest, 200)))
+    for _, _, m_px, rpp, lowest in LEVELS:
+        sizes.append(int(np.clip(round(np.sqrt(min(m_px, n_total) / rpp)), lowest, 200)))
     if n_pixels is not None:
         n_c = positive_int("n_pixels", n_pixels)
         if n_c < 16:
@@ -286,7 +307,7 @@ def plan_search(lf: LightField | RayBundle, *, window: Window | None = None,
     sizes[1] = min(sizes[1], sizes[2])
     sizes[0] = min(sizes[0], sizes[1])
     levels = []
-    for (name, m, _, _), npx, frac in zip(LEVELS, sizes, (1 / 3, 1 / 3, 1 / 2), strict=True):
+    for (name, m, _, _, _), npx, frac in zip(LEVELS, sizes, STEP_FRACTIONS, strict=True):
         dof = window.pixel(npx) / theta_rms
         levels.append(Level(name, npx, min(m, n_total), dof * frac, dof))
     if d_range is None:
