@@ -127,9 +127,11 @@ def plot_coc_vs_f_number(path: str | os.PathLike[str], *, n_curve: ArrayLike,
     for n_mark, r_mark, text in marks:
         ax.plot([n_mark], [r_mark * 1e3], "*", color="tab:orange", ms=13, mec="k", mew=0.6)
         left = n_mark < n_mid
+        # the curve falls to the right: above-right of a left mark and above-left of a right
+        # mark is clear of it
         ax.annotate(text, (n_mark, r_mark * 1e3), textcoords="offset points",
-                    xytext=(10, -12) if left else (-8, 12), ha="left" if left else "right",
-                    fontsize=9)
+                    xytext=(10, 4) if left else (-8, 12), ha="left" if left else "right",
+                    va="bottom", fontsize=9)
     if c is not None:
         ax.axhline(c * 1e3, color="tab:orange", ls="--", lw=1.2, label=c_label)
     ax.set_xscale("log")
