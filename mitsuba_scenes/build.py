@@ -89,7 +89,7 @@ def honoured_effects(effects: Any | None, *, camera: str, occlusion: bool
     Parameters
     ----------
     effects : EffectPlan or None
-        The plan (for the magnitudes quoted); ``None`` gives the bare mechanism.
+        The plan (whether each effect was needed); ``None`` gives the bare mechanism.
     camera : {"thinlens", "perspective"}
     occlusion : bool
         Whether the pictures were built with alpha masks (pass-through).
@@ -99,12 +99,6 @@ def honoured_effects(effects: Any | None, *, camera: str, occlusion: bool
     dict
         ``name -> {"ran": bool, "how": str}`` for every effect the plan knows.
     """
-    def mag(name: str) -> str:
-        if effects is None:
-            return ""
-        e = effects.effects[name]
-        return f" ({e.magnitude:.3g} {e.unit}, threshold {e.threshold:.3g})"
-
     def needed(name: str) -> bool | None:
         return None if effects is None else bool(effects.needed(name))
 
@@ -113,34 +107,33 @@ def honoured_effects(effects: Any | None, *, camera: str, occlusion: bool
         why = ("thin-lens camera" if needed("defocus") is not False else
                "thin-lens camera although the plan calls defocus negligible (camera forced, "
                "e.g. for an f-number sweep)")
-        out["defocus"] = {"ran": True, "how": why + mag("defocus")}
+        out["defocus"] = {"ran": True, "how": why}
     else:
         why = ("pinhole (perspective) camera: the largest blur is below the threshold"
                if needed("defocus") is not True else
                "pinhole (perspective) camera FORCED although the plan needs defocus")
-        out["defocus"] = {"ran": False, "how": why + mag("defocus")}
+        out["defocus"] = {"ran": False, "how": why}
     if occlusion:
         why = ("alpha masks with pass-through (max_depth = layers + 2)" if needed("occlusion")
                is not False else "alpha masks kept although no footprints overlap (forced)")
-        out["occlusion"] = {"ran": True, "how": why + mag("occlusion")}
+        out["occlusion"] = {"ran": True, "how": why}
     else:
         why = ("no footprints overlap: pictures built opaque (premultiplied radiance over "
                "black, the same image) with max_depth = 2" if needed("occlusion") is not True
                else "masks switched OFF although footprints overlap (forced)")
-        out["occlusion"] = {"ran": False, "how": why + mag("occlusion")}
+        out["occlusion"] = {"ran": False, "how": why}
     grey = needed("color") is False
     out["color"] = {"ran": True, "how": (
         "grey scene, but Mitsuba's RGB variant traces three (identical) channels; no mono "
         "variant is used (it renders no faster: the cost is in the ray queries)" if grey
-        else "RGB variant: three channels") + mag("color")}
+        else "RGB variant: three channels")}
     out["vignetting"] = {"ran": False, "how": (
         "the thin lens samples its aperture uniformly (the plan's aperture law): no cone "
-        "clipping, no mechanical vignetting") + mag("vignetting")}
-    out["diffraction"] = {"ran": False, "how": "not modelled: geometric rays only"
-                          + mag("diffraction")}
+        "clipping, no mechanical vignetting")}
+    out["diffraction"] = {"ran": False, "how": "not modelled: geometric rays only"}
     out["paraxial_error"] = {"ran": False, "how": (
         "not modelled: an ideal thin lens (exact ray directions, no aberrations) with a "
-        "radiance camera (no cos⁴ fall-off)") + mag("paraxial_error")}
+        "radiance camera (no cos⁴ fall-off)")}
     return out
 
 
