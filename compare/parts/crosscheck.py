@@ -174,8 +174,9 @@ def _fig_profiles(path: Path, table: suite.CocTable, key: tuple[float, float],
                   ref: dict[str, Any]) -> None:
     from paraxial.plotting import new_figure, save_figure
 
-    fig = new_figure(figsize=(12.0, 3.8))
-    axs = fig.subplots(1, 3)
+    fig = new_figure(figsize=(10.0, 8.0))
+    mosaic = fig.subplot_mosaic([["paraxial", "mitsuba"], ["reference", "reference"]])
+    axs = [mosaic["paraxial"], mosaic["mitsuba"], mosaic["reference"]]
     fits = table.fits[key]
     for ax, name in zip(axs[:2], ("paraxial", "mitsuba"), strict=True):
         ft = fits[name]
