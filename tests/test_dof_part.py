@@ -97,7 +97,11 @@ def test_c_and_f_number_choice(part):
 def test_blur_law_profiles(part):
     m = part[2]["metrics"]["blur_law_comparison"]
     assert m["R_m"] == pytest.approx(r_blur(m["f_number"]), rel=1e-13)
-    ap, ref = m["aperture"], m["reference"]
+    ap, uni, ref = m["aperture"], m["uniform"], m["reference"]
+    # the uniform cone law (covering cone) is the same uniform disk as the aperture law
+    assert uni["r_rms_over_R"] == pytest.approx(1 / math.sqrt(2), abs=0.005)
+    assert uni["inside_half"] == pytest.approx(0.25, abs=0.006)
+    assert uni["outside_1.1R"] < 1e-3
     assert ap["r_rms_over_R"] == pytest.approx(1 / math.sqrt(2), abs=0.005)
     assert ref["r_rms_over_R"] == pytest.approx(1 / math.sqrt(3), abs=0.005)
     assert ap["inside_half"] == pytest.approx(0.25, abs=0.006)

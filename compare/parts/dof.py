@@ -585,11 +585,15 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool) -> PartResult:
     size = psf_sc.objects[0].width * psf_sc.sensor_distance / D_FAR
     laws = {}
     psf_panels = []
-    for law in ("aperture", "reference"):
+    # the uniform cone law (a covering cone about +z filled by area) is measured too: it
+    # should give the same uniform disk as the aperture law; only two laws are drawn
+    for law in ("aperture", "uniform", "reference"):
         o = _render(psf_sc, cfg.psf_rays, rng(), law=law)
         st = spot_stats(o.image, psf_sc.sensor.pixel_pitch, r_law, o.n_on_sensor,
                         source_size=size, centre=(0.0, 0.0))
         laws[law] = st
+        if law == "uniform":
+            continue
         psf_panels.append(ImagePanel(np.asarray(o.upright), _upright_extent(o.extent),
                                      f"point at 4 m, f/{n_law:g}, {law} law", 99.9,
                                      scale=1e3, unit="mm"))
@@ -638,12 +642,14 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool) -> PartResult:
                         "off-axis point, reference law: centroid shift toward the axis vs the "
                         "1/θ model (relative)", rel_shift, "|…| <= 0.05", abs(rel_shift) <= 0.05))
 
-    ua, ur = laws["aperture"], laws["reference"]
+    ua, uu, ur = laws["aperture"], laws["uniform"], laws["reference"]
     law_rows = {
-        "aperture": {"r_rms_over_R": ua.r_rms / r_law, "r_rms_over_R_model": 1 / math.sqrt(2),
-                     "inside_half": ua.inside_half, "inside_half_model": 0.25,
-                     "peak_to_mean": ua.peak_to_mean, "peak_to_mean_model": 1.0,
-                     "outside_1.1R": ua.outside},
+        law: {"r_rms_over_R": st.r_rms / r_law, "r_rms_over_R_model": 1 / math.sqrt(2),
+              "inside_half": st.inside_half, "inside_half_model": 0.25,
+              "peak_to_mean": st.peak_to_mean, "peak_to_mean_model": 1.0,
+              "outside_1.1R": st.outside}
+        for law, st in (("aperture", ua), ("uniform", uu))}
+    law_rows |= {
         "reference": {"r_rms_over_R": ur.r_rms / r_law, "r_rms_over_R_model": 1 / math.sqrt(3),
                       "inside_half": ur.inside_half, "inside_half_model": 0.5,
                       "peak_to_mean": ur.peak_to_mean, "peak_to_mean_model": 8.0,
@@ -654,13 +660,14 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool) -> PartResult:
                                                psf_sc.sensor.n_pixels)
                 for law in ("aperture", "reference")}
     metrics["blur_law_comparison"]["inside_half_pixelized_model"] = half_pix
-    for law, st, rms_model, half_model in (("aperture", ua, 1 / math.sqrt(2), half_pix["aperture"]),
-                                           ("reference", ur, 1 / math.sqrt(3),
-                                            half_pix["reference"])):
+    for law, st, rms_model, half_model in (
+            ("aperture", ua, 1 / math.sqrt(2), half_pix["aperture"]),
+            ("uniform", uu, 1 / math.sqrt(2), half_pix["aperture"]),
+            ("reference", ur, 1 / math.sqrt(3), half_pix["reference"])):
         z = (st.r_rms - rms_model * r_law) / st.r_rms_err
         checks.append(Check(f"{law}_law_rms_radius",
                             f"point-spread rms radius, {law} law, vs "
-                            f"{'R/√2 (uniform disk)' if law == 'aperture' else 'R/√3 (1/r)'}:"
+                            f"{'R/√3 (1/r)' if law == 'reference' else 'R/√2 (uniform disk)'}:"
                             " z-score (MC σ)", float(z), f"|z| <= {Z_MAX:g}",
                             abs(z) <= Z_MAX))
         # the model counts exactly the pixels whose centres lie within R/2 (as the measurement
@@ -669,13 +676,13 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool) -> PartResult:
         checks.append(Check(f"{law}_law_energy_inside_half_R",
                             f"energy fraction in the pixels within R/2, {law} law, vs the same "
                             f"pixels' share of the model ({half_model:.4f}; continuum "
-                            f"{'0.25' if law == 'aperture' else '0.5'})",
+                            f"{'0.5' if law == 'reference' else '0.25'})",
                             st.inside_half, f"{half_model:.4f} ± {tol:.4f} (4σ)",
                             abs(st.inside_half - half_model) <= tol))
+    outside = max(ua.outside, uu.outside, ur.outside)
     checks.append(Check("blur_confined_to_R",
-                        "energy beyond 1.1 R in the point spread (both laws, max)",
-                        max(ua.outside, ur.outside), "<= 1e-3",
-                        max(ua.outside, ur.outside) <= 1e-3))
+                        "energy beyond 1.1 R in the point spread (all three laws, max)",
+                        outside, "<= 1e-3", outside <= 1e-3))
     rr = np.linspace(0.02, 1.0, 200)
     # model curves drop to (near) zero at r = R; the axis floor hides the drop's foot
     curves = [ProfileCurve("aperture (uniform)", ua.profile_r, ua.profile,
@@ -920,7 +927,7 @@ def _answers(**v: Any) -> list[tuple[str, str]]:
         f"range, its blur is still {float(coc_radius(F, v['n_end'], S, D_FAR)) / c:.1f} px"
         + (f" and it keeps {pm(v['ratio_end'], 2)} of its sharp gradient energy (the middle "
            f"panel): {v['end_verdict']}." if v["ratio_end"] is not None else ".")))
-    a, r = laws["aperture"], laws["reference"]
+    a, u, r = laws["aperture"], laws["uniform"], laws["reference"]
     g_ap, g_ref, bright = v["globe_rel"]["aperture"], v["globe_rel"]["reference"], v["bright"]
     out.append((
         "How does the course's reference angle law change the blur?",
@@ -929,7 +936,10 @@ def _answers(**v: Any) -> list[tuple[str, str]]:
         f"{a['outside_1.1R']:.1e} and {r['outside_1.1R']:.1e}), but the aperture law fills it "
         f"uniformly — r_rms/R = {a['r_rms_over_R']:.4f} (uniform disk 1/√2 = 0.7071), "
         f"{a['inside_half'] * 100:.1f} % of the energy inside R/2 (25 %), centre/mean "
-        f"{a['peak_to_mean']:.2f} (1) — while the reference law θ = asin(U·sin θmax) lands rays "
+        f"{a['peak_to_mean']:.2f} (1), and so does the uniform cone law (a cone about +z "
+        f"filled by area, just covering the aperture): r_rms/R = {u['r_rms_over_R']:.4f}, "
+        f"{u['inside_half'] * 100:.1f} % inside R/2 — while the reference law "
+        f"θ = asin(U·sin θmax) lands rays "
         f"uniformly in radius: r_rms/R = {r['r_rms_over_R']:.4f} (1/√3 = 0.5774), "
         f"{r['inside_half'] * 100:.1f} % inside R/2 (50 %), centre/mean {r['peak_to_mean']:.2f} "
         f"(8 for a 1/r profile inside R/8). A blur radius fitted with the uniform-disk model "
