@@ -14,8 +14,8 @@ How it works (every choice below is derived from the data; there is no tuned thr
    for a fixed budget of rays per pixel (shot noise of the score ∝ 1/rays). Level A
    (survey): the whole range, ≥ 32² px, ≤ 200 k rays, steps of a third of its depth of
    field. Level B (detection): only the stretches where A stands above its baseline (padded
-   by half A's depth of field), ≥ 40² px, ≤ 2 M rays, steps of a third of its depth of
-   field. Level C (refinement): each candidate peak with ≤ 3 M rays on finer
+   by half A's depth of field), ≥ 40² px (sized for 2 M rays), ≤ 4 M rays, steps of half its
+   depth of field. Level C (refinement): each candidate peak with ≤ 3 M rays on finer
    pixels, a three-point parabola in steps of half C's depth of field. Colour only for the
    final renders. Every subset is spread evenly over the whole file (no assumption that it
    is shuffled), copied once and centred on the window ("trace once, refocus many").
@@ -58,12 +58,19 @@ ALPHA = 0.01
 #: pixels per side). The pixel size of a level is fixed by binning a budget of rays per pixel
 #: (coarser pixels carry more rays each and so see fainter pictures, but resolve less depth);
 #: the floor on the pixel count keeps a smooth ray envelope (no picture) below the noise.
+#: The detection level B then uses up to 4 M rays on those pixels: in the shot-noise regime
+#: the significance of a peak grows about in proportion to the rays, and each costs one binning
+#: pass per step (on the embedded 7.5 M rays, 2 M rays left the weakest pictures at 4-5 sigma
+#: against a threshold of ~3.5 and missed one in ten seeds; 4 M give 5.4-10 sigma, typically
+#: 8, and miss none; 7.5 M give 11-14 sigma at about twice the cost of the whole detection).
 #: A surveys, B detects, C refines.
 LEVELS: tuple[tuple[str, int, int, int, int], ...] = (
-    ("A", 200_000, 200_000, 400, 32), ("B", 2_000_000, 2_000_000, 800, 40),
+    ("A", 200_000, 200_000, 400, 32), ("B", 4_000_000, 2_000_000, 800, 40),
     ("C", 3_000_000, 3_000_000, 300, 48))
-#: Each level's sweep step as a fraction of its own depth of field (A, B, C).
-STEP_FRACTIONS: tuple[float, float, float] = (1 / 3, 1 / 3, 1 / 2)
+#: Each level's sweep step as a fraction of its own depth of field (A, B, C). B at a third
+#: cost half as much again for no gain in significance measured on the embedded light field;
+#: A at a half lost pictures (the active regions it hands to B came out too narrow).
+STEP_FRACTIONS: tuple[float, float, float] = (1 / 3, 1 / 2, 1 / 2)
 #: Screening false-alarm probability at the survey level (misses are costly, extra regions cheap).
 ALPHA_SURVEY = 0.2
 
