@@ -40,6 +40,28 @@ def test_cli_refuses_a_bad_file(tmp_path, capsys):
     assert not (tmp_path / "o").exists()
 
 
+def test_cli_nan_rays_refused_or_dropped(tmp_path, capsys):
+    lf, _ = synthesize([np.asarray(skimage.data.coffee())[::4, ::4]], [-0.0301],
+                       n_rays=200_000, rng=4, widths=0.008, max_angle=0.2)
+    b = lf.rays
+    x = b.x.copy()
+    x[[3, 77, 1234]] = np.nan
+    ty = b.theta_y.copy()
+    ty[5000] = np.inf
+    path = tmp_path / "nan.npz"
+    np.savez(path, ray_x=x, ray_y=b.y, ray_theta_x=b.theta_x, ray_theta_y=ty,
+             ray_color=b.color)
+    assert main(["lightfield", str(path), "--out", str(tmp_path / "o1"), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert "4 of 200000 rays" in err and "--drop-invalid" in err
+    out = tmp_path / "o2"
+    assert main(["lightfield", str(path), "--drop-invalid", "--out", str(out),
+                 "--no-progress"]) == 0
+    res = json.loads((out / "lightfield.json").read_text())
+    assert res["n_dropped"] == 4 and res["n_rays"] == 200_000 - 4
+    assert len(res["found"]) == 1 and abs(res["found"][0]["distance"] + 0.0301) < 1e-3
+
+
 @pytest.mark.slow
 def test_embedded_light_field_part(tmp_path):
     """The report's configuration: 7.5 M rays, four pictures ~3 mm apart, truth known."""

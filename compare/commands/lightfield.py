@@ -14,11 +14,14 @@ HELP = ("light fields: find every hidden picture in a light-field file (MAT v5/v
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """Arguments: optional ``FILE`` and the common ``--out/--seed/--quick/--full/--no-progress``."""
+    """Arguments: optional ``FILE``, ``--drop-invalid`` and the common options."""
     parser.add_argument("file", nargs="?", type=Path, default=None, metavar="FILE",
                         help="light-field file (ray_x, ray_y, ray_theta_x, ray_theta_y "
                              "[, ray_color], or a 4×N 'rays' matrix); omit for the embedded "
                              "7.5 M-ray synthetic light field with known truth")
+    parser.add_argument("--drop-invalid", action="store_true",
+                        help="drop rays whose position, angle or colour is NaN/inf (counted "
+                             "in the results) instead of refusing the file")
     add_common_arguments(parser, default_out="out/lightfield")
 
 
@@ -26,4 +29,5 @@ def run(args: argparse.Namespace) -> int:
     """Run Part 4 into ``args.out``; exit status 1 if a check failed."""
     from compare.parts.lightfield import run as runner
 
-    return run_part(functools.partial(runner, path=args.file), args)
+    invalid = "drop" if args.drop_invalid else "raise"
+    return run_part(functools.partial(runner, path=args.file, invalid=invalid), args)

@@ -14,8 +14,8 @@ What it does, in order:
    accurate.
 4. Answers the part's questions from these numbers.
 
-Both modes use the full 7.5 M rays (generating them takes a few seconds); ``quick`` only
-times only 10 of the naive baseline's 200 steps and projects its time (the whole sweep takes
+Both modes use the full 7.5 M rays (generating them takes a few seconds); ``quick`` times
+only 10 of the naive baseline's 200 steps and projects its time (the whole sweep takes
 ~20–40 s on 2 cores).
 """
 
@@ -73,8 +73,12 @@ def _raw_window(lf) -> tuple[float, float, float]:
 
 
 def run(out_dir: Path, *, quick: bool, seed: int, progress: bool,
-        path: str | Path | None = None) -> PartResult:
-    """Run Part 4 into ``out_dir`` (see the module notes); ``path`` is an optional file."""
+        path: str | Path | None = None, invalid: str = "raise") -> PartResult:
+    """Run Part 4 into ``out_dir`` (see the module notes).
+
+    ``path`` is an optional light-field file; ``invalid`` (``"raise"`` or ``"drop"``) is what
+    :func:`paraxial.lightfield.load` does with NaN/inf rays in it.
+    """
     t_start = time.perf_counter()
     out_dir = Path(out_dir)
     result = PartResult(KEY, TITLE)
@@ -84,8 +88,10 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool,
     t0 = time.perf_counter()
     truth = None
     if path is not None:
-        lf = load(path)
+        lf = load(path, invalid=invalid)
         source = f"file {path} ({lf.file_format}, layout {lf.layout})"
+        if lf.n_dropped:
+            source += f"; {lf.n_dropped:,} NaN/inf rays dropped"
     else:
         lf, truth = default_lightfield(DEFAULT_N_RAYS, seed=seed)
         source = (f"embedded synthetic light field (seed {seed}): "
@@ -309,7 +315,8 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool,
                                       f"{win.pixel(lc.n_pixels) * 1e6:.0f} µm pixels"},
         }})
     write_text(out_dir / "lightfield.json", json.dumps(_jsonable(
-        {"source": source, "n_rays": len(lf), "found": [f.to_dict() for f in found],
+        {"source": source, "n_rays": len(lf), "n_dropped": lf.n_dropped,
+         "found": [f.to_dict() for f in found],
          "truth": m.get("truth"), "depth_errors": m.get("depth_errors"),
          "plan": plan.to_dict(), "thresholds": res.thresholds, "seconds": res.seconds,
          "naive": naive}), indent=2) + "\n")

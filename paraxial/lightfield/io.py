@@ -291,7 +291,8 @@ def _assemble(arrays: Mapping[str, Any], p: Path, fmt: str, invalid: Invalid) ->
             first = int(np.argmin(good))
             raise LightFieldFileError(
                 f"{p}: {n_bad} of {n} rays have NaN/inf coordinates or colour (first at ray "
-                f"{first}); load(..., invalid='drop') discards them")
+                f"{first}); load(..., invalid='drop') or raycheck lightfield --drop-invalid "
+                f"discards them")
         x, y, tx, ty = (a[good] for a in (x, y, tx, ty))
         if color is not None:
             color = color[:, good]
