@@ -192,7 +192,8 @@ def test_solve_image_plane_generic():
     front = thin_lens(0.1) @ free_space(0.3)
     z, m = solve_image_plane(front)
     assert z == pytest.approx(0.15, rel=1e-14) and m == pytest.approx(-0.5, rel=1e-14)
-    assert solve_image_plane(thin_lens(0.2) @ free_space(0.2))[0] in (np.inf, pytest.approx(0))
+    # object at the front focal point: D = 0, collimated output, image at +inf (m -> -inf)
+    assert solve_image_plane(thin_lens(0.2) @ free_space(0.2)) == (np.inf, -np.inf)
     with pytest.raises(ValueError, match="front"):
         solve_image_plane(np.full((2, 2), np.nan))
 
