@@ -133,7 +133,14 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool,
         "bottom, the finer detection sweeps. Red lines: found pictures with their "
         "significance; dashed: the truth (embedded light field only)."))
     if found:
-        tiles = [ImageTile(f.image, f.extent, f"d = {f.distance * MM:.3f} mm") for f in found]
+        def tile_title(f) -> str:
+            title = f"d = {f.distance * MM:.3f} mm"
+            if truth:
+                t = min(truth, key=lambda t: abs(t.distance - f.distance))
+                title += f"\n(truth: {t.name}, {t.distance * MM:.3f} mm)"
+            return title
+
+        tiles = [ImageTile(f.image, f.extent, tile_title(f)) for f in found]
         plot_images(out_dir / "found.png", tiles,
                     suptitle="found pictures, refocused in colour (display stretch)")
         result.figures.append(Figure(
@@ -245,7 +252,13 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool,
         prom_txt = ", ".join(f"{f.distance * MM:.2f} mm: {f.significance:.1f}σ" for f in found)
     else:
         weakest, noise_level, prom_txt = float("nan"), float("nan"), "none"
-    raw_far = float(np.median(curves_a[0].score[:5])) if curves_a[0].score.size >= 5 else 0.0
+    far = slice(0, min(5, curves_a[0].score.size))        # the far end of the survey range
+    raw_far = float(np.median(curves_a[0].score[far]))
+    far_sd = float(np.median(curves_a[0].noise[far]))
+    far_z = raw_far / far_sd if far_sd > 0 else float("nan")
+    far_txt = ("consistent with 0, as the correction promises" if abs(far_z) < 3 else
+               "of unknown noise" if not np.isfinite(far_z) else
+               "not consistent with 0: a picture or structure is still in view there")
     result.answers.append((
         "Which sharpness metric, and how well does it work?",
         f"The energy of the 5-point Laplacian of the ray-count image, minus its shot-noise "
@@ -259,7 +272,7 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool,
         f"{len(found)} picture(s); prominence over noise: {prom_txt} (weakest "
         f"{weakest:.1f}σ; typical noise σ = {noise_level:.2e}). A pure-noise light field of "
         f"{NOISE_RAYS:,} rays gave {len(noise_res.found)}. Far from every picture the "
-        f"survey score is {raw_far:.2e}, i.e. ≈ 0 as the correction promises"
+        f"survey score is {raw_far:.2e} ({far_z:+.1f}σ), {far_txt}"
         + (f"; depth errors {', '.join(f'{e * MM:.3f}' for e in m['depth_errors'])} mm "
            f"against a depth of field of {lc.depth_of_field * MM:.2f} mm." if truth else ".")))
     gaps = np.diff([f.distance for f in found]) if len(found) > 1 else np.array([])

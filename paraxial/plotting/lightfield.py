@@ -70,7 +70,7 @@ def plot_focus_curves(path: str | os.PathLike[str], survey: CurvePanel,
     truth : sequence of float
         True distances (m), drawn as dashed lines when known.
     """
-    fig = new_figure(figsize=(8.0, 6.4))
+    fig = new_figure(figsize=(9.6, 6.4))
     ax1, ax2 = fig.subplots(2, 1)
     for ax, panels in ((ax1, [survey]), (ax2, list(detail))):
         for i, c in enumerate(panels):
@@ -99,8 +99,9 @@ def plot_focus_curves(path: str | os.PathLike[str], survey: CurvePanel,
                      fontsize=8, color="tab:red", rotation=90, va="top")
     ax1.set_title(title or "focus curve: survey of the whole range")
     ax2.set_title("detection sweeps (finer pixels, more rays)")
-    ax1.legend(loc="upper right")
-    ax2.legend(loc="upper right")
+    # legends outside the axes, so they hide neither the curve nor the labels of the peaks
+    ax1.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    ax2.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     return save_figure(fig, path)
 
 
