@@ -34,16 +34,18 @@ handled here, once (DESIGN.md, "Mitsuba 3.9 thinlens"):
   ``max_depth = layers + 2`` (every picture plus the backdrop) and Russian roulette only
   beyond that.
 * **The effect plan.** Without ``defocus`` the camera is a pinhole. Without ``occlusion``
-  (no farther object's rays can meet a nearer object's opaque part,
-  :func:`paraxial.plan.footprint_overlaps`) the pictures are built *opaque*: a ray through a
-  transparent texel would only have reached the black backdrop, so premultiplied radiance
-  on an opaque black surface gives the same image with no mask pass-through (and
-  ``max_depth = 2``). Mitsuba's RGB variants always trace three channels, so a grey scene
-  is not reduced to one: the ``*_mono`` variants would (they give the same values), but
-  measured here they render no faster (128² px, 1024 spp knife edge with llvm: 0.77 s mono,
-  0.77–0.80 s RGB — the cost is in the ray queries, not the channels), and a second variant
-  would mean a second JIT compile and two variants to report. :func:`honoured_effects`
-  records all of this per effect.
+  (no farther object's rays can meet a nearer object's box of texels with alpha > 0,
+  :func:`paraxial.plan.footprint_overlaps`) each picture is cropped to that box and built
+  *opaque*: a ray through a transparent texel inside it would only have reached the black
+  backdrop, so premultiplied radiance on an opaque black surface gives the same image with
+  no mask pass-through (and ``max_depth = 2``). The crop matters: a fully transparent
+  margin left in place would turn into an opaque black frame hiding whatever lies behind.
+  Mitsuba's RGB variants always trace three channels, so a grey scene is not reduced to
+  one: the ``*_mono`` variants would (they give the same values), but measured here they
+  render no faster (128² px, 1024 spp knife edge with llvm: 0.77 s mono, 0.77–0.80 s RGB —
+  the cost is in the ray queries, not the channels), and a second variant would mean a
+  second JIT compile and two variants to report. :func:`honoured_effects` records all of
+  this per effect.
 """
 
 from __future__ import annotations
@@ -209,6 +211,29 @@ def picture_dict(picture: Picture, *, masked: bool = True) -> dict[str, Any]:
             "bsdf": bsdf}
 
 
+def opaque_crop(picture: Picture) -> Picture | None:
+    """The picture cut down to its box of texels with alpha > 0 (``None`` if it has none).
+
+    The same box :func:`paraxial.plan.opaque_bounds` gives, so an unmasked build covers
+    exactly the region the plan's overlap test looked at.
+    """
+    rgba = picture.rgba
+    alpha = rgba[..., 3]
+    rows = np.flatnonzero(alpha.max(axis=1) > 0)
+    cols = np.flatnonzero(alpha.max(axis=0) > 0)
+    if rows.size == 0:
+        return None
+    r0, r1, c0, c1 = int(rows[0]), int(rows[-1]) + 1, int(cols[0]), int(cols[-1]) + 1
+    if (r0, r1, c0, c1) == (0, rgba.shape[0], 0, rgba.shape[1]):
+        return picture
+    p = picture.texel_pitch
+    left = picture.offset[0] - picture.width / 2
+    top = picture.offset[1] + picture.height / 2
+    centre = (left + 0.5 * (c0 + c1) * p, top - 0.5 * (r0 + r1) * p)
+    return Picture(rgba[r0:r1, c0:c1], (c1 - c0) * p, picture.distance, centre,
+                   name=picture.name)
+
+
 def n_layers(scene: Scene) -> int:
     """Number of pictures a camera path may have to pass (one bounce each)."""
     return len(scene.objects)
@@ -269,7 +294,9 @@ def build(scene: Scene, *, spp: int, seed: int = 0, effects: Any | None = None,
         "sensor": sensor_dict(scene, spp=spp, seed=seed, camera=cam),
     }
     for i, obj in enumerate(scene.objects):
-        d[f"object_{i}"] = picture_dict(obj, masked=masked)
+        pic = obj if masked else opaque_crop(obj)
+        if pic is not None:                  # a fully transparent picture adds nothing
+            d[f"object_{i}"] = picture_dict(pic, masked=masked)
     d["backdrop"] = backdrop_dict(scene)
     return d
 

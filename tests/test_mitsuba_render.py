@@ -195,15 +195,48 @@ def test_no_overlap_drops_the_masks_and_changes_nothing():
     np.testing.assert_allclose(np.median(near[near > 0.3]), 0.5, atol=1e-6)
 
 
+def test_unmasked_build_keeps_what_shows_through_a_transparent_margin():
+    # The near picture is opaque only in its two right-hand columns; the far one sits behind
+    # its transparent left part, beside (not behind) the opaque box: no overlap, masks
+    # dropped, and the far picture must still show through the margin.
+    from mitsuba_scenes.build import opaque_crop
+    from paraxial.plan import opaque_bounds, plan
+
+    near = np.zeros((8, 8, 4), np.float32)
+    near[:, 6:] = (1.0, 1.0, 1.0, 1.0)
+    far = np.ones((4, 4, 4), np.float32)
+    objs = (Picture(near, 0.08, S, name="near"),
+            Picture(far, 0.04, 4.0, offset=(-0.04, 0.0), name="far"))
+    scene = Scene(ThinLens(F, 22.0), S, Sensor(W, 32), objs, name="margin")
+    assert not plan(scene).needed("occlusion")
+    crop = opaque_crop(objs[0])
+    assert crop.bounds == pytest.approx(opaque_bounds(objs[0]), abs=1e-15)
+    assert opaque_crop(objs[1]) is objs[1]
+    assert opaque_crop(Picture(np.zeros((2, 2, 4), np.float32), 0.01, S)) is None
+    lean = render(scene, spp=16, seed=2, camera="thinlens")
+    full = render(scene, spp=16, seed=2, camera="thinlens", occlusion=True)
+    assert not lean.occlusion
+    d = (lean.image - full.image).astype(np.float64)
+    assert abs(d.sum()) <= 4.0 * np.sqrt((d * d).sum())
+    # the far picture (radiance 1) images to x, y in (−3.3, −1.1) × (−1.1, 1.1) mm: pixel
+    # columns 11.8–14.6, rows 14.6–17.4; the pixels fully inside read 1 in both renders
+    np.testing.assert_allclose(lean.image[15:17, 12:14], 1.0, atol=1e-6)
+    np.testing.assert_allclose(full.image[15:17, 12:14], 1.0, atol=1e-6)
+
+
 def test_switching_off_needed_occlusion_hides_the_far_object():
     scene = _two_layers()
     res = render(scene, spp=8, seed=1, camera="perspective")
     off = render(scene, spp=8, seed=1, camera="perspective", occlusion=False)
     assert res.occlusion and not off.occlusion
-    # through the near picture's transparent half the far green is gone (black backdrop)
-    left = slice(2, 20)
-    np.testing.assert_allclose(res.image[:, left].mean(axis=(0, 1)), [0, 1, 0], atol=1e-6)
-    np.testing.assert_allclose(off.image[:, left], 0.0, atol=1e-6)
+    # the far green still shows beside the near picture's opaque box (left half, cropped
+    # away), but no longer through its alpha-0.5 band: green 0.5 -> 0 there
+    left, band = slice(2, 30), slice(34, 50)
+    for img in (res.image, off.image):
+        np.testing.assert_allclose(img[:, left].mean(axis=(0, 1)), [0, 1, 0], atol=1e-6)
+    np.testing.assert_allclose(res.image[:, band].mean(axis=(0, 1)), [0.5, 0.5, 0], atol=0.03)
+    np.testing.assert_allclose(off.image[:, band], np.broadcast_to([0.5, 0, 0], (64, 16, 3)),
+                               atol=1e-6)
     assert "FORCED" not in res.effects_honoured["occlusion"]["how"]
     assert "forced" in off.effects_honoured["occlusion"]["how"]
 
