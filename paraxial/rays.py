@@ -103,10 +103,13 @@ def allocate_counts(weights: ArrayLike, n: int, rng: RandomLike) -> NDArray[np.i
     array([2, 6])
     """
     w = real_array("weights", weights).astype(np.float64, copy=False).ravel()
-    if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 0:
-        raise ValueError(f"n must be a non-negative integer, got {n!r}")
+    if isinstance(n, bool) or not isinstance(n, int | np.integer):
+        raise TypeError(f"n must be an integer, got {n!r}")
+    if n < 0:
+        raise ValueError(f"n must be >= 0, got {n!r}")
     if (w < 0).any():
-        raise ValueError("weights must be non-negative")
+        i = int(np.argmax(w < 0))
+        raise ValueError(f"weights must be non-negative, got {w[i]!r} at index {i}")
     total = float(w.sum())
     if not total > 0:
         raise ValueError("weights must not all be zero")

@@ -39,6 +39,19 @@ def test_allocate_counts_properties(seed):
     assert np.all(c[w == 0] == 0)
 
 
+def test_allocate_counts_bad_inputs():
+    with pytest.raises(TypeError, match=r"^n must be an integer"):
+        allocate_counts([1.0], 2.5, rng=0)
+    with pytest.raises(ValueError, match=r"^n must be >= 0"):
+        allocate_counts([1.0], -1, rng=0)
+    with pytest.raises(ValueError, match=r"^weights must be non-negative, got -0.5 at index 1"):
+        allocate_counts([1.0, -0.5], 3, rng=0)
+    with pytest.raises(ValueError, match=r"^weights must not all be zero"):
+        allocate_counts([0.0, 0.0], 3, rng=0)
+    with pytest.raises(ValueError, match=r"^weights has 1 non-finite"):
+        allocate_counts([1.0, np.nan], 3, rng=0)
+
+
 def test_allocate_counts_unbiased():
     w = np.array([0.3, 0.5, 0.2, 0.7])
     rng = np.random.default_rng(0)
