@@ -109,7 +109,7 @@ def allocate_counts(weights: ArrayLike, n: int, rng: RandomLike) -> NDArray[np.i
         raise ValueError(f"n must be >= 0, got {n!r}")
     if (w < 0).any():
         i = int(np.argmax(w < 0))
-        raise ValueError(f"weights must be non-negative, got {w[i]!r} at index {i}")
+        raise ValueError(f"weights must be non-negative, got {float(w[i])!r} at index {i}")
     total = float(w.sum())
     if not total > 0:
         raise ValueError("weights must not all be zero")
