@@ -50,9 +50,15 @@ def _positive_array(name: str, value: ArrayLike, *, allow_inf: bool = False) -> 
     arr = np.asarray(real_array(name, value, allow_inf=allow_inf), dtype=np.float64)
     bad = ~(arr > 0)
     if bad.any():
-        first = np.unravel_index(int(np.argmax(bad)), arr.shape) if arr.ndim else ()
-        raise ValueError(f"{name} must be > 0, got {arr[first]!r} (at index {first})")
+        first = _first_index(bad)
+        where = f" (at index {first})" if arr.ndim else ""
+        raise ValueError(f"{name} must be > 0, got {float(arr[first])!r}{where}")
     return arr
+
+
+def _first_index(mask: NDArray[np.bool_]) -> tuple[int, ...]:
+    """Index (plain ints) of the first True entry of ``mask``; ``()`` for a 0-d mask."""
+    return tuple(int(i) for i in np.unravel_index(int(np.argmax(mask)), mask.shape))
 
 
 def _out(x: NDArray[np.float64]) -> FloatOrArray:
@@ -77,10 +83,10 @@ def _lens_inputs(f: ArrayLike, f_number: ArrayLike,
     f_b, s_b = _broadcast(f=f_a, focus_distance=s_a)
     inside = ~(s_b > f_b)
     if inside.any():
-        i = np.unravel_index(int(np.argmax(inside)), s_b.shape) if s_b.ndim else ()
+        i = _first_index(inside)
         raise ValueError(
             f"focus_distance must be > f (a real image on the sensor), got focus_distance="
-            f"{s_b[i]!r} with f={f_b[i]!r}"
+            f"{float(s_b[i])!r} with f={float(f_b[i])!r}"
         )
     return f_a, n_a, s_a
 

@@ -241,6 +241,16 @@ def test_bad_inputs_raise_naming_the_parameter(call, name):
         call()
 
 
+def test_error_messages_show_plain_numbers():
+    with pytest.raises(ValueError, match=r"^object_distance must be > 0, got -1\.0 \(at index "
+                                         r"\(1,\)\)$"):
+        coc_radius(0.2, 2.0, 2.0, [1.0, -1.0])
+    with pytest.raises(ValueError, match=r"^f must be > 0, got -0\.2$"):
+        coc_radius(-0.2, 2.0, 2.0, 4.0)
+    with pytest.raises(ValueError, match=r"got focus_distance=0\.1 with f=0\.2$"):
+        coc_radius(0.2, 2.0, [3.0, 0.1], 4.0)
+
+
 def test_type_errors():
     with pytest.raises(TypeError):
         coc_radius("0.2", 2.0, 2.0, 4.0)
