@@ -64,8 +64,12 @@ def test_cli_nan_rays_refused_or_dropped(tmp_path, capsys):
 
 @pytest.mark.slow
 def test_embedded_light_field_part(tmp_path):
-    """The report's configuration: 7.5 M rays, four pictures ~3 mm apart, truth known."""
-    result = run(tmp_path, quick=True, seed=20261213, progress=False)
+    """The report's configuration: 7.5 M rays, four pictures ~3 mm apart, truth known.
+
+    Seed 4 is one whose rocket the finder once missed (with 2 M detection rays its peak stood
+    only 2σ above the dip toward its neighbour 3 mm away).
+    """
+    result = run(tmp_path, quick=True, seed=4, progress=False)
     checks = {c.name: c for c in result.checks}
     assert set(checks) == {"pictures_found", "depth_error", "pure_noise",
                            "speed_ratio_projected"}

@@ -163,3 +163,4 @@ def test_unshuffled_file_every_picture_found():
                            [-0.0262, -0.0341, -0.0437], n_rays=300_000, rng=3, widths=0.008,
                            max_angle=0.2, shuffle=False)
     _check(find_images(lf, render=False), truth)
+
