@@ -37,9 +37,14 @@ def result_metadata(result: Any) -> dict[str, Any]:
     scene = getattr(result, "scene", None)
     if scene is not None:
         meta["scene"] = scene_metadata(scene)
+    record = getattr(result, "effects_record", None)
     effects = getattr(result, "effects", None)
-    if effects is not None and hasattr(effects, "to_dict"):
+    if callable(record):                 # a Mitsuba result: what it ran, and how
+        meta["effects"] = record()
+    elif effects is not None and hasattr(effects, "to_dict"):
         meta["effects"] = effects.to_dict()
+    if hasattr(result, "effects_ran"):
+        meta["effects_ran"] = list(result.effects_ran)
     return meta
 
 

@@ -149,6 +149,8 @@ def test_exr_round_trip_is_exact(tmp_path):
     assert meta["scene"]["f_number"] == 2.8
     assert meta["scene"]["sensor_distance"] == scene.sensor_distance     # exact float
     assert meta["note"] == "round trip"
+    assert meta["effects_ran"] == res.effects_ran == ["defocus", "color"]
+    assert meta["effects"]["effects"]["defocus"]["how"].startswith("thin-lens camera")
     assert not list(tmp_path.glob(".*tmp*"))                             # atomic: no leftovers
     with pytest.raises(FileNotFoundError):
         read_exr(tmp_path / "missing.exr")
