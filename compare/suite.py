@@ -261,6 +261,7 @@ def coc_validation(f_numbers: Sequence[float] = QUICK.f_numbers,
     """
     from mitsuba_scenes.render import MitsubaRenderer
     from paraxial.dof import coc_radius
+    from paraxial.plan import plan
     from paraxial.render import render as paraxial_render
     from paraxial.scenes import knife_edge
 
@@ -296,7 +297,11 @@ def coc_validation(f_numbers: Sequence[float] = QUICK.f_numbers,
                 pred_px = pred / pitch
                 tol = max(TOL_REL * pred, TOL_PX * pitch)
                 resolvable = RESOLVABLE_MIN_PX <= pred_px <= n_pixels / 4
-                px = paraxial_render(scene, n_rays, rng=seeds[k], law="aperture")
+                # every judged blur must be simulated: plan with half the resolvable limit
+                # as the defocus threshold (smaller blurs may still go to a pinhole)
+                px = paraxial_render(scene, n_rays, rng=seeds[k], law="aperture",
+                                     effects=plan(scene, law="aperture",
+                                                  blur_threshold_px=0.5 * RESOLVABLE_MIN_PX))
                 mres = renderer.render(spp=spp, seed=seeds[k + 1], f_number=n_f)
                 k += 2
                 fp = fit_edge_radius(px, law="uniform")

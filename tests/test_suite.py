@@ -29,7 +29,10 @@ def test_coc_validation_rows_match_the_closed_form():
         assert r.side == ("near" if r.distance < 2.0 else "far")
         assert r.tolerance == pytest.approx(max(0.01 * r.predicted, 0.05 * r.pixel_pitch))
         assert r.resolvable == (0.5 <= r.predicted_px <= 12)
+        ran = table.effects[(r.f_number, r.distance)]
+        assert "defocus" in ran["mitsuba"]            # the thin lens throughout the sweep
         if r.resolvable:
+            assert "defocus" in ran["paraxial"]       # a judged blur is never a pinhole's
             # pass/fail is the stated tolerance, applied to the measured numbers
             assert r.mitsuba_pass == (abs(r.mitsuba - r.predicted) <= r.tolerance)
             assert abs(r.mitsuba - r.predicted) <= max(4 * r.mitsuba_unc, r.tolerance)
