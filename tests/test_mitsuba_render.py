@@ -271,3 +271,24 @@ def test_result_records_what_ran_and_the_unmodelled_warnings():
     # needed-but-unmodelled effects stay warnings with their size
     assert rec["warnings"] == res.effects.warnings
     assert any(w.startswith("paraxial_error not modelled") for w in rec["warnings"])
+
+
+@pytest.mark.parametrize("distance", [2.2, 4.0])
+def test_pinhole_changes_the_blur_by_less_than_the_threshold_only_where_negligible(distance):
+    from paraxial.plan import plan
+
+    scene = knife_edge(distance, f_number=8.0, n_pixels=64, texture_pixels=2)
+    p = plan(scene)
+    r_px = p.effects["defocus"].magnitude
+    threshold = p.effects["defocus"].threshold
+    lens = fit_edge_radius(render(scene, spp=64, seed=3, camera="thinlens"))
+    pin = render(scene, spp=64, seed=3)                     # the plan's choice
+    assert pin.camera == ("perspective" if r_px <= threshold else "thinlens")
+    pinhole = fit_edge_radius(render(scene, spp=64, seed=3, camera="perspective"))
+    assert pinhole.radius_px < 0.1                          # a pinhole does not blur
+    assert lens.radius_px == pytest.approx(r_px, abs=max(4 * lens.uncertainty_px, 0.05))
+    change = lens.radius_px - pinhole.radius_px
+    if p.needed("defocus"):                                 # 1.78 px at 4 m
+        assert change > threshold
+    else:                                                   # 0.32 px at 2.2 m
+        assert change < threshold
