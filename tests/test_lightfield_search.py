@@ -89,6 +89,19 @@ def test_six_pictures_mixed_laws_and_offsets():
     _check(find_images(lf, render=False), truth)
 
 
+@pytest.mark.slow
+def test_eight_pictures():
+    """Eight pictures fill much of the searched range: the survey's baseline must not rise
+    with them (a median baseline once hid the two weakest from the detection sweep)."""
+    names = ("astronaut", "coffee", "chelsea", "rocket", "camera", "immunohistochemistry",
+             "cat", "horse")
+    lf, truth = synthesize([_pic(n) for n in names],
+                           [-0.0213, -0.0287, -0.0351, -0.0432, -0.0498, -0.0579, -0.0641,
+                            -0.0733], n_rays=3_000_000, rng=1, widths=0.008, max_angle=0.2,
+                           law=["reference", "uniform"] * 4)
+    _check(find_images(lf, render=False), truth)
+
+
 @pytest.mark.parametrize(("n_rays", "seed"), [(300_000, 0), (1_000_000, 1), (1_000_000, 2)])
 def test_pure_noise_finds_nothing(n_rays, seed):
     res = search(noise_lightfield(n_rays, rng=seed), render=False)

@@ -496,13 +496,16 @@ def _active_regions(d: NDArray, score: NDArray, sigma: NDArray, k: float, pad: f
                     peaks: list[dict[str, float]]) -> list[tuple[float, float]]:
     """Stretches of ``d`` where the survey curve stands above its baseline, padded, merged.
 
-    The baseline is the median of the curve (most of a wide range is far from any picture).
-    A sample is active when it exceeds the baseline by ``k·σ``; pictures too faint or too
+    The baseline is 0, what the noise-corrected score of a structureless image averages to.
+    (It was the median of the curve, which pictures filling much of the range lift: eight
+    pictures 6-8 mm apart in 3 M rays then left two weak ones, 4σ each at the survey level,
+    below "median + k·σ", and the detection never swept them.) A sample is active when it
+    exceeds the baseline by ``k·σ``; pictures too faint or too
     close together to make separate peaks at the survey level still raise the curve there.
     Each run of active samples and each significant peak's support is widened by ``pad`` on
     both sides; overlapping stretches are merged.
     """
-    base = float(np.median(score))
+    base = 0.0
     active = score - base > k * sigma
     spans: list[tuple[float, float]] = []
     i = 0
