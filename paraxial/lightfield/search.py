@@ -518,7 +518,11 @@ def _active_regions(d: NDArray, score: NDArray, sigma: NDArray, k: float, pad: f
             i = j + 1
         else:
             i += 1
-    spans.extend(p["support"] for p in peaks)
+    # a significant peak widens its region to its support, but only if it also stands above
+    # the baseline itself: a noise bump between two noise dips can be "prominent" and has a
+    # wide, ragged support (on the embedded light field, seed 4, one sent the detection over
+    # 27 mm of empty range, doubling its cost)
+    spans.extend(p["support"] for p in peaks if score[p["index"]] - base > k * sigma[p["index"]])
     lo, hi = float(d[0]), float(d[-1])
     merged: list[list[float]] = []
     for a, b in sorted((max(lo, a - pad), min(hi, b + pad)) for a, b in spans):
