@@ -91,13 +91,15 @@ def test_six_pictures_mixed_laws_and_offsets():
 
 @pytest.mark.slow
 def test_eight_pictures():
-    """Eight pictures fill much of the searched range: the survey's baseline must not rise
-    with them (a median baseline once hid the two weakest from the detection sweep)."""
+    """Eight pictures fill much of the searched range. Three failures this once showed: the
+    survey's median baseline rose with them and hid the two weakest (4σ) from the detection
+    sweep; a detection stretch ended where its curve was still 14σ high; and the finest
+    level, blind to one fine-textured picture, refined noise 0.7 depths of field off."""
     names = ("astronaut", "coffee", "chelsea", "rocket", "camera", "immunohistochemistry",
              "cat", "horse")
     lf, truth = synthesize([_pic(n) for n in names],
                            [-0.0213, -0.0287, -0.0351, -0.0432, -0.0498, -0.0579, -0.0641,
-                            -0.0733], n_rays=3_000_000, rng=1, widths=0.008, max_angle=0.2,
+                            -0.0733], n_rays=3_000_000, rng=2, widths=0.008, max_angle=0.2,
                            law=["reference", "uniform"] * 4)
     _check(find_images(lf, render=False), truth)
 

@@ -13,10 +13,12 @@ How it works (every choice below is derived from the data; there is no tuned thr
    (:data:`STEP_FRACTIONS`), so no picture falls between two samples, and sizes its pixels
    for a fixed budget of rays per pixel (shot noise of the score ∝ 1/rays). Level A
    (survey): the whole range, ≥ 32² px, ≤ 200 k rays, steps of a third of its depth of
-   field. Level B (detection): only the stretches where A stands above its baseline (padded
-   by half A's depth of field), ≥ 40² px (sized for 2 M rays), ≤ 4 M rays, steps of half its
-   depth of field. Level C (refinement): each candidate peak with ≤ 3 M rays on finer
-   pixels, a three-point parabola in steps of half C's depth of field. Colour only for the
+   field. Level B (detection): only the stretches where A stands above 0 (padded by half
+   A's depth of field), each extended while B's own curve is still significant at its end,
+   ≥ 40² px (sized for 2 M rays), ≤ 4 M rays, steps of half its depth of field. Level C
+   (refinement): each candidate peak with ≤ 3 M rays on finer pixels, a three-point parabola
+   in steps of half C's depth of field; a picture that C's finer pixels do not see above
+   their noise is refined on B instead (and carries B's depth of field). Colour only for the
    final renders. Every subset is spread evenly over the whole file (no assumption that it
    is shuffled), copied once and centred on the window ("trace once, refocus many").
 3. **Noise test.** The noise ``σ(d)`` of the corrected Laplacian score comes from its
@@ -164,7 +166,8 @@ class FoundImage:
     extent : (float, float, float, float)
         ``(x_min, x_max, y_min, y_max)`` of ``image`` (m).
     depth_of_field : float
-        Depth of field (m) of the refinement level: the scale of ``distance``'s accuracy.
+        Depth of field (m) of the level that refined ``distance`` (C, or B where C's finer
+        pixels cannot see the picture above their noise): the scale of its accuracy.
     level : str
         The level (``"B"`` or ``"C"``) at which ``prominence`` and ``noise`` were measured:
         whichever showed the peak more significantly.
@@ -470,7 +473,7 @@ def _verify(cands: list[dict[str, Any]], k: float, at_c) -> list[dict[str, Any]]
     while alive:
         z = []
         for c in alive:
-            if c["z_b"] > k:
+            if c["z_b"] > k or c.get("c_blind"):      # C blind: only B can judge it
                 z.append(c["z_b"])
                 continue
             left, right = at_c(c["left"]), at_c(c["right"])
@@ -531,6 +534,63 @@ def _active_regions(d: NDArray, score: NDArray, sigma: NDArray, k: float, pad: f
         else:
             merged.append([a, b])
     return [(a, b) for a, b in merged]
+
+
+def _sweep_regions(regions: list[tuple[float, float]], sweep, step: float,
+                   d_range: tuple[float, float], n_ext: int, k: float,
+                   bar) -> list[tuple[NDArray, NDArray, NDArray, NDArray]]:
+    """Sweep each region on a grid of ``step``; where a region's end still stands more than
+    ``k·σ`` above 0, extend it by ``n_ext`` samples at a time until the curve has fallen (or
+    the range ends), absorbing a neighbouring region it reaches.
+
+    The survey hands over where *it* saw structure; a weak picture next to a strong one can
+    stay below its noise there while the finer, better-fed detection curve is still high at
+    the region's edge. ``sweep(g) -> (mean, delta, sd)``. Returns ``(g, mean, delta, sd)`` per
+    (merged) region.
+    """
+    lo, hi = d_range
+    todo = [list(r) for r in regions]
+    out: list[list[NDArray]] = []
+    i = 0
+    while i < len(todo):
+        a, b_ = todo[i]
+        g = np.arange(a, b_ + step / 2, step)
+        parts = [g, *sweep(g)]
+        for side in (1, -1):                    # extend right, then left
+            while True:
+                g, mean, delta, sd = parts
+                sig = _noise(delta, sd, _robust_sigma([delta]))
+                edge = -1 if side > 0 else 0
+                if not mean[edge] > k * sig[edge]:
+                    break
+                new = g[edge] + side * step * np.arange(1, n_ext + 1)
+                new = new[(new >= lo) & (new <= hi)]
+                if side > 0 and i + 1 < len(todo) and new.size and new[-1] >= todo[i + 1][0]:
+                    # reached the next region: sweep on to its end, as one region
+                    new = np.arange(g[-1] + step, todo[i + 1][1] + step / 2, step)
+                    todo.pop(i + 1)
+                if side < 0 and out and new.size and new[-1] <= out[-1][0][-1]:
+                    # reached the previous region: sweep the gap and join the two
+                    gap = np.sort(new[new > out[-1][0][-1] + step / 2])
+                    if gap.size:
+                        bar.total += gap.size
+                        ext = (gap, *sweep(gap))
+                        parts = [np.concatenate([y, x]) for x, y in zip(parts, ext, strict=True)]
+                    prev = out.pop()
+                    parts = [np.concatenate([x, y]) for x, y in zip(prev, parts, strict=True)]
+                    break
+                if new.size == 0:
+                    break
+                new = np.sort(new)
+                bar.total += new.size
+                bar.refresh()
+                m, dl, s_ = sweep(new)
+                ext = (new, m, dl, s_)
+                parts = [np.concatenate([x, y] if side > 0 else [y, x])
+                         for x, y in zip(parts, ext, strict=True)]
+        out.append(parts)
+        i += 1
+    return [(g, mean, delta, sd) for g, mean, delta, sd in out]
 
 
 def search(lf: LightField | RayBundle, *, measure: str = "laplacian", alpha: float = ALPHA,
@@ -603,10 +663,16 @@ def search(lf: LightField | RayBundle, *, measure: str = "laplacian", alpha: flo
         bar.total = bar.n + m_b + 8 * len(regions)
         bar.refresh()
         halves_b = _halves(b, lb.n_rays, centre) if grids else None
-        raw: list[tuple[NDArray, NDArray, NDArray]] = []
-        for g in grids:
-            raw.append((g, *_sweep_split(halves_b, g, local, lb.n_pixels, fm, model, bar)))
+
+        def sweep_b(g: NDArray) -> tuple[NDArray, NDArray, NDArray]:
+            nonlocal n_ref
             n_ref += g.size
+            return _sweep_split(halves_b, g, local, lb.n_pixels, fm, model, bar)
+
+        raw = _sweep_regions(regions, sweep_b, lb.step, (lo, hi),
+                             int(np.ceil(la.depth_of_field / 2 / lb.step)),
+                             _bonferroni_k(ALPHA_SURVEY, max(m_b, 1)), bar)
+        m_b = int(sum(r[0].size for r in raw))
         # candidates: peaks of the B curves at the lenient screening threshold; the final
         # test (false-alarm rate alpha over all m_b samples) is made at level C, where the
         # pixels are finer and more rays are used, so neighbouring peaks separate better.
@@ -650,8 +716,29 @@ def search(lf: LightField | RayBundle, *, measure: str = "laplacian", alpha: flo
         t1 = time.perf_counter()
         bar.total = bar.n + 5 * len(cands) + 1
         bar.refresh()
+        cache_b: dict[float, tuple[float, float]] = {}
+
+        def at_b(d: float) -> tuple[float, float]:
+            nonlocal n_ref
+            key = round(d / lb.step, 4)
+            if key not in cache_b:
+                c0 = _counts(halves_b[0], d, local, lb.n_pixels)
+                c0 += _counts(halves_b[1], d, local, lb.n_pixels)
+                cache_b[key] = (fm(c0), model(c0) if model is not None else float("nan"))
+                n_ref += 1
+                bar.update(1)
+            return cache_b[key]
+
         for c in cands:
-            c["distance"], c["score"], c["sd"] = _refine(at_c, c["distance"], lc.step)
+            d_b = c["distance"]
+            c["distance"], c["score"], c["sd"] = _refine(at_c, d_b, lc.step)
+            c["dof"] = lc.depth_of_field
+            if model is not None and not c["score"] > k_screen * c["sd"]:
+                # level C does not see this picture above its noise (too few rays per finer
+                # pixel, e.g. a fine-textured picture with a wide cone): its parabola would
+                # fit noise, so refine on the detection level instead
+                c["distance"], c["score"], c["sd"] = _refine(at_b, d_b, lb.step / 2)
+                c["dof"], c["c_blind"] = lb.depth_of_field, True
             c["left"], c["right"] = c["dip_left"], c["dip_right"]
         if model is not None:
             kept = _verify(cands, k_final, at_c)
@@ -668,7 +755,7 @@ def search(lf: LightField | RayBundle, *, measure: str = "laplacian", alpha: flo
             prom, noise = ((c["prominence_c"], c["noise_c"]) if level == "C"
                            else (c["prominence"], c["noise"]))
             found.append(FoundImage(c["distance"], c["score"], prom, noise, img, win.extent,
-                                    lc.depth_of_field, level))
+                                    c["dof"], level))
         seconds["render"] = time.perf_counter() - t2
     seconds["search"] = seconds["survey"] + seconds["detect"] + seconds["refine"]
     seconds["total"] = time.perf_counter() - t0
