@@ -286,8 +286,23 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool,
         f"conjugate to the sensor is sharp, within a depth of field of about pixel/θ_rms "
         f"(here {lc.depth_of_field * MM:.2f} mm at {win.pixel(lc.n_pixels) * 1e6:.0f} µm "
         f"pixels)"
-        + (f", while the pictures sit {gaps.min() * MM:.2f}–{gaps.max() * MM:.2f} mm apart: no "
-           f"single focus setting shows two of them sharp." if gaps.size else ".")))
+        + (f", while the pictures sit {gaps.min() * MM:.2f}–{gaps.max() * MM:.2f} mm apart"
+           + (": no single focus setting shows two of them sharp."
+              if gaps.min() > lc.depth_of_field else
+              ": the closest two lie within one depth of field, so one setting could show "
+              "both, but none shows all.")
+           if gaps.size else ".")))
+    if found and np.isfinite(min(significance)):
+        # the significance of a peak grows about in proportion to the rays (shot-noise regime)
+        weakest_f = min(found, key=lambda f: f.significance)
+        n_det = lb.n_rays if weakest_f.level == "B" else lc.n_rays
+        n_need = n_det * res.thresholds["C"] / weakest_f.significance
+        rays_text = (f"enough rays: the weakest picture ({weakest_f.distance * MM:.2f} mm) stood "
+                     f"{weakest_f.significance:.1f}σ above the shot noise with "
+                     f"{n_det:,} rays, so below about {n_need:,.0f} rays (significance ∝ rays) "
+                     f"it would sink under the threshold of {res.thresholds['C']:.2f}σ.")
+    else:
+        rays_text = "enough rays to lift each picture's focus peak above the shot noise."
     p = win.pixel(lc.n_pixels)
     dmax = max((abs(f.distance) for f in found), default=max(abs(lo), abs(hi)))
     dth = p / dmax
@@ -301,8 +316,7 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool,
         f"{dth * 1e3:.2f} mrad (else the binning blur exceeds a pixel), over the whole "
         f"angular spread (~{th_span:.2f} rad, ±2.6 θ_rms): about {n_ang}² angular samples "
         f"per pixel, i.e. {n_ang ** 2:,}× the data of a {lc.n_pixels}² px photograph; and "
-        f"enough rays — the finder needed its {len(lf):,} rays to see each picture above "
-        f"the shot noise. The angular spread sets the depth resolution: depth of field ≈ "
+        + rays_text + " The angular spread sets the depth resolution: depth of field ≈ "
         f"pixel/θ_rms = {lc.depth_of_field * MM:.2f} mm."))
 
     lam = 550e-9
