@@ -179,3 +179,18 @@ def test_unshuffled_file_every_picture_found():
                            max_angle=0.2, shuffle=False)
     _check(find_images(lf, render=False), truth)
 
+
+
+def test_no_picture_reported_twice():
+    """2 M rays of the embedded light field, seed 7: the rocket's weak peak once walked uphill
+    at the finest level into its neighbour's, and that picture was reported twice. Whatever
+    is found must be distinct pictures, each near a true depth."""
+    from paraxial.lightfield import default_lightfield
+
+    lf, truth = default_lightfield(2_000_000, seed=7)
+    found = find_images(lf, render=False)
+    ds = [f.distance for f in found]
+    assert len(found) >= 3
+    assert np.all(np.diff(ds) > min(f.depth_of_field for f in found) / 2), ds
+    for f in found:
+        assert min(abs(f.distance - t.distance) for t in truth) < 0.25 * f.depth_of_field

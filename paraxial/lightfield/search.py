@@ -16,11 +16,13 @@ How it works (every choice below is derived from the data; there is no tuned thr
    field. Level B (detection): only the stretches where A stands above 0 (padded by half
    A's depth of field), each extended while B's own curve is still significant at its end,
    ≥ 40² px (sized for 2 M rays), ≤ 4 M rays, steps of half its depth of field. Level C
-   (refinement): each candidate peak with ≤ 3 M rays on finer pixels, a three-point parabola
-   in steps of half C's depth of field; a picture that C's finer pixels do not see above
-   their noise is refined on B instead (and carries B's depth of field). Colour only for the
-   final renders. Every subset is spread evenly over the whole file (no assumption that it
-   is shuffled), copied once and centred on the window ("trace once, refocus many").
+   (refinement): each candidate peak with ≤ 3 M rays on finer pixels, a
+   three-point parabola in steps of half C's depth of field; a picture that C's finer
+   pixels do not see above their noise, or whose refinement walks out of its own B basin
+   (into a neighbour's peak), is refined on B instead (and carries B's depth of field).
+   Colour only for the final renders. Every subset is spread evenly over the whole file
+   (no assumption that it is shuffled), copied once and centred on the window ("trace
+   once, refocus many").
 3. **Noise test.** The noise ``σ(d)`` of the corrected Laplacian score comes from its
    Poisson model (:func:`~paraxial.lightfield.focus.laplacian_energy_std`), floored by a
    model-free bound: at A and B every sample is also scored on two disjoint halves of the
@@ -73,6 +75,8 @@ LEVELS: tuple[tuple[str, int, int, int, int], ...] = (
 #: cost half as much again for no gain in significance measured on the embedded light field;
 #: A at a half lost pictures (the active regions it hands to B came out too narrow).
 STEP_FRACTIONS: tuple[float, float, float] = (1 / 3, 1 / 2, 1 / 2)
+#: Padding of each survey stretch handed to detection, in survey depths of field.
+PAD = 0.5
 #: Screening false-alarm probability at the survey level (misses are costly, extra regions cheap).
 ALPHA_SURVEY = 0.2
 
@@ -657,7 +661,7 @@ def search(lf: LightField | RayBundle, *, measure: str = "laplacian", alpha: flo
         cand = _significant(ds_a, mean_a, sig_a, k_a)
         seconds["survey"] = time.perf_counter() - t0
         # ---- level B: detection inside the candidate regions
-        regions = _active_regions(ds_a, mean_a, sig_a, k_a, la.depth_of_field / 2, cand)
+        regions = _active_regions(ds_a, mean_a, sig_a, k_a, PAD * la.depth_of_field, cand)
         grids = [np.arange(a, b_ + lb.step / 2, lb.step) for a, b_ in regions]
         m_b = int(sum(g.size for g in grids))
         bar.total = bar.n + m_b + 8 * len(regions)
@@ -731,13 +735,22 @@ def search(lf: LightField | RayBundle, *, measure: str = "laplacian", alpha: flo
 
         for c in cands:
             d_b = c["distance"]
+
+            def own(d: float, c=c) -> bool:        # still between the peak's own B dips?
+                return c["dip_left"] < d < c["dip_right"]
+
             c["distance"], c["score"], c["sd"] = _refine(at_c, d_b, lc.step)
             c["dof"] = lc.depth_of_field
-            if model is not None and not c["score"] > k_screen * c["sd"]:
+            if model is not None and not (c["score"] > k_screen * c["sd"]
+                                          and own(c["distance"])):
                 # level C does not see this picture above its noise (too few rays per finer
-                # pixel, e.g. a fine-textured picture with a wide cone): its parabola would
-                # fit noise, so refine on the detection level instead
-                c["distance"], c["score"], c["sd"] = _refine(at_b, d_b, lb.step / 2)
+                # pixel, e.g. a fine-textured picture with a wide cone), or its uphill walk
+                # left the peak's own basin for a neighbour's: refine on the detection level
+                # instead, and keep B's grid estimate if even that walks out
+                d_r, s_r, sd_r = _refine(at_b, d_b, lb.step / 2)
+                if not own(d_r):
+                    d_r, (s_r, sd_r) = d_b, at_b(d_b)
+                c["distance"], c["score"], c["sd"] = d_r, s_r, sd_r
                 c["dof"], c["c_blind"] = lb.depth_of_field, True
             c["left"], c["right"] = c["dip_left"], c["dip_right"]
         if model is not None:
