@@ -15,8 +15,8 @@ How it works (every choice below is derived from the data; there is no tuned thr
    (survey): the whole range, ≥ 32² px, ≤ 200 k rays, steps of a third of its depth of
    field. Level B (detection): only the stretches where A stands above 0 (padded by half
    A's depth of field), each extended while B's own curve is still significant at its end,
-   ≥ 40² px (sized for 2 M rays), ≤ 4 M rays, steps of half its depth of field. Level C
-   (refinement): each candidate peak with ≤ 3 M rays on finer pixels, a
+   ≥ 40² px (sized for 2 M rays), ≤ 3 M rays, steps of half its depth of field. Level C
+   (refinement): each candidate peak with ≤ 2.5 M rays on pixels sized for 3 M, a
    three-point parabola in steps of half C's depth of field; a picture that C's finer
    pixels do not see above their noise, or whose refinement walks out of its own B basin
    (into a neighbour's peak), is refined on B instead (and carries B's depth of field).
@@ -62,15 +62,16 @@ ALPHA = 0.01
 #: pixels per side). The pixel size of a level is fixed by binning a budget of rays per pixel
 #: (coarser pixels carry more rays each and so see fainter pictures, but resolve less depth);
 #: the floor on the pixel count keeps a smooth ray envelope (no picture) below the noise.
-#: The detection level B then uses up to 4 M rays on those pixels: in the shot-noise regime
-#: the significance of a peak grows about in proportion to the rays, and each costs one binning
-#: pass per step (on the embedded 7.5 M rays, 2 M rays left the weakest pictures at 4-5 sigma
-#: against a threshold of ~3.5 and missed one in ten seeds; 4 M give 5.4-10 sigma, typically
-#: 8, and miss none; 7.5 M give 11-14 sigma at about twice the cost of the whole detection).
+#: The detection level B then uses up to 3 M rays on those pixels (and C up to 2.5 M): in
+#: the shot-noise regime the significance of a peak grows about in proportion to the rays,
+#: and each costs one binning pass per step. On the embedded 7.5 M-ray light field, 10 seeds:
+#: B on 2 M rays (C 3 M, B in steps of a third) left the weakest picture at 3.9-7 sigma
+#: against k ~3.5 and missed one; B on 3 M in steps of a half gives 5.0-9.4 sigma, none
+#: missed, at the same cost (7.5 M rays: 11-14 sigma at about twice the cost).
 #: A surveys, B detects, C refines.
 LEVELS: tuple[tuple[str, int, int, int, int], ...] = (
-    ("A", 200_000, 200_000, 400, 32), ("B", 4_000_000, 2_000_000, 800, 40),
-    ("C", 3_000_000, 3_000_000, 300, 48))
+    ("A", 200_000, 200_000, 400, 32), ("B", 3_000_000, 2_000_000, 800, 40),
+    ("C", 2_500_000, 3_000_000, 300, 48))
 #: Each level's sweep step as a fraction of its own depth of field (A, B, C). B at a third
 #: cost half as much again for no gain in significance measured on the embedded light field;
 #: A at a half lost pictures (the active regions it hands to B came out too narrow).
