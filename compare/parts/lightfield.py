@@ -299,8 +299,9 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool,
         n_need = n_det * res.thresholds["C"] / weakest_f.significance
         rays_text = (f"enough rays: the weakest picture ({weakest_f.distance * MM:.2f} mm) stood "
                      f"{weakest_f.significance:.1f}σ above the shot noise with "
-                     f"{n_det:,} rays, so below about {n_need:,.0f} rays (significance ∝ rays) "
-                     f"it would sink under the threshold of {res.thresholds['C']:.2f}σ.")
+                     f"{n_det:,} rays, so below about {n_need / 1e6:.1f} M rays "
+                     f"(significance ∝ rays) it would sink under the threshold of "
+                     f"{res.thresholds['C']:.2f}σ.")
     else:
         rays_text = "enough rays to lift each picture's focus peak above the shot noise."
     p = win.pixel(lc.n_pixels)
