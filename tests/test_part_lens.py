@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 
 from compare.cli import main
@@ -56,3 +57,16 @@ def test_cli(tmp_path, capsys):
     assert main(["lens", "--out", str(tmp_path / "o"), "--no-progress"]) == 0
     assert (tmp_path / "o" / "result.json").exists()
     assert "PASS" in capsys.readouterr().out
+
+
+def test_full_grid_judges_only_the_well_conditioned_distances(tmp_path):
+    # --full puts object distances within f/10^4 of the pole, where the relative difference
+    # of two correct float64 routes grows with the conditioning 1 + |z1/(z1 − f)|; the 1e-12
+    # checks apply where that is <= 1e3 and rounding_bound covers the rest.
+    res = run(tmp_path, quick=False, seed=0, progress=False)
+    assert res.passed, [c for c in res.checks if not c.passed]
+    m = res.metrics
+    assert m["max_rel_diff_well_conditioned"] <= 1e-12
+    z1 = np.geomspace(1e-3, 1.0, m["n_grid"])
+    z1 = z1[z1 != 0.1]
+    assert m["n_well_conditioned"] == np.count_nonzero(1 + np.abs(z1 / (z1 - 0.1)) <= 1e3)

@@ -38,7 +38,9 @@ CASES = {"z1_250mm": 0.250, "z1_45mm": 0.045}  # object distances of the two ray
 Y1 = 0.020  # object height for the diagrams (m)
 Z1_RANGE = (1e-3, 1.0)  # 1 mm – 1 m
 EPS = float(np.finfo(np.float64).eps)
-TOL_REL = 1e-12  # agreement required between matrix solve and closed forms
+TOL_REL = 1e-12  # agreement required between matrix solve and closed forms ...
+MAX_COND = 1e3  # ... where the conditioning 1 + |z1/(z1 − f)| is at most this (4·eps·1e3 < 1e-12);
+# nearer the pole (|z1 − f| below about f/1000) the rounding_bound check judges the agreement
 
 
 def _rays_meet(d: SpecialRays, z2: float, y2: float) -> float:
@@ -103,6 +105,9 @@ def run(out_dir: Path, *, quick: bool = True, seed: int = 0, progress: bool = Fa
     bound = 4 * EPS * cond
     i_z2, i_m = int(np.argmax(rel_z2)), int(np.argmax(rel_m))
     over_bound = float(max((rel_z2 / (EPS * cond)).max(), (rel_m / (EPS * cond)).max()))
+    well = cond <= MAX_COND
+    n_well = int(np.count_nonzero(well))
+    well_z2, well_m = float(rel_z2[well].max()), float(rel_m[well].max())
     class_mismatch = int(np.count_nonzero((sim.real != (z2_th > 0))
                                           | (sim.upright != (m_th > 0))))
     real_inverted = int(np.count_nonzero(sim.real & ~sim.upright))
@@ -152,10 +157,11 @@ def run(out_dir: Path, *, quick: bool = True, seed: int = 0, progress: bool = Fa
                and pole.real and not pole.upright)
     checks = [
         Check("eq13_vs_matrix", "max relative difference of z2, matrix solve vs Eq. 13, "
-              f"{z1.size} object distances 1 mm – 1 m (pole excluded)",
-              float(rel_z2.max()), f"<= {TOL_REL:g}", bool(rel_z2.max() <= TOL_REL)),
-        Check("eq15_vs_matrix", "max relative difference of m, matrix solve vs Eq. 15",
-              float(rel_m.max()), f"<= {TOL_REL:g}", bool(rel_m.max() <= TOL_REL)),
+              f"{n_well} of {z1.size} object distances 1 mm – 1 m where the conditioning "
+              f"1 + |z1/(z1 − f)| ≤ {MAX_COND:g} (nearer the pole: rounding_bound)",
+              well_z2, f"<= {TOL_REL:g}", bool(well_z2 <= TOL_REL)),
+        Check("eq15_vs_matrix", "max relative difference of m, matrix solve vs Eq. 15, on the "
+              "same distances", well_m, f"<= {TOL_REL:g}", bool(well_m <= TOL_REL)),
         Check("rounding_bound", "largest difference in units of eps·(1 + |z1/(z1 − f)|) "
               "(the conditioning of 1/f)", over_bound, "<= 4", bool(over_bound <= 4)),
         Check("classification", "object distances where real/virtual or upright/inverted "
@@ -169,7 +175,8 @@ def run(out_dir: Path, *, quick: bool = True, seed: int = 0, progress: bool = Fa
     ]
 
     # --- 4. answers from the numbers -------------------------------------------------------
-    agree = rel_z2.max() <= TOL_REL and rel_m.max() <= TOL_REL
+    agree = all(c.passed for c in checks if c.name in
+                ("eq13_vs_matrix", "eq15_vs_matrix", "rounding_bound"))
     answers = [
         ("Does the matrix simulation agree with the thin-lens theory (Eq. 13, Eq. 15)?",
          f"{'Yes' if agree else 'No'}: over {z1.size} object distances from 1 mm to 1 m the "
@@ -177,7 +184,9 @@ def run(out_dir: Path, *, quick: bool = True, seed: int = 0, progress: bool = Fa
          f"{z1[i_z2] * 1e3:.4g} mm) and {rel_m.max():.2g} for m (at z1 = "
          f"{z1[i_m] * 1e3:.4g} mm), i.e. at most {over_bound:.2g} × eps times the "
          f"conditioning 1 + |z1/(z1 − f)|: the differences are float64 rounding of 1/f, "
-         f"largest next to the pole at z1 = f where the problem itself is ill-conditioned. "
+         f"largest next to the pole at z1 = f where the problem itself is ill-conditioned; "
+         f"on the {n_well} distances where that conditioning is at most {MAX_COND:g} the "
+         f"largest is {max(well_z2, well_m):.2g} (tolerance {TOL_REL:g}). "
          f"At z1 = f exactly both give z2 = {pole.z2}, m = {pole.m}."),
     ]
     for c in cases.values():
@@ -205,6 +214,8 @@ def run(out_dir: Path, *, quick: bool = True, seed: int = 0, progress: bool = Fa
     metrics = {
         "f_m": F, "object_height_m": Y1, "n_grid": int(z1.size),
         "z1_range_m": list(Z1_RANGE),
+        "n_well_conditioned": n_well, "max_cond_judged": MAX_COND,
+        "max_rel_diff_well_conditioned": max(well_z2, well_m),
         "z2_max_rel_diff": float(rel_z2.max()), "z2_max_rel_diff_at_z1_m": float(z1[i_z2]),
         "m_max_rel_diff": float(rel_m.max()), "m_max_rel_diff_at_z1_m": float(z1[i_m]),
         "max_diff_over_eps_cond": over_bound,
