@@ -115,11 +115,17 @@ def run_to_directory(runner: Runner, out: str | Path, *, quick: bool, seed: int,
     return result
 
 
+def format_check(check: Check, label: str | None = None) -> str:
+    """One terminal line, ``[PASS] label: value unit (tolerance …)``; label defaults to the name."""
+    mark = "PASS" if check.passed else "FAIL"
+    value = f"{check.value:.4g}" if math.isfinite(check.value) else "n/a"
+    unit = f" {check.unit}" if check.unit else ""
+    return (f"  [{mark}] {label or check.name}: {value}{unit} "
+            f"(tolerance {check.tolerance})")
+
+
 def format_summary(result: PartResult) -> str:
     """A few lines for the terminal: each check with value, tolerance and PASS/FAIL."""
     lines = [f"{result.title} ({result.seconds:.1f} s)"]
-    for c in result.checks:
-        mark = "PASS" if c.passed else "FAIL"
-        unit = f" {c.unit}" if c.unit else ""
-        lines.append(f"  [{mark}] {c.name}: {c.value:.4g}{unit} (tolerance {c.tolerance})")
+    lines.extend(format_check(c) for c in result.checks)
     return "\n".join(lines)

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import importlib
 import json
-import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -24,7 +23,7 @@ from pathlib import Path, PurePosixPath
 from typing import Any
 
 from compare.environment import collect_environment, mitsuba_variant
-from compare.parts import Check, PartResult, Runner, _jsonable
+from compare.parts import Check, PartResult, Runner, _jsonable, format_check
 from paraxial.atomic import staged_directory, write_text
 
 from .html import render_html
@@ -310,10 +309,8 @@ def format_report_summary(report: Report) -> str:
         state = "not available" if not e.available else (
             "PASS" if n_fail == 0 else f"FAIL ({n_fail} of {len(e.result.checks)})")
         lines.append(f"  {e.spec.key:<11} {e.wall_seconds:7.1f} s  {state}")
-    for key, c in report.checks:
-        if not c.passed:
-            v = "n/a" if not math.isfinite(c.value) else f"{c.value:.4g}"
-            lines.append(f"  [FAIL] {key}.{c.name}: {v} {c.unit} (tolerance {c.tolerance})")
+    lines.extend(format_check(c, f"{key}.{c.name}") for key, c in report.checks
+                 if not c.passed)
     status = "PASS" if report.passed else f"FAIL ({report.n_failed} of {len(report.checks)})"
     lines.append(f"report {status} in {report.seconds:.1f} s")
     return "\n".join(lines)
