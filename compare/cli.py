@@ -25,12 +25,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"raycheck {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for name in COMMANDS:
-        try:
-            module = importlib.import_module(f"compare.commands.{name}")
-        except ModuleNotFoundError as exc:  # pragma: no cover - only while a command is missing
-            if exc.name != f"compare.commands.{name}":
-                raise
-            continue
+        module = importlib.import_module(f"compare.commands.{name}")
         p = sub.add_parser(name, help=module.HELP, description=module.HELP)
         module.add_arguments(p)
         p.set_defaults(_run=module.run)
