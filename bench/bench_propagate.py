@@ -21,26 +21,14 @@ from __future__ import annotations
 
 import argparse
 import sys
-import time
-from collections.abc import Callable
 
 import numpy as np
+from _timing import best_of
 
 from paraxial.elements import free_space, thin_lens
 from paraxial.system import propagate
 
 LIMIT = 10.0
-
-
-def best_of(fn: Callable[[], object], repeat: int) -> float:
-    """Smallest wall time of ``repeat`` calls (after one warm-up call)."""
-    fn()
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -57,11 +45,13 @@ def main(argv: list[str] | None = None) -> int:
     y_out, th_out = np.empty_like(y), np.empty_like(th)
     mb = 4 * y.nbytes / 1e6  # bytes read + written per call
 
-    t_copy = best_of(lambda: (np.copyto(y_out, y), np.copyto(th_out, th)), args.repeat)
-    t_prop = best_of(lambda: propagate(M, y, th, out=(y_out, th_out)), args.repeat)
-    t_fast = best_of(lambda: propagate(M, y, th, check_finite=False, out=(y_out, th_out)),
-                     args.repeat)
-    t_alloc = best_of(lambda: propagate(M, y, th), args.repeat)
+    t_copy, _ = best_of(lambda: (np.copyto(y_out, y), np.copyto(th_out, th)), args.repeat,
+                        warmup=True)
+    t_prop, _ = best_of(lambda: propagate(M, y, th, out=(y_out, th_out)), args.repeat,
+                        warmup=True)
+    t_fast, _ = best_of(lambda: propagate(M, y, th, check_finite=False, out=(y_out, th_out)),
+                        args.repeat, warmup=True)
+    t_alloc, _ = best_of(lambda: propagate(M, y, th), args.repeat, warmup=True)
 
     yo, to = propagate(M, y, th)
     (a, b), (c, d) = M

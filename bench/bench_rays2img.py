@@ -14,22 +14,13 @@ from __future__ import annotations
 
 import argparse
 import sys
-import time
 
 import numpy as np
+from _timing import best_of
 
 from paraxial.rays import rays2img
 
 TARGET_RATIO = 8.0
-
-
-def _best(fn, repeat: int) -> tuple[float, object]:
-    best, out = np.inf, None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t0)
-    return best, out
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -50,11 +41,11 @@ def main(argv: list[str] | None = None) -> int:
         h, _, _ = np.histogram2d(y, x, bins=[edges, edges], weights=weights)
         return h[::-1]                                  # row 0 = +y
 
-    t_hg, hg = _best(lambda: hist(None), args.repeat)
-    t_fg, fg = _best(lambda: rays2img(x, y, None, w, npx)[0], args.repeat)
-    t_hc, hc = _best(lambda: np.stack([hist(color[c]) for c in range(3)], axis=-1),
+    t_hg, hg = best_of(lambda: hist(None), args.repeat)
+    t_fg, fg = best_of(lambda: rays2img(x, y, None, w, npx)[0], args.repeat)
+    t_hc, hc = best_of(lambda: np.stack([hist(color[c]) for c in range(3)], axis=-1),
                      max(1, args.repeat - 1))
-    t_fc, fc = _best(lambda: rays2img(x, y, color, w, npx)[0], args.repeat)
+    t_fc, fc = best_of(lambda: rays2img(x, y, color, w, npx)[0], args.repeat)
     on = float(hg.sum())
     moved_grey = float(np.abs(hg - fg[..., 0]).sum()) / 2 / on
     moved_colour = float(np.abs(hc - fc).sum()) / 2 / on
