@@ -104,14 +104,18 @@ def thick_lens(n: float, r1: float, r2: float, thickness: float, n_outside: floa
 
 
 def mirror(radius: float = np.inf) -> Matrix:
-    """A spherical mirror in the unfolded convention: acts like a lens of focal length ``radius/2``.
+    """A spherical mirror, unfolded: acts like a lens of focal length ``−radius/2``.
 
-    ``radius > 0`` is concave (converging), ``radius < 0`` convex, ``±inf`` flat (identity).
+    The sign of ``radius`` follows :func:`interface` and the common convention for light
+    travelling toward +z: ``radius < 0`` (centre of curvature in front of the mirror, on the
+    side the light comes from) is concave and converging, ``radius > 0`` convex, ``±inf``
+    flat (identity). The matrix is ``[[1, 0], [2/radius, 1]]``. (Before this convention the
+    sign was the opposite: ``mirror(-0.2)`` was convex; negate old radii.)
     """
     radius = finite_scalar("radius", radius, allow_inf=True)
     if radius == 0.0:
         raise ValueError("radius must be non-zero (use inf for a flat mirror), got 0.0")
-    return _matrix(1.0, 0.0, -2.0 / radius, 1.0)
+    return _matrix(1.0, 0.0, 2.0 / radius, 1.0)
 
 
 @dataclass(frozen=True)

@@ -389,17 +389,19 @@ class System:
                 y, theta = propagate(seg, y, theta, check_finite=False)
         return MeridionalTrace(y=y, theta=theta, kept=kept, clipped=tuple(clipped))
 
-    # --- first-order properties (system in air: n_in = n_out) -------------------------------
+    # --- first-order properties ------------------------------------------------------------
+    # Geometric angles: det M = n_in/n_out. The rear focal length is −1/C and the front one
+    # −det/C; they are equal in air. :func:`paraxial.lens.first_order` gives them all at once.
     def _power_term(self) -> float:
-        """The ``C`` element (−power, 1/m) of the system matrix."""
+        """The ``C`` element (1/m) of the system matrix (``−1/f'``)."""
         return float(self.matrix[1, 0])
 
     @property
     def effective_focal_length(self) -> float:
-        """Effective focal length ``-1/C`` (m); ``inf`` for an afocal system (``C = 0``).
+        """Rear effective focal length ``f' = −1/C`` (m); ``inf`` afocal (``C = 0``).
 
-        The first-order properties assume the same medium on both sides (``det M = 1``, e.g.
-        air); with ``n_in != n_out`` the front and rear focal lengths differ.
+        With different media (``det M = n_in/n_out ≠ 1``) the front focal length is
+        ``f = −det/C = f'·n_in/n_out`` (see :func:`paraxial.lens.first_order`).
         """
         c = self._power_term()
         return np.inf if c == 0.0 else -1.0 / c
@@ -418,13 +420,14 @@ class System:
 
     @property
     def principal_planes(self) -> tuple[float, float]:
-        """Positions of the principal planes ``(H, H')`` (m).
+        """Positions of the principal planes ``(H, H')`` (m), right for any media.
 
-        ``H`` is measured from the input plane toward +z, ``H'`` from the output plane toward
-        +z; a thin lens gives ``(0, 0)``. ``(nan, nan)`` never occurs: afocal systems give
-        ``(inf, inf)``.
+        ``H = (D − det)/C`` is measured from the input plane toward +z and ``H' = (1 − A)/C``
+        from the output plane toward +z (``det = n_in/n_out``): the planes of unit lateral
+        magnification. A thin lens gives ``(0, 0)``, and so does a single refracting surface
+        (both planes at its vertex). Afocal systems give ``(inf, inf)``.
         """
         a, d, c = float(self.matrix[0, 0]), float(self.matrix[1, 1]), self._power_term()
         if c == 0.0:
             return (np.inf, np.inf)
-        return ((d - 1.0) / c, (1.0 - a) / c)
+        return ((d - self.det) / c, (1.0 - a) / c)

@@ -119,11 +119,20 @@ def test_thick_lens_immersed():
 
 @settings(max_examples=50, deadline=None)
 @given(radius)
-def test_mirror_is_lens_of_half_radius(r):
-    np.testing.assert_array_equal(mirror(r), thin_lens(r / 2))
-    # a concave mirror (r > 0) sends a parallel ray through the focus at r/2
-    y, _ = propagate(free_space(r / 2) @ mirror(r), [1e-3], [0.0])
-    assert abs(y[0]) <= 1e-18 + 1e-15 * abs(r)
+def test_mirror_is_lens_of_minus_half_radius(r):
+    np.testing.assert_array_equal(mirror(r), thin_lens(-r / 2))
+
+
+@pytest.mark.parametrize("r", [-0.2, -1.5, 0.2, 1.5])
+def test_mirror_sign_matches_interface_convention(r):
+    # A concave mirror (r < 0, centre of curvature on the incoming side) brings a parallel
+    # ray to the axis a distance |r|/2 after the (unfolded) mirror; a convex one (r > 0)
+    # makes it diverge from a virtual focus |r|/2 before it.
+    y0 = 1e-3
+    y, th = propagate(mirror(r), [y0], [0.0])
+    focus = -y[0] / th[0]  # where the outgoing ray crosses the axis
+    assert focus == pytest.approx(-r / 2, rel=1e-14)
+
 
 
 def test_aperture():

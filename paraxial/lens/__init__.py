@@ -1,0 +1,53 @@
+"""Real lenses: sequential prescriptions, their file format and a cited catalogue.
+
+API (stable; the exact trace and the Mitsuba real-lens sensor build on it)
+--------------------------------------------------------------------------
+``Surface(radius, thickness, index, abbe=None, semi_aperture=inf, stop=False)``
+    One refracting surface, frozen. Metres; ``radius > 0`` has its centre of curvature after
+    the surface (+z), ``inf`` is flat; ``thickness`` runs to the next vertex; ``index`` (and
+    ``abbe``) describe the medium *after* the surface; ``semi_aperture`` is the clear radius.
+    ``.curvature`` is ``1/radius`` (0 flat).
+``Prescription(surfaces, object_index=1.0, object_abbe=None, name="", citation="")``
+    Surfaces in the order light meets them. ``.image_index``, ``.index_before(i)``,
+    ``.stop_index`` (or ``None``), ``.length``; ``.to_system(apertures=True)`` (the paraxial
+    :class:`~paraxial.system.System` from the first to the last vertex, with an
+    :class:`~paraxial.elements.Aperture` per finite clear aperture); ``.scaled(f)`` (rear
+    EFL ``f``); ``.at_f_number(N)`` and ``.with_stop_semi_aperture(h)``.
+``builtin(name, focal_length, f_number=None)`` and ``BUILTIN_NAMES``
+    The catalogue (:mod:`paraxial.lens.catalogue`), each lens cited in its docstring.
+``load(path)``, ``save(p, path)``, ``parse_text``, ``parse_json``, ``to_text``, ``to_json``
+    The plain-text and JSON formats (:mod:`paraxial.lens.io`).
+
+Examples
+--------
+>>> from paraxial import lens
+>>> p = lens.builtin("cemented_achromat", 0.2)
+>>> round(p.to_system().effective_focal_length, 12), p.stop_index
+(0.2, 0)
+"""
+
+from .catalogue import (
+    BUILTIN_NAMES,
+    best_form_singlet,
+    builtin,
+    cemented_achromat,
+    equiconvex_singlet,
+)
+from .io import load, parse_json, parse_text, save, to_json, to_text
+from .prescription import Prescription, Surface
+
+__all__ = [
+    "BUILTIN_NAMES",
+    "Prescription",
+    "Surface",
+    "best_form_singlet",
+    "builtin",
+    "cemented_achromat",
+    "equiconvex_singlet",
+    "load",
+    "parse_json",
+    "parse_text",
+    "save",
+    "to_json",
+    "to_text",
+]

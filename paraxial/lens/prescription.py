@@ -1,0 +1,221 @@
+"""Sequential lens prescriptions: spherical and flat surfaces with glass, apertures and a stop.
+
+A :class:`Prescription` lists :class:`Surface` records in the order light meets them (toward
++z). Each surface carries the medium *after* it; the medium before the first surface is
+``object_index``. Radii follow :func:`paraxial.elements.interface`: ``radius > 0`` when the
+centre of curvature lies after the surface (+z side), ``inf`` flat. All lengths in metres.
+
+Examples
+--------
+>>> from paraxial.lens import Prescription, Surface
+>>> p = Prescription((Surface(0.1, 0.005, 1.5, semi_aperture=0.01, stop=True),
+...                   Surface(-0.1, 0.0, 1.0, semi_aperture=0.01)), name="biconvex")
+>>> round(p.scaled(0.2).to_system().effective_focal_length, 12)
+0.2
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._validate import finite_scalar, positive_scalar
+from ..elements import Aperture, free_space, interface
+from ..system import System
+
+
+@dataclass(frozen=True)
+class Surface:
+    """One refracting surface of a sequential lens.
+
+    Attributes
+    ----------
+    radius : float
+        Radius of curvature (m); ``> 0`` centre of curvature after the surface, ``inf`` flat.
+    thickness : float
+        Axial distance (m, >= 0) from this vertex to the next surface. The last surface's
+        thickness is the distance to the image plane when known (0 otherwise);
+        :meth:`Prescription.to_system` does not use it.
+    index : float
+        Refractive index of the medium after the surface (> 0; 1 for air).
+    abbe : float or None
+        Abbe number ``V_d`` of that medium (> 0), or ``None`` (no dispersion data; air).
+    semi_aperture : float
+        Clear semi-aperture (m, > 0): rays farther from the axis are blocked; ``inf`` none.
+    stop : bool
+        Whether this surface is the aperture stop.
+    """
+
+    radius: float
+    thickness: float
+    index: float
+    abbe: float | None = None
+    semi_aperture: float = math.inf
+    stop: bool = False
+
+    def __post_init__(self) -> None:
+        r = finite_scalar("radius", self.radius, allow_inf=True)
+        if r == 0.0:
+            raise ValueError("radius must be non-zero (use inf for a flat surface), got 0.0")
+        t = finite_scalar("thickness", self.thickness)
+        if t < 0:
+            raise ValueError(f"thickness must be >= 0, got {t!r}")
+        n = positive_scalar("index", self.index)
+        v = None if self.abbe is None else positive_scalar("abbe", self.abbe)
+        h = positive_scalar("semi_aperture", self.semi_aperture, allow_inf=True)
+        if not isinstance(self.stop, bool | np.bool_):
+            raise TypeError(f"stop must be a bool, got {self.stop!r}")
+        for name, value in (("radius", r), ("thickness", t), ("index", n), ("abbe", v),
+                            ("semi_aperture", h), ("stop", bool(self.stop))):
+            object.__setattr__(self, name, value)
+
+    @property
+    def curvature(self) -> float:
+        """``1/radius`` (1/m); 0 for a flat surface."""
+        return 0.0 if math.isinf(self.radius) else 1.0 / self.radius
+
+    def scaled(self, factor: float) -> Surface:
+        """This surface with every length multiplied by ``factor`` (> 0)."""
+        k = positive_scalar("factor", factor)
+        return dataclasses.replace(self, radius=self.radius * k, thickness=self.thickness * k,
+                                   semi_aperture=self.semi_aperture * k)
+
+
+@dataclass(frozen=True)
+class Prescription:
+    """A sequential lens: surfaces in the order light meets them, plus the object medium.
+
+    Attributes
+    ----------
+    surfaces : tuple of Surface
+        At least one; at most one has ``stop=True``.
+    object_index : float
+        Index of the medium before the first surface (default air, 1).
+    object_abbe : float or None
+        Its Abbe number (``None`` for air).
+    name, citation : str
+        What the lens is and where its data come from.
+    """
+
+    surfaces: tuple[Surface, ...]
+    object_index: float = 1.0
+    object_abbe: float | None = None
+    name: str = ""
+    citation: str = ""
+
+    def __post_init__(self) -> None:
+        surfaces = tuple(self.surfaces)
+        if not surfaces:
+            raise ValueError("surfaces must hold at least one Surface, got none")
+        for i, s in enumerate(surfaces):
+            if not isinstance(s, Surface):
+                raise TypeError(f"surfaces[{i}] must be a Surface, got {type(s).__name__}")
+        stops = [i for i, s in enumerate(surfaces) if s.stop]
+        if len(stops) > 1:
+            raise ValueError(f"surfaces may have at most one stop, got stops at {stops}")
+        object.__setattr__(self, "surfaces", surfaces)
+        object.__setattr__(self, "object_index",
+                           positive_scalar("object_index", self.object_index))
+        if self.object_abbe is not None:
+            object.__setattr__(self, "object_abbe",
+                               positive_scalar("object_abbe", self.object_abbe))
+        for name in ("name", "citation"):
+            if not isinstance(getattr(self, name), str):
+                raise TypeError(f"{name} must be a str, got {getattr(self, name)!r}")
+
+    # --- media and geometry -------------------------------------------------------------
+    @property
+    def image_index(self) -> float:
+        """Index of the medium after the last surface."""
+        return self.surfaces[-1].index
+
+    def index_before(self, i: int) -> float:
+        """Index of the medium in front of surface ``i``."""
+        return self.object_index if i == 0 else self.surfaces[i - 1].index
+
+    @property
+    def stop_index(self) -> int | None:
+        """Position of the stop surface in :attr:`surfaces`, or ``None`` if none is flagged."""
+        return next((i for i, s in enumerate(self.surfaces) if s.stop), None)
+
+    @property
+    def length(self) -> float:
+        """First to last vertex (m): the sum of all thicknesses but the last."""
+        return float(sum(s.thickness for s in self.surfaces[:-1]))
+
+    # --- conversions --------------------------------------------------------------------
+    def to_system(self, *, apertures: bool = True) -> System:
+        """The paraxial :class:`~paraxial.system.System` from the first to the last vertex.
+
+        Each surface becomes :func:`~paraxial.elements.interface` (preceded by an
+        :class:`~paraxial.elements.Aperture` of its clear semi-aperture when finite and
+        ``apertures``), separated by :func:`~paraxial.elements.free_space` of the
+        thicknesses. The last thickness is not included; ``det`` is
+        ``object_index / image_index``.
+        """
+        elements: list = []
+        n_before = self.object_index
+        for i, s in enumerate(self.surfaces):
+            if i:
+                elements.append(free_space(self.surfaces[i - 1].thickness))
+            if apertures and math.isfinite(s.semi_aperture):
+                elements.append(Aperture(2.0 * s.semi_aperture))
+            elements.append(interface(n_before, s.index, s.radius))
+            n_before = s.index
+        return System(elements)
+
+    def scaled(self, focal_length: float) -> Prescription:
+        """The same design with every length scaled so its effective focal length is given.
+
+        Parameters
+        ----------
+        focal_length : float
+            Target rear effective focal length ``-1/C`` (m), > 0. The lens must have
+            positive power.
+        """
+        target = positive_scalar("focal_length", focal_length)
+        efl = self.to_system(apertures=False).effective_focal_length
+        if not (math.isfinite(efl) and efl > 0):
+            raise ValueError(f"scaled() needs a lens of positive power; {self.name or 'this'} "
+                             f"lens has an effective focal length of {efl!r} m")
+        k = target / efl
+        return dataclasses.replace(self, surfaces=tuple(s.scaled(k) for s in self.surfaces))
+
+    def with_stop_semi_aperture(self, semi_aperture: float) -> Prescription:
+        """A copy whose stop surface has the given clear semi-aperture (m, > 0)."""
+        h = positive_scalar("semi_aperture", semi_aperture)
+        i = self.stop_index
+        if i is None:
+            raise ValueError(f"{self.name or 'this'} prescription has no stop surface")
+        surfaces = list(self.surfaces)
+        surfaces[i] = dataclasses.replace(surfaces[i], semi_aperture=h)
+        return dataclasses.replace(self, surfaces=tuple(surfaces))
+
+    def at_f_number(self, f_number: float) -> Prescription:
+        """A copy with the stop opened or closed to the infinity f-number ``N = f'/(2·r_EP)``.
+
+        ``r_EP`` is the entrance-pupil semi-diameter: the stop radius divided by the ray
+        height ratio ``A`` of the matrix from the first vertex to the stop. Other clear
+        apertures are kept and may vignette (the paraxial and exact traces clip at them).
+        """
+        n = positive_scalar("f_number", f_number)
+        i = self.stop_index
+        if i is None:
+            raise ValueError(f"{self.name or 'this'} prescription has no stop surface")
+        efl = self.to_system(apertures=False).effective_focal_length
+        if not (math.isfinite(efl) and efl > 0):
+            raise ValueError(f"at_f_number() needs a lens of positive power, got EFL {efl!r}")
+        front = _to_surface(self, i)
+        height_ratio = abs(float(front.matrix[0, 0]))
+        return self.with_stop_semi_aperture(efl / (2.0 * n) * height_ratio)
+
+
+def _to_surface(p: Prescription, i: int) -> System:
+    """Paraxial system from the first vertex to just before refraction at surface ``i``."""
+    sub = dataclasses.replace(p, surfaces=p.surfaces[:i + 1])
+    # the refraction at surface i does not change ray heights; drop it for a clean matrix
+    elements = list(sub.to_system(apertures=False).elements)[:-1]
+    return System(elements)
