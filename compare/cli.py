@@ -7,9 +7,11 @@ Each subcommand lives in :mod:`compare.commands` as a module exposing ``HELP`` (
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
+import signal
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 
 COMMANDS = ("lens", "dof", "lightfield", "compare", "cost", "report")
 
@@ -32,15 +34,60 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+class Interrupted(BaseException):
+    """Raised in the main thread by SIGTERM/SIGHUP so that staging folders are cleaned up."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum = signum
+
+
+@contextlib.contextmanager
+def _signals_raise() -> Iterator[None]:
+    """Turn SIGTERM and SIGHUP into :class:`Interrupted` for the block (main thread only)."""
+    def handler(signum: int, frame: object) -> None:
+        raise Interrupted(signum)
+
+    saved = {}
+    with contextlib.suppress(ValueError):  # not the main thread: leave the handlers alone
+        for sig in (signal.SIGTERM, signal.SIGHUP):
+            saved[sig] = signal.signal(sig, handler)
+    try:
+        yield
+    finally:
+        for sig, old in saved.items():
+            signal.signal(sig, old)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``raycheck`` console script; returns the exit status."""
+    """Entry point of the ``raycheck`` console script; returns the exit status.
+
+    0: every check passed; 1: a check failed; 2: bad input (the message names it);
+    128 + signal number (130 for Ctrl-C): stopped by a signal, with one line on stderr and
+    the result folder untouched unless the run had finished.
+    """
+    import shlex
+
+    from paraxial.output_dir import WRITER, resolve_output_dir
+
     parser = build_parser()
     args = parser.parse_args(argv)
+    words = sys.argv[1:] if argv is None else list(argv)
+    token = WRITER.set(shlex.join(["raycheck", *words]))
     try:
-        return int(args._run(args) or 0)
+        with _signals_raise():
+            resolve_output_dir(args.out, "--out")  # refuse before any work is done
+            return int(args._run(args) or 0)
+    except (Interrupted, KeyboardInterrupt) as exc:
+        signum = exc.signum if isinstance(exc, Interrupted) else signal.SIGINT
+        print(f"raycheck {args.command}: stopped by {signal.Signals(signum).name}; "
+              f"--out {args.out} is replaced only by a complete run", file=sys.stderr)
+        return 128 + signum
     except (ValueError, TypeError, FileNotFoundError, OSError) as exc:
         print(f"raycheck {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    finally:
+        WRITER.reset(token)
 
 
 if __name__ == "__main__":  # pragma: no cover

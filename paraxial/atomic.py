@@ -13,9 +13,12 @@ from __future__ import annotations
 import contextlib
 import os
 import shutil
+import signal
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
+
+from .output_dir import MARKER, marker_text, resolve_output_dir, sweep_leftovers, target_lock
 
 
 def _umask() -> int:
@@ -83,25 +86,63 @@ def write_text(path: str | os.PathLike[str], text: str) -> Path:
     return write_bytes(path, text.encode("utf-8"))
 
 
+_ABORT_SIGNALS = {signal.SIGINT, signal.SIGTERM, signal.SIGHUP}
+
+
 @contextlib.contextmanager
-def staged_directory(out: str | os.PathLike[str]) -> Iterator[Path]:
+def _signals_deferred() -> Iterator[None]:
+    """Hold back SIGINT/SIGTERM/SIGHUP for the block (delivered when it ends)."""
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, _ABORT_SIGNALS)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+@contextlib.contextmanager
+def staged_directory(out: str | os.PathLike[str], name: str = "out") -> Iterator[Path]:
     """Build a whole output directory under a temporary name, then swap it into place.
 
-    Yields an empty directory beside ``out``. If the block succeeds, an existing ``out`` is
-    replaced by it (the old one is removed only after the new one is in place, and put back
-    if the swap fails); if the block raises, the staging directory is deleted and ``out`` is
-    left as it was. POSIX has no atomic exchange of two non-empty directories, so between
-    the two renames ``out`` is briefly absent (never half-written).
+    Yields an empty directory beside ``out``. If the block succeeds, the marker file
+    :data:`paraxial.output_dir.MARKER` is written into it and an existing ``out`` is
+    replaced by it (the old one is removed only after the new one is in place, and put
+    back if the swap fails); if the block raises (an interrupt included), the staging
+    directory is deleted and ``out`` is left as it was. POSIX has no atomic exchange of
+    two non-empty directories, so between the two renames ``out`` is briefly absent (never
+    half-written); interrupts are held back during the swap, and a run killed there
+    outright is repaired by the next run on the same target.
+
+    ``out`` must be new, empty or an earlier result (see
+    :func:`paraxial.output_dir.resolve_output_dir`; ``name`` is how messages call it).
+    Runs on one target are serialised by a lock held for the whole block, under which the
+    debris of killed runs is swept first.
+
+    Raises
+    ------
+    paraxial.output_dir.OutputDirError
+        If ``out`` may not be replaced (a file, a symbolic link, a folder of other files).
     """
-    target = Path(out).resolve()
+    target = resolve_output_dir(out, name)
     target.parent.mkdir(parents=True, exist_ok=True)
-    stage = Path(tempfile.mkdtemp(prefix=f".{target.name}.staging-", dir=target.parent))
-    os.chmod(stage, 0o777 & ~_umask())
-    try:
-        yield stage
-    except BaseException:
-        shutil.rmtree(stage, ignore_errors=True)
-        raise
+    with target_lock(target):
+        sweep_leftovers(target)
+        resolve_output_dir(target, name)  # again: it may have changed while we waited
+        stage = Path(tempfile.mkdtemp(prefix=f".{target.name}.staging-", dir=target.parent))
+        try:
+            os.chmod(stage, 0o777 & ~_umask())
+            yield stage
+            write_text(stage / MARKER, marker_text())
+            _fsync_dir(stage)
+        except BaseException:
+            with _signals_deferred():
+                shutil.rmtree(stage, ignore_errors=True)
+            raise
+        with _signals_deferred():
+            _swap_into_place(stage, target)
+
+
+def _swap_into_place(stage: Path, target: Path) -> None:
+    """Move ``stage`` onto ``target``; the old ``target`` goes only once ``stage`` is there."""
     old = None
     try:
         if target.exists() or target.is_symlink():

@@ -10,6 +10,7 @@ import pytest
 
 import paraxial.atomic as atomic
 from paraxial.atomic import atomic_path, staged_directory, write_bytes, write_text
+from paraxial.output_dir import MARKER
 
 
 def umask() -> int:
@@ -49,27 +50,29 @@ def test_staged_directory_replaces_only_on_success(tmp_path):
         assert stage.parent == tmp_path and not any(stage.iterdir())
         (stage / "one.txt").write_text("1")
     assert (out / "one.txt").read_text() == "1"
+    assert (out / MARKER).is_file()
     assert stat.S_IMODE(os.stat(out).st_mode) == 0o777 & ~umask()
     with pytest.raises(ValueError), staged_directory(out) as stage:
         (stage / "two.txt").write_text("2")
         raise ValueError("part failed")
-    assert sorted(x.name for x in out.iterdir()) == ["one.txt"]
+    assert sorted(x.name for x in out.iterdir()) == sorted([MARKER, "one.txt"])
     with staged_directory(out) as stage:
         (stage / "three.txt").write_text("3")
-    assert sorted(x.name for x in out.iterdir()) == ["three.txt"]
-    assert sorted(x.name for x in tmp_path.iterdir()) == ["out"]  # no staging/old debris
+    assert sorted(x.name for x in out.iterdir()) == sorted([MARKER, "three.txt"])
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["out"]  # no staging/old/lock debris
 
 
 def test_staged_directory_restores_old_output_if_the_swap_fails(tmp_path, monkeypatch):
     out = tmp_path / "out"
     out.mkdir()
+    (out / MARKER).write_text("an earlier result")
     (out / "keep.txt").write_text("precious")
     real_replace = os.replace
     calls = []
 
     def flaky_replace(src, dst):
         calls.append((Path(src), Path(dst)))
-        if len(calls) == 2:  # moving the stage into place
+        if Path(src).name.startswith(".out.staging-"):  # moving the stage into place
             raise OSError("disk hiccup")
         return real_replace(src, dst)
 
@@ -78,4 +81,5 @@ def test_staged_directory_restores_old_output_if_the_swap_fails(tmp_path, monkey
         (stage / "new.txt").write_text("new")
     monkeypatch.setattr(atomic.os, "replace", real_replace)
     assert (out / "keep.txt").read_text() == "precious"
+    assert [d.name for s, d in calls if s.name.startswith(".out.staging-")] == ["out"]
     assert sorted(x.name for x in tmp_path.iterdir()) == ["out"]

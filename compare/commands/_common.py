@@ -24,10 +24,19 @@ def _seed(text: str) -> int:
     return value
 
 
+def _out_dir(text: str) -> Path:
+    """An ``--out`` value: a non-empty path (``""`` would silently mean the current folder)."""
+    if not text:
+        raise argparse.ArgumentTypeError("must name a folder, got an empty string")
+    return Path(text)
+
+
 def add_common_arguments(parser: argparse.ArgumentParser, default_out: str) -> None:
     """``--out``, ``--seed``, ``--quick/--full`` and ``--no-progress``."""
-    parser.add_argument("--out", type=Path, default=Path(default_out),
-                        help=f"output directory (default: {default_out}); replaced atomically")
+    parser.add_argument("--out", type=_out_dir, default=Path(default_out),
+                        help=f"output directory (default: {default_out}); replaced atomically "
+                             f"as a whole, so it must be new, empty or an earlier raycheck "
+                             f"result (marked by its .raycheck-output file)")
     parser.add_argument("--seed", type=_seed, default=DEFAULT_SEED,
                         help=f"random seed; the same seed reproduces the numbers "
                              f"(default: {DEFAULT_SEED})")
