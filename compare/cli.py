@@ -51,7 +51,8 @@ def _signals_raise() -> Iterator[None]:
     saved = {}
     with contextlib.suppress(ValueError):  # not the main thread: leave the handlers alone
         for sig in (signal.SIGTERM, signal.SIGHUP):
-            saved[sig] = signal.signal(sig, handler)
+            if signal.getsignal(sig) is not signal.SIG_IGN:  # nohup's SIGHUP stays ignored
+                saved[sig] = signal.signal(sig, handler)
     try:
         yield
     finally:

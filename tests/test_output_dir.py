@@ -150,7 +150,8 @@ def test_two_concurrent_cli_runs_both_succeed(tmp_path):
 
 
 _SLOW_RUN = """
-import sys, time
+import signal, sys, time
+signal.signal(signal.SIGINT, signal.default_int_handler)  # as in a terminal (xdist ignores it)
 from pathlib import Path
 import compare.parts.lens as lens
 

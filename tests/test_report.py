@@ -12,6 +12,7 @@ from compare.parts import Check, Figure, PartResult
 from compare.report import PartSpec, build_report
 from compare.report import builder as report_builder
 from compare.report.html import effect_groups, fmt, metric_blocks
+from paraxial.output_dir import MARKER
 
 EVIL = '<script>alert("x")</script>'
 # A minimal valid 1×1 PNG, so the figure links point at real files.
@@ -171,12 +172,13 @@ def test_exception_leaves_no_new_output(tmp_path):
 def test_exception_leaves_old_output_untouched(tmp_path):
     old = tmp_path / "rep"
     old.mkdir()
+    (old / MARKER).write_text("")  # an earlier result (raycheck refuses other folders)
     (old / "index.html").write_text("old report")
     with pytest.raises(RuntimeError):
         build(tmp_path, [PartSpec("bad", "Bad", boom)])
     assert (old / "index.html").read_text() == "old report"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["rep"]
-    assert sorted(p.name for p in old.iterdir()) == ["index.html"]
+    assert sorted(p.name for p in old.iterdir()) == sorted([MARKER, "index.html"])
 
 
 def test_missing_part_is_not_available_and_fails(tmp_path):
