@@ -9,7 +9,9 @@ focused at ``s``: the sensor sits at ``z2 = f·s / (s − f)`` (Eq. 13, from
 
 which holds on both sides of focus and for objects inside the focal length as well. ``R``
 is a *radius* on the sensor (m), and so is the acceptable blur ``c`` everywhere in this
-module (the "circle of confusion diameter" of photography is ``2c``).
+module (the "circle of confusion diameter" of photography is ``2c``; :func:`dof_limits` and
+:func:`f_number_for` also take it directly as ``c_diameter=``, keyword only). For a thick lens
+with its real pupils see :mod:`paraxial.lens.defocus`.
 
 Distances ``s`` and ``d`` may be ``inf`` (an object at infinity, focus at infinity).
 
@@ -184,6 +186,20 @@ def traced_coc_radius(f: float, f_number: float, focus_distance: float,
     return float(np.max(np.abs(y_sensor)))
 
 
+def acceptable_radius(c: object = None, c_diameter: object = None) -> float:
+    """The acceptable blur *radius* (m) from exactly one of ``c`` (a radius) or ``c_diameter``.
+
+    Photographers quote the circle of confusion as a diameter (e.g. 0.03 mm on 35 mm film);
+    every function here works with the radius ``c = c_diameter / 2``.
+    """
+    if (c is None) == (c_diameter is None):
+        raise TypeError("give exactly one of c (blur radius, m) or c_diameter (blur diameter, "
+                        f"m); got c={c!r}, c_diameter={c_diameter!r}")
+    if c is not None:
+        return positive_scalar("c", c)
+    return 0.5 * positive_scalar("c_diameter", c_diameter)
+
+
 @dataclass(frozen=True)
 class DofLimits:
     """Depth-of-field limits for an acceptable blur radius ``c``.
@@ -208,8 +224,8 @@ class DofLimits:
 
 
 def dof_limits(f: ArrayLike, f_number: ArrayLike, focus_distance: ArrayLike,
-               c: ArrayLike) -> DofLimits:
-    """Near and far limits of the depth of field, where ``coc_radius == c``.
+               c: ArrayLike | None = None, *, c_diameter: ArrayLike | None = None) -> DofLimits:
+    """Near and far limits of the depth of field, where ``coc_radius == c`` (``c`` a radius).
 
     Solving ``a·z2·|1/s − 1/d| = c`` with ``a = f/(2N)`` gives, with the hyperfocal
     distance ``H = a·f/c + f``,
@@ -223,7 +239,10 @@ def dof_limits(f: ArrayLike, f_number: ArrayLike, focus_distance: ArrayLike,
     f, f_number, focus_distance : float or array_like
         As in :func:`coc_radius`.
     c : float or array_like
-        Acceptable blur *radius* on the sensor (m), > 0 (e.g. one pixel pitch).
+        Acceptable blur *radius* on the sensor (m), > 0 (e.g. one pixel pitch). Or give
+    c_diameter : float or array_like, keyword only
+        the acceptable blur *diameter* (m), as photographers quote it (0.03 mm): ``c`` is
+        half of it. Exactly one of the two.
 
     Returns
     -------
@@ -235,9 +254,11 @@ def dof_limits(f: ArrayLike, f_number: ArrayLike, focus_distance: ArrayLike,
     --------
     >>> dof_limits(0.05, 8.0, 20.0, 15e-6).far
     inf
+    >>> dof_limits(0.05, 8.0, 5.0, c_diameter=30e-6) == dof_limits(0.05, 8.0, 5.0, 15e-6)
+    True
     """
     f_a, n_a, s_a = _lens_inputs(f, f_number, focus_distance)
-    c_a = _positive_array("c", c)
+    c_a = _radius_array(c, c_diameter)
     f_b, n_b, s_b, c_b = _broadcast(f=f_a, f_number=n_a, focus_distance=s_a, c=c_a)
     a = f_b / (2.0 * n_b)
     hyper = a * f_b / c_b + f_b
@@ -248,6 +269,15 @@ def dof_limits(f: ArrayLike, f_number: ArrayLike, focus_distance: ArrayLike,
     gap = np.where(beyond, 1.0, hyper - s_f)
     far = np.where(beyond, np.inf, s_f * (hyper - f_b) / gap)
     return DofLimits(near=_out(near), far=_out(far), hyperfocal=_out(hyper))
+
+
+def _radius_array(c: ArrayLike | None, c_diameter: ArrayLike | None) -> NDArray:
+    """:func:`acceptable_radius` for arrays: ``c``, or half of ``c_diameter``."""
+    if (c is None) == (c_diameter is None):
+        acceptable_radius(c, c_diameter)  # raises the TypeError naming both
+    if c is not None:
+        return _positive_array("c", c)
+    return 0.5 * _positive_array("c_diameter", c_diameter)
 
 
 @dataclass(frozen=True)
@@ -278,9 +308,10 @@ class FNumberChoice:
         return self.stop is not None
 
 
-def f_number_for(f: float, focus_distance: float, distances: ArrayLike, c: float, *,
+def f_number_for(f: float, focus_distance: float, distances: ArrayLike,
+                 c: float | None = None, *, c_diameter: float | None = None,
                  stops: Sequence[float] = THIRD_STOPS) -> FNumberChoice:
-    """The smallest f-number keeping every object distance within blur radius ``c``.
+    """The smallest f-number keeping every object distance within blur *radius* ``c``.
 
     ``R ∝ 1/N`` exactly, so the continuous answer is ``N = max_d R(N=1, d) / c``; the chosen
     stop is the smallest entry of ``stops`` not below it (a relative slack of 1e-12 absorbs
@@ -295,7 +326,9 @@ def f_number_for(f: float, focus_distance: float, distances: ArrayLike, c: float
     distances : float or array_like
         Object distances (m), > 0, at least one; ``inf`` allowed.
     c : float
-        Acceptable blur radius on the sensor (m), > 0.
+        Acceptable blur *radius* on the sensor (m), > 0; or, keyword only,
+    c_diameter : float
+        the acceptable blur *diameter* (m). Exactly one of the two.
     stops : sequence of float
         Available f-numbers (any order), default :data:`THIRD_STOPS` (f/1.4 … f/22).
 
@@ -307,7 +340,7 @@ def f_number_for(f: float, focus_distance: float, distances: ArrayLike, c: float
     """
     f_v = positive_scalar("f", f)
     s_v = positive_scalar("focus_distance", focus_distance, allow_inf=True)
-    c_v = positive_scalar("c", c)
+    c_v = acceptable_radius(c, c_diameter)
     d_a = _positive_array("distances", distances, allow_inf=True).ravel()
     if d_a.size == 0:
         raise ValueError("distances must contain at least one distance, got an empty array")

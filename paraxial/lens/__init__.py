@@ -15,6 +15,12 @@ API (stable; the exact trace and the Mitsuba real-lens sensor build on it)
     EFL ``f``); ``.at_f_number(N)`` and ``.with_stop_semi_aperture(h)``.
 ``builtin(name, focal_length, f_number=None)`` and ``BUILTIN_NAMES``
     The catalogue (:mod:`paraxial.lens.catalogue`), each lens cited in its docstring.
+``first_order(lens, stop=None)`` -> ``FirstOrder`` (with ``Pupil`` records)
+    EFL (rear/front), BFD/FFD, principal and nodal planes, pupils, pupil magnification,
+    f-number of any System or Prescription (:mod:`paraxial.lens.first_order`);
+    ``conjugates(lens, z1)`` -> ``ThickConjugates``; ``limiting_aperture``; ``object_for_image``.
+``thick_coc_radius``, ``thick_dof_limits``, ``working_f_number``
+    Blur and depth of field with the real pupils (:mod:`paraxial.lens.defocus`).
 ``load(path)``, ``save(p, path)``, ``parse_text``, ``parse_json``, ``to_text``, ``to_json``
     The plain-text and JSON formats (:mod:`paraxial.lens.io`).
 
@@ -33,21 +39,41 @@ from .catalogue import (
     cemented_achromat,
     equiconvex_singlet,
 )
+from .defocus import thick_coc_radius, thick_dof_limits, working_f_number
+from .first_order import (
+    FirstOrder,
+    Pupil,
+    ThickConjugates,
+    conjugates,
+    first_order,
+    limiting_aperture,
+    object_for_image,
+)
 from .io import load, parse_json, parse_text, save, to_json, to_text
 from .prescription import Prescription, Surface
 
 __all__ = [
     "BUILTIN_NAMES",
+    "FirstOrder",
     "Prescription",
+    "Pupil",
     "Surface",
+    "ThickConjugates",
     "best_form_singlet",
     "builtin",
     "cemented_achromat",
+    "conjugates",
     "equiconvex_singlet",
+    "first_order",
+    "limiting_aperture",
     "load",
+    "object_for_image",
     "parse_json",
     "parse_text",
     "save",
+    "thick_coc_radius",
+    "thick_dof_limits",
     "to_json",
     "to_text",
+    "working_f_number",
 ]

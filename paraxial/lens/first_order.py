@@ -1,0 +1,285 @@
+"""First-order (Gaussian) optics of any :class:`~paraxial.system.System` or lens prescription.
+
+Conventions: the system matrix ``M = [[A, B], [C, D]]`` acts on geometric ``(y, θ)`` from the
+input plane (the first vertex of a prescription) to the output plane (its last vertex), with
+``det M = n_in/n_out``. Positions in object space are measured from the input plane toward +z
+(an entrance pupil inside the lens is positive), positions in image space from the output
+plane toward +z. Object distances ``z1 > 0`` lie in front of the input plane; image distances
+``z2 > 0`` behind the output plane, as in :mod:`paraxial.imaging`.
+
+Closed forms used (derived from the matrix; Hecht, *Optics*, 5th ed., §6.2):
+
+* rear / front focal lengths ``f' = −1/C``, ``f = −det/C`` (``f/n_in = f'/n_out``);
+* back / front focal distances ``−A/C`` and ``−D/C``;
+* principal planes ``H = (D − det)/C``, ``H' = (1 − A)/C`` (unit magnification);
+* nodal planes ``N = (D − 1)/C``, ``N' = (det − A)/C`` (unit angular magnification;
+  ``N − H = N' − H' = f' − f``);
+* entrance pupil: the stop imaged backwards through the elements before it, at
+  ``B₁/A₁`` with semi-diameter ``r_stop/|A₁|`` (``M₁`` from the input plane to the stop);
+  exit pupil: the stop imaged through the elements after it, at ``−B₂/D₂`` with
+  semi-diameter ``r_stop·|det₂/D₂|``.
+
+Examples
+--------
+>>> from paraxial.elements import Aperture, thin_lens
+>>> fo = first_order(System([Aperture(0.05), thin_lens(0.1)]))
+>>> round(fo.efl, 12), fo.entrance_pupil.semi_diameter, round(fo.f_number, 12)
+(0.1, 0.025, 2.0)
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .._validate import finite_scalar, real_array
+from ..elements import Aperture, Matrix, free_space
+from ..imaging import _solve_b_zero
+from ..system import System, _tree_product
+from .prescription import Prescription
+
+FloatOrArray = float | NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Pupil:
+    """A pupil: the image of the aperture stop in object or image space.
+
+    Attributes
+    ----------
+    position : float
+        Axial position (m): from the input plane for the entrance pupil, from the output
+        plane for the exit pupil, positive toward +z.
+    semi_diameter : float
+        Its radius (m).
+    """
+
+    position: float
+    semi_diameter: float
+
+
+@dataclass(frozen=True)
+class FirstOrder:
+    """First-order data of a system (see the module notes for the formulas and positions).
+
+    Attributes
+    ----------
+    efl, efl_front : float
+        Rear and front effective focal lengths ``f' = −1/C`` and ``f = −det/C`` (m).
+    bfd, ffd : float
+        Back focal distance (output plane to rear focal point) and front focal distance
+        (front focal point to input plane), m.
+    principal_planes, nodal_planes : (float, float)
+        ``(front, rear)`` positions (m): front from the input plane, rear from the output
+        plane, toward +z.
+    det : float
+        ``n_in / n_out``.
+    stop : int or None
+        Which aperture of the system is the stop (0 = first :class:`Aperture`), or ``None``
+        when the system has none (then the pupils and f-number are ``None``).
+    entrance_pupil, exit_pupil : Pupil or None
+    pupil_magnification : float or None
+        ``m_p``, exit- over entrance-pupil semi-diameter, signed (negative: inverted).
+    f_number : float or None
+        ``f'/(2·r_EP)``: the infinity f-number (image side in air).
+    """
+
+    efl: float
+    efl_front: float
+    bfd: float
+    ffd: float
+    principal_planes: tuple[float, float]
+    nodal_planes: tuple[float, float]
+    det: float
+    stop: int | None
+    entrance_pupil: Pupil | None
+    exit_pupil: Pupil | None
+    pupil_magnification: float | None
+    f_number: float | None
+
+
+def as_system(lens: System | Prescription) -> tuple[System, int | None]:
+    """``lens`` as a System, with the index of its stop aperture when a prescription flags one.
+
+    A prescription's stop surface with an infinite clear aperture has no
+    :class:`Aperture` element, so no stop index.
+    """
+    if isinstance(lens, Prescription):
+        i = lens.stop_index
+        stop = None
+        if i is not None and math.isfinite(lens.surfaces[i].semi_aperture):
+            stop = sum(math.isfinite(s.semi_aperture) for s in lens.surfaces[:i])
+        return lens.to_system(), stop
+    if isinstance(lens, System):
+        return lens, None
+    raise TypeError(f"lens must be a System or a Prescription, got {type(lens).__name__}")
+
+
+def _split_at_aperture(system: System, k: int) -> tuple[Matrix, Aperture, Matrix]:
+    """(matrix before, the ``k``-th aperture, matrix after) of ``system``."""
+    seen, before, after, ap = -1, [], [], None
+    for el in system.elements:
+        if isinstance(el, Aperture):
+            seen += 1
+            if seen == k:
+                ap = el
+                continue
+        if ap is None:
+            if not isinstance(el, Aperture):
+                before.append(el)
+        elif not isinstance(el, Aperture):
+            after.append(el)
+    if ap is None:
+        raise ValueError(f"stop must index one of the system's {seen + 1} apertures, got {k}")
+    return _tree_product(before), ap, _tree_product(after)
+
+
+def limiting_aperture(system: System, object_distance: float = math.inf) -> int | None:
+    """Index of the aperture that limits the axial beam from an object at ``object_distance``.
+
+    The paraxial marginal ray is traced (height 1 parallel to the axis for ``inf``, else
+    slope 1 from the axial point ``object_distance`` in front of the input plane); the stop
+    is the aperture with the smallest ``radius / |y|``. ``None`` without apertures.
+    """
+    z1 = finite_scalar("object_distance", object_distance, allow_inf=True)
+    ray = np.array([1.0, 0.0]) if math.isinf(z1) else free_space(z1) @ np.array([0.0, 1.0])
+    best, best_ratio, k = None, math.inf, -1
+    for el in system.elements:
+        if isinstance(el, Aperture):
+            k += 1
+            y = abs(float(ray[0]))
+            ratio = math.inf if y == 0.0 else el.radius / y
+            if ratio < best_ratio:
+                best, best_ratio = k, ratio
+        else:
+            ray = el @ ray
+    if k < 0:
+        return None
+    if best is None:
+        raise ValueError("the axial marginal ray has zero height at every aperture (all lie in "
+                         "image planes of the object); pass stop= explicitly")
+    return best
+
+
+def _pupils(system: System, stop: int) -> tuple[Pupil, Pupil, float]:
+    m1, ap, m2 = _split_at_aperture(system, stop)
+    (a1, b1), _ = m1
+    if a1 == 0.0:
+        raise ValueError("the entrance pupil is at infinity (object-side telecentric stop)")
+    (_, b2), (c2, d2) = m2
+    det2 = float(m2[0, 0] * d2 - b2 * c2)
+    if d2 == 0.0:
+        raise ValueError("the exit pupil is at infinity (image-side telecentric stop)")
+    entrance = Pupil(float(b1 / a1), ap.radius / abs(float(a1)))
+    exit_ = Pupil(float(-b2 / d2), ap.radius * abs(det2 / float(d2)))
+    m_p = float(det2 / d2 * a1)  # signed stop→XP magnification over stop→EP magnification
+    return entrance, exit_, m_p
+
+
+def first_order(lens: System | Prescription, stop: int | None = None) -> FirstOrder:
+    """All first-order data of ``lens`` in one record (formulas in the module notes).
+
+    Parameters
+    ----------
+    lens : System or Prescription
+        A prescription uses its flagged stop surface.
+    stop : int, optional
+        Which :class:`Aperture` of the system (0-based, in order) is the stop. Default: the
+        prescription's stop, else the aperture limiting an axial beam from infinity
+        (:func:`limiting_aperture`).
+
+    Raises
+    ------
+    ValueError
+        For an afocal system (``C = 0``: no focal points) or a telecentric stop.
+    """
+    system, flagged = as_system(lens)
+    (a, b), (c, d) = system.matrix
+    a, b, c, d = float(a), float(b), float(c), float(d)
+    if c == 0.0:
+        raise ValueError("the system is afocal (C = 0): it has no focal or principal planes")
+    det = a * d - b * c
+    if stop is None:
+        stop = flagged if flagged is not None else limiting_aperture(system)
+    if stop is not None:
+        entrance, exit_, m_p = _pupils(system, stop)
+        f_number = (-1.0 / c) / (2.0 * entrance.semi_diameter)
+    else:
+        entrance = exit_ = m_p = f_number = None
+    return FirstOrder(efl=-1.0 / c, efl_front=-det / c, bfd=-a / c, ffd=-d / c,
+                      principal_planes=((d - det) / c, (1.0 - a) / c),
+                      nodal_planes=((d - 1.0) / c, (det - a) / c), det=det, stop=stop,
+                      entrance_pupil=entrance, exit_pupil=exit_, pupil_magnification=m_p,
+                      f_number=f_number)
+
+
+@dataclass(frozen=True)
+class ThickConjugates:
+    """Object–image conjugates of a thick system (floats or arrays of one shape).
+
+    Attributes
+    ----------
+    object_distance : float or ndarray
+        ``z1`` (m) in front of the input plane; ``inf`` allowed.
+    image_distance : float or ndarray
+        ``z2`` (m) behind the output plane (``< 0``: virtual image in front of it).
+    magnification : float or ndarray
+        Lateral magnification ``y2/y1`` (0 for an object at infinity).
+    """
+
+    object_distance: FloatOrArray
+    image_distance: FloatOrArray
+    magnification: FloatOrArray
+
+    @property
+    def real(self) -> bool | NDArray[np.bool_]:
+        """``image_distance > 0``."""
+        out = np.asarray(self.image_distance) > 0
+        return bool(out) if out.ndim == 0 else out
+
+
+def _out(x: NDArray) -> FloatOrArray:
+    return float(x) if np.ndim(x) == 0 else np.asarray(x, dtype=np.float64)
+
+
+def conjugates(lens: System | Prescription, object_distance: ArrayLike) -> ThickConjugates:
+    """Image distance and magnification of a thick system, solved from ``B = 0``.
+
+    Generalises :func:`paraxial.imaging.imaging_system` (a thin lens) to any system: for
+    each ``z1`` it builds ``M · free_space(z1)`` and finds ``z2`` where ``B`` of
+    ``free_space(z2) · M · free_space(z1)`` vanishes, with ``m = det/D`` there. An object at
+    infinity images at the back focal distance with ``m = 0``; an object at the front focal
+    point gives ``z2 = +inf`` (the :mod:`paraxial.imaging` convention). Vectorised.
+    """
+    system, _ = as_system(lens)
+    z1 = np.asarray(real_array("object_distance", object_distance, allow_inf=True),
+                    dtype=np.float64)
+    far = np.isinf(z1)
+    z_f = np.where(far, 0.0, z1)
+    (a, b), (c, d) = system.matrix
+    front = np.zeros((*z1.shape, 2, 2))
+    front[..., 0, 0], front[..., 1, 0] = a, c
+    front[..., 0, 1] = a * z_f + b
+    front[..., 1, 1] = c * z_f + d
+    z2, m = _solve_b_zero(front, system.det)
+    if far.any():
+        if c == 0.0:
+            raise ValueError("an afocal system images an object at infinity at infinity")
+        z2 = np.where(far, -a / c, z2)
+        m = np.where(far, 0.0, m)
+    return ThickConjugates(_out(z1), _out(z2), _out(m))
+
+
+def object_for_image(system: System, image_distance: float) -> float:
+    """The object distance (m, in front of the input plane) whose image is ``image_distance``
+    behind the output plane: ``z1 = −(B + z2·D)/(A + z2·C)``; ``inf`` where the denominator
+    vanishes (the rear focal plane)."""
+    z2 = finite_scalar("image_distance", image_distance, allow_inf=True)
+    (a, b), (c, d) = system.matrix
+    if math.isinf(z2):
+        return float(-d / c) if c != 0.0 else math.inf
+    den = float(a + z2 * c)
+    return math.inf if den == 0.0 else float(-(b + z2 * d) / den)
