@@ -8,9 +8,20 @@ from pathlib import Path
 
 from ._common import add_common_arguments, run_part
 
-HELP = ("light fields: find every hidden picture in a light-field file (MAT v5/v7/v7.3 or "
-        ".npz; default: the embedded synthetic one), show each sharp, the focus curve and "
-        "the raw image")
+HELP = ("light fields: find every hidden picture in a light-field file (MAT v5/v7/v7.3, "
+        ".npz or zarr, streamed in chunks when larger than the memory budget; default: the "
+        "embedded synthetic one), show each sharp, the focus curve and the raw image")
+
+
+def _gigabytes(text: str) -> float:
+    """A ``--memory-budget`` value: a positive number of GB."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number of GB, got {text!r}") from None
+    if not value > 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"must be a positive number of GB, got {text}")
+    return value
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -22,6 +33,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--drop-invalid", action="store_true",
                         help="drop rays whose position, angle or colour is NaN/inf (counted "
                              "in the results) instead of refusing the file")
+    parser.add_argument("--memory-budget", type=_gigabytes, default=None, metavar="GB",
+                        help="a file whose rays would take more than this in memory is "
+                             "streamed in chunks (MAT v7.3, .npz, zarr) with bounded memory "
+                             "(default: paraxial.lightfield.stream.MEMORY_BUDGET, 2 GiB)")
     add_common_arguments(parser, default_out="out/lightfield")
 
 
@@ -30,4 +45,5 @@ def run(args: argparse.Namespace) -> int:
     from compare.parts.lightfield import run as runner
 
     invalid = "drop" if args.drop_invalid else "raise"
-    return run_part(functools.partial(runner, path=args.file, invalid=invalid), args)
+    budget = {} if args.memory_budget is None else {"memory_budget": args.memory_budget * 1e9}
+    return run_part(functools.partial(runner, path=args.file, invalid=invalid, **budget), args)

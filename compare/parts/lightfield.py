@@ -2,7 +2,8 @@
 
 What it does, in order:
 
-1. Loads a light-field file (MAT v5/v7/v7.3 or ``.npz``), or — without one — builds the
+1. Loads a light-field file (MAT v5/v7/v7.3, ``.npz`` or zarr; streamed in chunks when it
+   would not fit the memory budget), or — without one — builds the
    embedded synthetic light field: 7.5 M rays from four scikit-image pictures ~3 mm apart in
    depth (:func:`paraxial.lightfield.default_lightfield`), whose truth is then known.
 2. Runs the coarse-to-fine finder (:func:`paraxial.lightfield.search`) and renders each found
@@ -22,6 +23,7 @@ only 10 of the naive baseline's 200 steps and projects its time (the whole sweep
 from __future__ import annotations
 
 import json
+import sys
 import time
 from pathlib import Path
 from typing import Any
@@ -33,13 +35,12 @@ from paraxial.atomic import write_text
 from paraxial.lightfield import (
     default_lightfield,
     laplacian_energy,
-    load,
     naive_sweep,
     noise_lightfield,
-    refocus,
     search,
 )
-from paraxial.lightfield.refocus import refocused_images
+from paraxial.lightfield.source import RaySource, as_source
+from paraxial.lightfield.stream import MEMORY_BUDGET, open_lightfield
 from paraxial.lightfield.synth import DEFAULT_N_RAYS, DEFAULT_PICTURES
 from paraxial.plotting.lightfield import (
     CurvePanel,
@@ -66,18 +67,23 @@ def _match(found: list[float], truth: list[float]) -> list[float]:
 
 def _raw_window(lf) -> tuple[float, float, float]:
     """Centre and side (m) of a square holding 99 % of the rays at the recording plane."""
-    x = lf.rays.x[:: max(1, len(lf) // 200_000)].astype(np.float64)
-    y = lf.rays.y[:: max(1, len(lf) // 200_000)].astype(np.float64)
+    rays = lf.spread(200_000) if isinstance(lf, RaySource) else lf.rays[
+        :: max(1, len(lf) // 200_000)]
+    x, y = rays.x.astype(np.float64), rays.y.astype(np.float64)
     qx, qy = np.percentile(x, [0.5, 99.5]), np.percentile(y, [0.5, 99.5])
     return float(qx.mean()), float(qy.mean()), 1.04 * float(max(np.ptp(qx), np.ptp(qy)))
 
 
 def run(out_dir: Path, *, quick: bool, seed: int, progress: bool,
-        path: str | Path | None = None, invalid: str = "raise") -> PartResult:
+        path: str | Path | None = None, invalid: str = "raise",
+        memory_budget: float = MEMORY_BUDGET) -> PartResult:
     """Run Part 4 into ``out_dir`` (see the module notes).
 
     ``path`` is an optional light-field file; ``invalid`` (``"raise"`` or ``"drop"``) is what
-    :func:`paraxial.lightfield.load` does with NaN/inf rays in it.
+    :func:`paraxial.lightfield.load` does with NaN/inf rays in it. A file whose rays would
+    take more than ``memory_budget`` bytes in memory is streamed in chunks
+    (:func:`paraxial.lightfield.stream.open_lightfield`); the naive-sweep timing is then
+    skipped (each of its steps would be a pass over the file).
     """
     t_start = time.perf_counter()
     out_dir = Path(out_dir)
@@ -88,8 +94,10 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool,
     t0 = time.perf_counter()
     truth = None
     if path is not None:
-        lf = load(path, invalid=invalid)
-        source = f"file {path} ({lf.file_format}, layout {lf.layout})"
+        lf, how = open_lightfield(path, invalid=invalid, memory_budget=memory_budget)
+        source = f"file {path} ({lf.file_format}, layout {lf.layout}; {how})"
+        if isinstance(lf, RaySource):
+            print(f"lightfield: {path}: {how}", file=sys.stderr)
         if lf.n_dropped:
             source += f"; {lf.n_dropped:,} NaN/inf rays dropped"
     else:
@@ -110,8 +118,10 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool,
 
     # raw (unfocused) image at the recording plane
     cx, cy, w_raw = _raw_window(lf)
-    raw = refocus(lf, 0.0, w_raw, lc.n_pixels, center=(cx, cy))
-    (raw_grey,) = refocused_images(lf.rays, 0.0, win, lc.n_pixels)
+    src = as_source(lf)
+    raw = src.refocus(0.0, w_raw, lc.n_pixels, center=(cx, cy))
+    raw_grey = src.refocus(0.0, win.width, lc.n_pixels, color=False,
+                           center=(win.center_x, win.center_y)).astype(np.float64)
     raw_score = laplacian_energy(raw_grey)
     m["raw_image_score"] = raw_score
 
@@ -178,7 +188,9 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool,
         float(len(noise_res.found)), "== 0", len(noise_res.found) == 0))
 
     naive: dict[str, Any] | None = None
-    if quick:
+    if isinstance(lf, RaySource):
+        m["naive"] = "not timed: the file was streamed (each step would be a pass over it)"
+    elif quick:
         # quick mode: time 10 of the naive sweep's 200 steps (same range, 200² px, every ray)
         # and scale by 20 — a projection, labelled as such; --full runs the whole sweep
         t0 = time.perf_counter()

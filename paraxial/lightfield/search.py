@@ -54,7 +54,8 @@ from .._validate import finite_scalar, positive_int
 from ..bundle import RayBundle
 from .focus import FOCUS_NOISE, focus_measure
 from .io import LightField, as_bundle
-from .refocus import Window, refocus, refocused_images
+from .refocus import Window, refocused_images
+from .source import RaySource, as_source
 
 #: Default family-wise false-alarm probability of the detection test (level B).
 ALPHA = 0.01
@@ -224,55 +225,44 @@ class SearchResult:
 # planning
 
 
-def _spread_index(n_total: int, n: int) -> NDArray[np.intp] | slice:
-    """Indices of ``min(n, n_total)`` rays spread evenly over the whole file (no assumption
-    that it is shuffled: a file written picture by picture still gives each picture its
-    share). All of them as a slice when ``n >= n_total``."""
-    if n >= n_total:
-        return slice(0, n_total)
-    return (np.arange(n, dtype=np.float64) * (n_total / n)).astype(np.intp)
-
-
-def _subset(b: RayBundle, idx: NDArray[np.intp] | slice,
-            center: tuple[float, float] = (0.0, 0.0)) -> RayBundle:
-    """The rays ``idx`` as contiguous copies, positions shifted by ``-center`` (prepared once,
-    so each refocus skips that pass)."""
-    # always a copy: a full-length slice is a view, and it is shifted in place below
-    x, y = (np.array(a[idx], copy=True, order="C") for a in (b.x, b.y))
-    dt = x.dtype.type
+def _centred(b: RayBundle, center: tuple[float, float]) -> RayBundle:
+    """``b`` (fresh contiguous arrays, no colour) with positions shifted by ``-center`` in
+    place (prepared once, so each refocus skips that pass)."""
+    dt = b.x.dtype.type
     if center[0]:
-        x -= dt(center[0])
+        b.x[...] -= dt(center[0])
     if center[1]:
-        y -= dt(center[1])
-    return RayBundle._unchecked(x, y, *(np.ascontiguousarray(a[idx])
-                                        for a in (b.theta_x, b.theta_y)), None)
+        b.y[...] -= dt(center[1])
+    return b
 
 
-def _strided(b: RayBundle, n: int,
+def _strided(src: RaySource, n: int,
              center: tuple[float, float] = (0.0, 0.0)) -> RayBundle:
-    """``min(n, len(b))`` rays spread evenly over the file, as contiguous (centred) copies."""
-    return _subset(b, _spread_index(len(b), max(n, 1)), center)
+    """About ``min(n, len(src))`` rays spread evenly over the file (no assumption that it is
+    shuffled: a file written picture by picture still gives each picture its share), as
+    contiguous centred copies."""
+    return _centred(src.spread(max(n, 1)), center)
 
 
-def _halves(b: RayBundle, n: int,
+def _halves(src: RaySource, n: int,
             center: tuple[float, float] = (0.0, 0.0)) -> tuple[RayBundle, RayBundle]:
-    """Two disjoint subsets of ``min(n, len(b)) // 2`` rays each, interleaved over the whole
-    file (positions shifted by ``-center``)."""
-    m = min(n, len(b)) // 2
-    idx = _spread_index(len(b), 2 * m)
-    if isinstance(idx, slice):
-        idx = np.arange(2 * m)
-    return (_subset(b, idx[0::2], center), _subset(b, idx[1::2], center))
+    """Two disjoint subsets of ``min(n, len(src)) // 2`` rays each, interleaved over the
+    whole file (positions shifted by ``-center``)."""
+    both = src.spread(2 * (min(n, len(src)) // 2))
+    return tuple(_centred(RayBundle._unchecked(
+        *(np.ascontiguousarray(a[k::2]) for a in (both.x, both.y, both.theta_x, both.theta_y)),
+        None), center) for k in (0, 1))
 
 
-def plan_search(lf: LightField | RayBundle, *, window: Window | None = None,
+def plan_search(lf: LightField | RayBundle | RaySource, *, window: Window | None = None,
                 d_range: tuple[float, float] | None = None,
                 n_pixels: int | None = None) -> SearchPlan:
     """Derive the window, search range, angular spread and levels from the rays.
 
     Parameters
     ----------
-    lf : LightField or RayBundle
+    lf : LightField, RayBundle or RaySource
+        In memory, or a file read in chunks (:mod:`paraxial.lightfield.stream`).
     window : Window, optional
         Override the derived window.
     d_range : (float, float), optional
@@ -285,7 +275,7 @@ def plan_search(lf: LightField | RayBundle, *, window: Window | None = None,
     -------
     SearchPlan
     """
-    b = as_bundle(lf)
+    b = as_source(lf)
     n_total = len(b)
     if n_total < 1000:
         raise ValueError(f"lf must hold at least 1000 rays to search, got {n_total}")
@@ -598,16 +588,19 @@ def _sweep_regions(regions: list[tuple[float, float]], sweep, step: float,
     return [(g, mean, delta, sd) for g, mean, delta, sd in out]
 
 
-def search(lf: LightField | RayBundle, *, measure: str = "laplacian", alpha: float = ALPHA,
-           window: Window | None = None, d_range: tuple[float, float] | None = None,
-           n_pixels: int | None = None, render: bool = True,
+def search(lf: LightField | RayBundle | RaySource, *, measure: str = "laplacian",
+           alpha: float = ALPHA, window: Window | None = None,
+           d_range: tuple[float, float] | None = None, n_pixels: int | None = None,
+           render: bool = True,
            progress: bool = False) -> SearchResult:
     """Find every hidden picture: coarse-to-fine sweep, noise test, refinement, renders.
 
     Parameters
     ----------
-    lf : LightField or RayBundle
-        What :func:`paraxial.lightfield.load` returns (or a bundle).
+    lf : LightField, RayBundle or RaySource
+        What :func:`paraxial.lightfield.load` returns (or a bundle), or a file read in chunks
+        (:class:`paraxial.lightfield.stream.ChunkedSource`): the levels use subsets of at most
+        3 M rays and the renders one streamed pass, so memory stays bounded.
     measure : str
         Focus measure from :data:`paraxial.lightfield.focus.FOCUS_MEASURES` (it must be
         noise-corrected so that the two half-ray curves are unbiased); default the corrected
@@ -634,7 +627,7 @@ def search(lf: LightField | RayBundle, *, measure: str = "laplacian", alpha: flo
         raise ValueError(f"alpha must lie in (0, 1), got {alpha!r}")
     fm = focus_measure(measure)
     model = FOCUS_NOISE.get(measure)
-    b = as_bundle(lf)
+    b = as_source(lf)
     t0 = time.perf_counter()
     plan = plan_search(b, window=window, d_range=d_range, n_pixels=n_pixels)
     la, lb, lc = plan.levels
@@ -762,9 +755,10 @@ def search(lf: LightField | RayBundle, *, measure: str = "laplacian", alpha: flo
         seconds["refine"] = time.perf_counter() - t1
         t2 = time.perf_counter()
         found = []
-        for c in kept:
-            img = (refocus(b, c["distance"], win.width, lc.n_pixels, color=True,
-                           center=(win.center_x, win.center_y)) if render else None)
+        images = (b.refocus_many([c["distance"] for c in kept], win.width, lc.n_pixels,
+                                 color=True, center=(win.center_x, win.center_y))
+                  if render and kept else [None] * len(kept))
+        for c, img in zip(kept, images, strict=True):
             level = "C" if c.get("z_c", -np.inf) >= c["z_b"] else "B"
             prom, noise = ((c["prominence_c"], c["noise_c"]) if level == "C"
                            else (c["prominence"], c["noise"]))

@@ -1,0 +1,252 @@
+"""Lazy column readers for light-field files: HDF5 (MATLAB v7.3), ``.npz`` and zarr.
+
+Each backend opens a file without reading its ray data and hands out :class:`Column` objects:
+one per ray coordinate (or colour channel) with :meth:`Column.read` returning rays
+``[start, stop)`` as float32. Shapes are *logical* ones, as :func:`paraxial.lightfield.load`
+sees them: HDF5 datasets are transposed back from MATLAB's column-major order (an ``m×n``
+matrix is an ``n×m`` dataset), ``.npz`` members and zarr arrays are taken as stored.
+
+``.npz`` members are read through :mod:`zipfile` streams (one per contiguous run of values),
+so stored and deflate-compressed archives both work without loading a member whole; reads at
+increasing offsets only move forward.
+"""
+
+from __future__ import annotations
+
+import zipfile
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .io import COLOR_NAME, COURSE_NAMES, RAYS_NAME, LightFieldFileError, _wanted
+
+#: Raw reader of one array: ``(start, stop) -> (k, stop - start)`` values along the ray axis.
+Reader = Callable[[int, int], NDArray[Any]]
+
+
+@dataclass(frozen=True)
+class Column:
+    """One ray coordinate (or colour channel) of a file: ``read(start, stop)`` -> float32."""
+
+    name: str
+    n: int
+    reader: Reader
+    row: int
+
+    def read(self, start: int, stop: int) -> NDArray[np.float32]:
+        """Rays ``[start, stop)`` of this column, float32."""
+        return np.asarray(self.reader(start, stop)[self.row], dtype=np.float32)
+
+
+@dataclass(frozen=True)
+class ArrayInfo:
+    """Logical shape and dtype of one stored array, and its raw reader."""
+
+    shape: tuple[int, ...]
+    dtype: np.dtype
+    reader_for_axis: Callable[[int], Reader]
+
+
+# ------------------------------------------------------------------------------ layouts
+
+
+def _last_read(reader: Reader) -> Reader:
+    """``reader`` remembering its last block: the rows of one array (colour channels, the
+    4×N matrix) are read once per block, not once per row."""
+    last: dict[tuple[int, int], NDArray[Any]] = {}
+
+    def read(start: int, stop: int) -> NDArray[Any]:
+        if (start, stop) not in last:
+            last.clear()
+            last[start, stop] = reader(start, stop)
+        return last[start, stop]
+    return read
+
+
+def _ray_axis(name: str, shape: tuple[int, ...], p: Path) -> int:
+    """Axis of a logical 1×N / N×1 vector that runs over the rays."""
+    if len(shape) == 1:
+        return 0
+    if len(shape) == 2 and min(shape) <= 1:
+        return 1 if shape[0] == 1 else 0
+    raise LightFieldFileError(f"{p}: {name} must be 1×N or N×1, got shape {shape}")
+
+
+def _numeric(name: str, info: ArrayInfo, p: Path) -> None:
+    if info.dtype.kind not in "fiu":
+        raise LightFieldFileError(f"{p}: {name} must be numeric, got dtype {info.dtype}")
+
+
+def columns(arrays: dict[str, ArrayInfo], p: Path) -> tuple[str, list[Column], list[Column]]:
+    """``(layout, [x, y, θx, θy], colour columns)`` of a file's arrays, checked as ``load``
+    checks them (same layouts, shapes, lengths and messages)."""
+    if all(n in arrays for n in COURSE_NAMES):
+        cols = []
+        for name in COURSE_NAMES:
+            info = arrays[name]
+            _numeric(name, info, p)
+            axis = _ray_axis(name, info.shape, p)
+            cols.append(Column(name, info.shape[axis] if info.shape else 0,
+                               info.reader_for_axis(axis), 0))
+        lengths = {c.name: c.n for c in cols}
+        if len(set(lengths.values())) != 1:
+            raise LightFieldFileError(f"{p}: mismatched lengths {lengths}")
+        n = cols[0].n
+        color: list[Column] = []
+        if COLOR_NAME in arrays:
+            info = arrays[COLOR_NAME]
+            shape = info.shape
+            if len(shape) == 2 and shape == (n, 3) and n != 3:
+                axis = 0
+            elif shape == (3, n):
+                axis = 1
+            else:
+                raise LightFieldFileError(
+                    f"{p}: {COLOR_NAME} must be 3×{n} (one RGB column per ray), got shape "
+                    f"{shape}")
+            _numeric(COLOR_NAME, info, p)
+            reader = _last_read(info.reader_for_axis(axis))
+            color = [Column(f"{COLOR_NAME}[{k}]", n, reader, k) for k in range(3)]
+        return "course", cols, color
+    if RAYS_NAME in arrays:
+        info = arrays[RAYS_NAME]
+        shape = info.shape
+        if len(shape) != 2 or 4 not in shape:
+            raise LightFieldFileError(
+                f"{p}: {RAYS_NAME} must be 4×N with rows [x; theta_x; y; theta_y], got shape "
+                f"{shape}")
+        _numeric(RAYS_NAME, info, p)
+        axis = 1 if shape[0] == 4 else 0
+        reader = _last_read(info.reader_for_axis(axis))
+        n = shape[axis]
+        rows = {"ray_x": 0, "ray_theta_x": 1, "ray_y": 2, "ray_theta_y": 3}
+        return "rays", [Column(name, n, reader, rows[name]) for name in COURSE_NAMES], []
+    found = ", ".join(sorted(arrays)) or "nothing"
+    raise LightFieldFileError(
+        f"{p}: no light field: expected {', '.join(COURSE_NAMES)} (+ optional {COLOR_NAME}) "
+        f"or a 4×N matrix '{RAYS_NAME}'; the file holds: {found}")
+
+
+def _slicing_reader(arr: Any, axis: int, ndim: int) -> Reader:
+    """Reader of an h5py/zarr/NumPy array sliced along logical ``axis``."""
+    def read(start: int, stop: int) -> NDArray[Any]:
+        if ndim == 1:
+            return np.asarray(arr[start:stop])[None, :]
+        if axis == 0:
+            return np.asarray(arr[start:stop, :]).T
+        return np.asarray(arr[:, start:stop])
+    return read
+
+
+# ------------------------------------------------------------------------------ HDF5
+
+
+def hdf5_arrays(f: Any, p: Path) -> dict[str, ArrayInfo]:
+    """Arrays of an open h5py file (logical shapes: MATLAB's, i.e. datasets transposed)."""
+    import h5py
+
+    out = {}
+    for name in _wanted(list(f.keys())):
+        ds = f[name]
+        if not isinstance(ds, h5py.Dataset):
+            raise LightFieldFileError(f"{p}: {name} is a {type(ds).__name__}, not a numeric "
+                                      "matrix")
+        if ds.attrs.get("MATLAB_empty", 0):
+            raise LightFieldFileError(f"{p}: the light field holds no rays")
+        raw_ndim = len(ds.shape)
+        shape = tuple(reversed(ds.shape))
+
+        def for_axis(axis: int, ds=ds, raw_ndim=raw_ndim) -> Reader:
+            # logical axis a is raw axis (ndim - 1 - a); the raw reader returns (k, m) in raw
+            # terms, which for a transposed 2-D array is already (k, m) in logical terms
+            return _slicing_reader(ds, raw_ndim - 1 - axis if raw_ndim == 2 else 0, raw_ndim)
+
+        out[name] = ArrayInfo(shape, ds.dtype, for_axis)
+    return out
+
+
+# ------------------------------------------------------------------------------ zarr
+
+
+def zarr_arrays(group: Any, p: Path) -> dict[str, ArrayInfo]:
+    """Arrays of an open zarr group (logical shape = stored shape)."""
+    out = {}
+    names = list(group.array_keys())
+    for name in _wanted(names):
+        arr = group[name]
+        out[name] = ArrayInfo(tuple(arr.shape), np.dtype(arr.dtype),
+                              lambda axis, arr=arr: _slicing_reader(arr, axis, arr.ndim))
+    return out
+
+
+# ------------------------------------------------------------------------------ npz
+
+
+class _NpyMember:
+    """One ``.npy`` member of a zip archive, read in contiguous runs through forward streams."""
+
+    def __init__(self, zf: zipfile.ZipFile, member: str, p: Path) -> None:
+        self.zf, self.member = zf, member
+        with zf.open(member) as fh:
+            try:
+                version = np.lib.format.read_magic(fh)
+                read_header = (np.lib.format.read_array_header_1_0 if version == (1, 0)
+                               else np.lib.format.read_array_header_2_0)
+                shape, fortran, dtype = read_header(fh)
+            except ValueError as exc:
+                raise LightFieldFileError(f"{p}: corrupt .npz member {member} ({exc})") from exc
+            self.offset = fh.tell()
+        if dtype.hasobject:
+            raise LightFieldFileError(f"{p}: {member} holds Python objects, not numbers")
+        self.shape, self.fortran, self.dtype = tuple(shape), fortran, dtype
+        self._streams: dict[int, Any] = {}
+
+    def _bytes(self, stream: int, start: int, count: int) -> NDArray[Any]:
+        """``count`` values from value offset ``start`` through stream number ``stream``."""
+        fh = self._streams.get(stream)
+        pos = self.offset + start * self.dtype.itemsize
+        if fh is None or fh.tell() > pos:
+            if fh is not None:
+                fh.close()
+            fh = self._streams[stream] = self.zf.open(self.member)
+        fh.seek(pos)
+        nbytes = count * self.dtype.itemsize
+        buf = fh.read(nbytes)
+        if len(buf) != nbytes:
+            raise LightFieldFileError(f"truncated .npz member {self.member}")
+        return np.frombuffer(buf, dtype=self.dtype)
+
+    def reader(self, axis: int) -> Reader:
+        """Reader along logical ``axis`` (stored layout: C or Fortran order)."""
+        shape = self.shape
+        if len(shape) <= 1:
+            return lambda s, e: self._bytes(0, s, e - s)[None, :]
+        # is the ray axis the fast (contiguous) one in memory?
+        fast = (axis == 1) != self.fortran
+        k = shape[1 - axis]
+        n = shape[axis]
+        if fast:                    # k contiguous runs of n values, one stream each
+            return lambda s, e: np.stack([self._bytes(r, r * n + s, e - s) for r in range(k)])
+        # interleaved: rays [s, e) are the values [s*k, e*k)
+        return lambda s, e: self._bytes(0, s * k, (e - s) * k).reshape(e - s, k).T
+
+    def close(self) -> None:
+        """Close the open member streams."""
+        for fh in self._streams.values():
+            fh.close()
+        self._streams.clear()
+
+
+def npz_arrays(zf: zipfile.ZipFile, p: Path) -> tuple[dict[str, ArrayInfo], list[_NpyMember]]:
+    """Arrays of an open ``.npz`` archive and the members to close afterwards."""
+    members = {n[:-4]: n for n in zf.namelist() if n.endswith(".npy")}
+    out, opened = {}, []
+    for name in _wanted(list(members)):
+        m = _NpyMember(zf, members[name], p)
+        opened.append(m)
+        out[name] = ArrayInfo(m.shape, m.dtype, m.reader)
+    return out, opened

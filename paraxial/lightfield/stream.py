@@ -1,0 +1,292 @@
+"""Light fields larger than memory: a file read lazily, chunk by chunk (:class:`ChunkedSource`).
+
+A refocused image is a sum of per-chunk histograms (``bincount`` is additive), and the
+finder's coarse levels use subsets of a few million rays, so neither needs the file in
+memory. :class:`ChunkedSource` reads MATLAB v7.3 (HDF5), ``.npz`` and zarr files through
+:mod:`paraxial.lightfield.chunked`:
+
+- on opening, one pass checks every ray for NaN/inf exactly as
+  :func:`~paraxial.lightfield.load` does (refuse the file, or drop and count them);
+- :meth:`~ChunkedSource.chunks` yields the valid rays re-buffered into bundles of exactly
+  :data:`~paraxial.lightfield.refocus.CHUNK_RAYS`, the chunks the in-memory refocus uses, so a
+  streamed refocus adds the same histograms in the same order: its image is bit-identical;
+- :meth:`~ChunkedSource.spread` reads :data:`SPREAD_BLOCKS` contiguous blocks spread evenly
+  over the file, not the file.
+
+Memory: one read chunk (``chunk_rays`` rays, 16 B each plus 12 B of colour) and its
+re-buffered copy, plus whatever subsets the caller keeps. :func:`open_lightfield` picks
+streaming when loading the file would take more than a memory budget.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import zipfile
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..bundle import RayBundle
+from .chunked import Column, columns, hdf5_arrays, npz_arrays, zarr_arrays
+from .io import Invalid, LightField, LightFieldFileError, load
+from .refocus import CHUNK_RAYS
+from .source import RaySource, spread_index
+
+#: Rays per read from the file (4 × the refocus chunk: 28 MB with colour).
+DEFAULT_CHUNK_RAYS = 4 * CHUNK_RAYS
+#: Blocks a spread subset is read from: any of up to this many parts written one after
+#: another (a picture at a time, say) still gets at least one block.
+SPREAD_BLOCKS = 64
+#: Default memory budget (bytes) above which :func:`open_lightfield` streams the file.
+MEMORY_BUDGET = 2 * 1024**3
+
+
+def file_format(path: str | os.PathLike[str]) -> str:
+    """``"zarr"``, ``"npz"``, ``"mat-v7.3"`` or ``"mat-v5"`` (from the content, not the name)."""
+    p = Path(path)
+    if p.is_dir():
+        if (p / "zarr.json").is_file() or (p / ".zgroup").is_file():
+            return "zarr"
+        raise LightFieldFileError(f"{p}: a directory, but not a zarr group")
+    if not p.is_file():
+        raise FileNotFoundError(f"light-field file not found: {p}")
+    with open(p, "rb") as fh:
+        head = fh.read(4)
+    if head.startswith(b"PK"):
+        return "npz"
+    import h5py
+
+    return "mat-v7.3" if h5py.is_hdf5(p) else "mat-v5"
+
+
+class ChunkedSource(RaySource):
+    """A light-field file read lazily in chunks (see the module notes).
+
+    Parameters
+    ----------
+    path : path-like
+        MATLAB v7.3 (HDF5), ``.npz`` file or zarr group directory.
+    invalid : {"raise", "drop"}
+        As for :func:`~paraxial.lightfield.load`.
+    chunk_rays : int
+        Rays per read.
+    """
+
+    def __init__(self, path: str | os.PathLike[str], *, invalid: Invalid = "raise",
+                 chunk_rays: int = DEFAULT_CHUNK_RAYS) -> None:
+        if invalid not in ("raise", "drop"):
+            raise ValueError(f"invalid must be 'raise' or 'drop', got {invalid!r}")
+        if int(chunk_rays) < 1:
+            raise ValueError(f"chunk_rays must be >= 1, got {chunk_rays!r}")
+        self.path = Path(path)
+        self.source = str(self.path)
+        self.file_format = file_format(self.path)
+        if self.file_format == "mat-v5":
+            raise LightFieldFileError(
+                f"{self.path}: MATLAB v5/v7 files cannot be read in chunks (save with -v7.3, "
+                "or as .npz or zarr); paraxial.lightfield.load reads them whole")
+        self.chunk_rays = int(chunk_rays)
+        self.invalid = invalid
+        with _open_columns(self.path, self.file_format) as (layout, cols, color):
+            self.layout = layout
+            self.n_raw = cols[0].n
+            self._has_color = bool(color)
+        if self.n_raw == 0:
+            raise LightFieldFileError(f"{self.path}: the light field holds no rays")
+        self.n_dropped = self._scan()
+        self.n_rays = self.n_raw - self.n_dropped
+
+    # ---------------------------------------------------------------- the RaySource interface
+
+    def __len__(self) -> int:
+        return self.n_rays
+
+    @property
+    def has_color(self) -> bool:
+        """True if the rays carry RGB weights."""
+        return self._has_color
+
+    @property
+    def bytes_in_memory(self) -> int:
+        """What :func:`~paraxial.lightfield.load` would hold for this file (two copies)."""
+        return declared_bytes(self.n_raw, self._has_color)
+
+    def chunks(self, *, color: bool) -> Iterator[RayBundle]:
+        """Valid rays in file order, in bundles of exactly ``CHUNK_RAYS`` (the last shorter)."""
+        use_color = color and self._has_color
+        pending: list[list[NDArray]] = []
+        count = 0
+        for piece in self._pieces(self._all_ranges(), use_color):
+            pending.append(piece)
+            count += piece[0].size
+            while count >= CHUNK_RAYS:
+                joined = _join(pending)
+                yield _bundle([a[:CHUNK_RAYS] for a in joined])
+                pending = [[a[CHUNK_RAYS:] for a in joined]]
+                count -= CHUNK_RAYS
+        if count:
+            yield _bundle(_join(pending))
+
+    def spread(self, n: int) -> RayBundle:
+        """About ``min(n, len)`` rays from :data:`SPREAD_BLOCKS` blocks spread over the file
+        (fewer where invalid rays fell in them)."""
+        n = max(int(n), 1)
+        if 2 * n >= self.n_raw:              # most of the file: read it and stride
+            allr = _join(list(self._pieces(self._all_ranges(), False)))
+            return _bundle([np.array(a[spread_index(a.size, n)], copy=True) for a in allr])
+        blocks = min(SPREAD_BLOCKS, n)
+        length = math.ceil(n / blocks)
+        starts = np.linspace(0, self.n_raw - length, blocks).round().astype(np.int64)
+        got = _join(list(self._pieces([(int(s), int(s) + length) for s in starts], False)))
+        idx = spread_index(got[0].size, n)
+        return _bundle([np.array(a[idx], copy=True) for a in got])
+
+    # ---------------------------------------------------------------- reading
+
+    def _pieces(self, ranges: list[tuple[int, int]], color: bool
+                ) -> Iterator[list[NDArray[np.float32]]]:
+        """Rays of each ``[start, stop)`` in ``ranges`` (increasing), invalid ones dropped,
+        through one open file: (x, y, θx, θy [, r, g, b])."""
+        need_color = color or (self.n_dropped > 0 and self._has_color)
+        with _open_columns(self.path, self.file_format) as (_, cols, col_cols):
+            use = cols + (col_cols if need_color else [])
+            for start, stop in ranges:
+                arrs = [c.read(start, stop) for c in use]
+                if self.n_dropped:
+                    good = _finite(arrs)
+                    arrs = [a[good] for a in arrs]
+                yield arrs if color else arrs[:4]
+
+    def _all_ranges(self) -> list[tuple[int, int]]:
+        return [(s, min(s + self.chunk_rays, self.n_raw))
+                for s in range(0, self.n_raw, self.chunk_rays)]
+
+    def _scan(self) -> int:
+        """Count the NaN/inf rays (one pass); refuse the file for ``invalid="raise"``."""
+        n_bad, first = 0, -1
+        with _open_columns(self.path, self.file_format) as (_, cols, col_cols):
+            for s, e in self._all_ranges():
+                good = _finite([c.read(s, e) for c in cols + col_cols])
+                bad = good.size - int(np.count_nonzero(good))
+                if bad and first < 0:
+                    first = s + int(np.argmin(good))
+                n_bad += bad
+        if n_bad and self.invalid == "raise":
+            raise LightFieldFileError(
+                f"{self.path}: {n_bad} of {self.n_raw} rays have NaN/inf coordinates or colour "
+                f"(first at ray {first}); load(..., invalid='drop') or raycheck lightfield "
+                f"--drop-invalid discards them")
+        if n_bad == self.n_raw:
+            raise LightFieldFileError(f"{self.path}: every ray is NaN/inf")
+        return n_bad
+
+    def to_lightfield(self) -> LightField:
+        """Every valid ray in memory (for files that fit)."""
+        arrs = _join(list(self._pieces(self._all_ranges(), True)))
+        return LightField(_bundle(arrs), source=self.source, layout=self.layout,
+                          file_format=self.file_format, n_dropped=self.n_dropped)
+
+
+@contextmanager
+def _open_columns(p: Path, fmt: str) -> Iterator[tuple[str, list[Column], list[Column]]]:
+    """``(layout, coordinate columns, colour columns)`` of an open file (closed on exit)."""
+    try:
+        if fmt == "mat-v7.3":
+            import h5py
+
+            with h5py.File(p, "r") as f:
+                yield columns(hdf5_arrays(f, p), p)
+        elif fmt == "npz":
+            with zipfile.ZipFile(p) as zf:
+                arrays, members = npz_arrays(zf, p)
+                try:
+                    yield columns(arrays, p)
+                finally:
+                    for m in members:
+                        m.close()
+        else:
+            import zarr
+
+            yield columns(zarr_arrays(zarr.open_group(p, mode="r"), p), p)
+    except (LightFieldFileError, GeneratorExit):
+        raise
+    except Exception as exc:
+        raise LightFieldFileError(
+            f"{p}: truncated or corrupt {fmt} file ({type(exc).__name__}: {exc})") from exc
+
+
+def declared_size(path: str | os.PathLike[str]) -> tuple[int, bool]:
+    """``(rays, has_color)`` a file declares, from its array shapes (no ray data read)."""
+    p = Path(path)
+    with _open_columns(p, file_format(p)) as (_, cols, color):
+        return cols[0].n, bool(color)
+
+
+def _finite(arrs: list[NDArray]) -> NDArray[np.bool_]:
+    good = np.isfinite(arrs[0])
+    for a in arrs[1:]:
+        good &= np.isfinite(a)
+    return good
+
+
+def _join(pieces: list[list[NDArray]]) -> list[NDArray]:
+    if len(pieces) == 1:
+        return pieces[0]
+    return [np.concatenate(parts) for parts in zip(*pieces, strict=True)]
+
+
+def _bundle(arrs: list[NDArray]) -> RayBundle:
+    x, y, tx, ty = (np.ascontiguousarray(a) for a in arrs[:4])
+    color = np.stack(arrs[4:7]) if len(arrs) == 7 else None
+    return RayBundle._unchecked(x, y, tx, ty, color)
+
+
+def declared_bytes(n_rays: int, has_color: bool) -> int:
+    """Bytes :func:`~paraxial.lightfield.load` holds for ``n_rays`` float32 rays (it keeps up
+    to two copies of the ray arrays while decoding)."""
+    return 2 * 4 * (7 if has_color else 4) * int(n_rays)
+
+
+def open_lightfield(path: str | os.PathLike[str], *, invalid: Invalid = "raise",
+                    memory_budget: float = MEMORY_BUDGET,
+                    chunk_rays: int = DEFAULT_CHUNK_RAYS) -> tuple[Any, str]:
+    """Load a light-field file, or open it for streaming if loading would exceed the budget.
+
+    Parameters
+    ----------
+    path : path-like
+        MATLAB v5/v7/v7.3, ``.npz`` or a zarr group.
+    invalid : {"raise", "drop"}
+        As for :func:`~paraxial.lightfield.load`.
+    memory_budget : float
+        Bytes. A file whose rays would take more than this in memory
+        (:func:`declared_bytes`) is streamed.
+    chunk_rays : int
+        Rays per read when streaming.
+
+    Returns
+    -------
+    (LightField or ChunkedSource, str)
+        The light field, and one sentence saying how it was read and why.
+    """
+    if not memory_budget > 0:
+        raise ValueError(f"memory_budget must be > 0 bytes, got {memory_budget!r}")
+    fmt = file_format(path)
+    if fmt == "mat-v5":
+        return load(path, invalid=invalid), "read whole (MATLAB v5/v7 cannot be read in chunks)"
+    n_raw, has_color = declared_size(path)
+    need = declared_bytes(n_raw, has_color)
+    gb = f"{need / 1e9:.2f} GB in memory against a budget of {memory_budget / 1e9:.2f} GB"
+    if need > memory_budget:
+        src = ChunkedSource(path, invalid=invalid, chunk_rays=chunk_rays)
+        return src, (f"streamed in chunks of {src.chunk_rays:,} rays: its {n_raw:,} rays "
+                     f"would take {gb}")
+    if fmt == "zarr":
+        src = ChunkedSource(path, invalid=invalid, chunk_rays=chunk_rays)
+        return src.to_lightfield(), f"read whole ({gb})"
+    return load(path, invalid=invalid), f"read whole ({gb})"

@@ -1,0 +1,175 @@
+"""Light fields read in chunks: same rays, same refusals and the same images as in memory."""
+
+from __future__ import annotations
+
+import zipfile
+
+import numpy as np
+import pytest
+
+from paraxial.bundle import RayBundle
+from paraxial.lightfield import LightField, LightFieldFileError, load, refocus, save, search
+from paraxial.lightfield.refocus import CHUNK_RAYS
+from paraxial.lightfield.source import InMemorySource
+from paraxial.lightfield.stream import SPREAD_BLOCKS, ChunkedSource, open_lightfield
+from paraxial.lightfield.stream_write import write_hdf5, write_zarr
+from paraxial.lightfield.synth import synthesize
+
+#: More rays than one refocus chunk, so the streamed pass re-buffers across file chunks.
+N = CHUNK_RAYS + 40_000
+#: A small, odd read chunk: file chunks never line up with the refocus chunks.
+SMALL = 10_007
+
+
+def _rays(n: int = N, seed: int = 0, color: bool = True) -> RayBundle:
+    rng = np.random.default_rng(seed)
+    x, y = (rng.normal(0, 4e-3, n).astype(np.float32) for _ in range(2))
+    tx, ty = (rng.normal(0, 0.05, n).astype(np.float32) for _ in range(2))
+    col = rng.random((3, n), dtype=np.float32) if color else None
+    return RayBundle(x, y, tx, ty, color=col)
+
+
+def _pieces(b: RayBundle, k: int = 30_011):
+    for i in range(0, len(b), k):
+        yield b[i:i + k]
+
+
+def _write(fmt: str, path, b: RayBundle):
+    """Write ``b`` in the format ``fmt``; returns the path."""
+    color = b.color is not None
+    if fmt == "hdf5":
+        return write_hdf5(path / "lf.mat", _pieces(b), len(b), color=color, hdf5_chunk=4096)
+    if fmt == "zarr":
+        return write_zarr(path / "lf.zarr", _pieces(b), len(b), color=color, zarr_chunk=5000)
+    if fmt == "npz":
+        return save(path / "lf.npz", LightField(b))
+    p = path / "lfc.npz"                       # deflate-compressed members
+    np.savez_compressed(p, ray_x=b.x[None], ray_y=b.y[None], ray_theta_x=b.theta_x[None],
+                        ray_theta_y=b.theta_y[None], ray_color=b.color)
+    return p
+
+
+FORMATS = ("hdf5", "zarr", "npz", "npz-deflate")
+
+
+@pytest.mark.parametrize("fmt", FORMATS)
+def test_streamed_refocus_equals_in_memory_exactly(tmp_path, fmt):
+    b = _rays()
+    src = ChunkedSource(_write(fmt, tmp_path, b), chunk_rays=SMALL)
+    assert len(src) == N and src.has_color and src.n_dropped == 0
+    ds = [-0.02, 0.0, 0.013]
+    streamed = src.refocus_many(ds, 0.012, 48, center=(3e-4, -1e-4))
+    for d, img in zip(ds, streamed, strict=True):
+        want = refocus(LightField(b), d, 0.012, 48, center=(3e-4, -1e-4))
+        np.testing.assert_array_equal(img, want)          # bit for bit, colour sums too
+    grey = src.refocus(0.004, 0.012, 48, color=False)
+    np.testing.assert_array_equal(grey, refocus(LightField(b), 0.004, 0.012, 48, color=False))
+    assert grey.sum() > 0.5 * N                           # most rays land: not a blank pass
+
+
+@pytest.mark.parametrize("fmt", ["hdf5", "zarr", "npz"])
+def test_nan_rays_refused_or_dropped_as_load_does(tmp_path, fmt):
+    b = _rays()
+    bad = [5, SMALL - 1, SMALL, 3 * SMALL + 17, N - 1]    # chunk edges and the last ray
+    b.x[bad[0]] = np.nan
+    b.theta_y[bad[1]] = np.inf
+    b.y[bad[2]] = -np.inf
+    b.color[1, bad[3]] = np.nan                           # colour counts too
+    b.theta_x[bad[4]] = np.nan
+    p = _write(fmt, tmp_path, b)
+    with pytest.raises(LightFieldFileError) as err_stream:
+        ChunkedSource(p, chunk_rays=SMALL)
+    msg = str(err_stream.value)
+    assert f"{len(bad)} of {N} rays" in msg and f"first at ray {bad[0]}" in msg
+    if fmt != "zarr":                                     # load reads HDF5 and npz
+        with pytest.raises(LightFieldFileError) as err_load:
+            load(p)
+        assert msg == str(err_load.value)
+    src = ChunkedSource(p, invalid="drop", chunk_rays=SMALL)
+    assert src.n_dropped == len(bad) and len(src) == N - len(bad)
+    keep = np.ones(N, bool)
+    keep[bad] = False
+    want = LightField(b[keep])
+    got = src.to_lightfield()
+    for name in ("x", "y", "theta_x", "theta_y"):
+        np.testing.assert_array_equal(getattr(got.rays, name), getattr(want.rays, name))
+    np.testing.assert_array_equal(got.rays.color, want.rays.color)
+    np.testing.assert_array_equal(src.refocus(0.01, 0.012, 32), refocus(want, 0.01, 0.012, 32))
+    if fmt != "zarr":
+        assert load(p, invalid="drop").n_dropped == len(bad)
+
+
+def test_rays_layouts_and_orders_read_like_load(tmp_path):
+    b = _rays(50_000, color=False)
+    four = np.stack([b.x, b.theta_x, b.y, b.theta_y])
+    for name, arr in {"c": four, "t": four.T.copy(), "f": np.asfortranarray(four)}.items():
+        p = tmp_path / f"rays_{name}.npz"
+        np.savez(p, rays=arr)
+        got = ChunkedSource(p, chunk_rays=SMALL).to_lightfield()
+        want = load(p)
+        assert got.layout == want.layout == "rays" and got.rays.color is None
+        for attr in ("x", "y", "theta_x", "theta_y"):
+            np.testing.assert_array_equal(getattr(got.rays, attr), getattr(want.rays, attr))
+
+
+def test_corrupt_and_mismatched_files_are_refused(tmp_path):
+    p = tmp_path / "short.npz"
+    np.savez(p, ray_x=np.zeros(10), ray_y=np.zeros(10), ray_theta_x=np.zeros(10),
+             ray_theta_y=np.zeros(9))
+    with pytest.raises(LightFieldFileError, match="mismatched lengths"):
+        ChunkedSource(p)
+    q = tmp_path / "cut.npz"
+    save(q, LightField(_rays(20_000)))
+    q.write_bytes(q.read_bytes()[: q.stat().st_size // 2])
+    with pytest.raises(LightFieldFileError, match="corrupt"):
+        ChunkedSource(q)
+    with pytest.raises(FileNotFoundError):
+        ChunkedSource(tmp_path / "missing.mat")
+    with pytest.raises(ValueError, match="invalid"):
+        ChunkedSource(p, invalid="ignore")
+    assert zipfile.is_zipfile(p)
+
+
+def test_spread_subset_reaches_every_part_of_an_ordered_file(tmp_path):
+    """A file written one part after another: each quarter gets its share of the subset."""
+    n = 400_000
+    b = _rays(n, color=False)
+    part = np.repeat(np.arange(4, dtype=np.float32), n // 4)
+    b = RayBundle(part, b.y, b.theta_x, b.theta_y)        # x tells which quarter a ray is in
+    src = ChunkedSource(_write("hdf5", tmp_path, b), chunk_rays=SMALL)
+    sub = src.spread(20_000)
+    assert len(sub) == 20_000
+    share = np.bincount(sub.x.astype(int), minlength=4) / len(sub)
+    one_block = 1 / SPREAD_BLOCKS
+    assert np.all(np.abs(share - 0.25) <= one_block), share
+    # fresh arrays: the caller may shift them in place
+    sub.x[:] = -1
+    assert src.spread(20_000).x.min() >= 0
+
+
+def test_open_lightfield_streams_only_above_the_budget(tmp_path):
+    p = _write("npz", tmp_path, _rays(20_000))
+    lf, how = open_lightfield(p)
+    assert isinstance(lf, LightField) and "read whole" in how
+    src, how = open_lightfield(p, memory_budget=1e5)
+    assert isinstance(src, ChunkedSource) and "streamed" in how
+    with pytest.raises(ValueError, match="memory_budget"):
+        open_lightfield(p, memory_budget=0)
+
+
+def test_search_on_a_streamed_file_finds_the_pictures(tmp_path):
+    """Two pictures 8 mm apart, written in order (not shuffled): found at their depths."""
+    rng = np.random.default_rng(5)
+    pics = [rng.random((40, 40)) > 0.5 for _ in range(2)]
+    truth = [-0.020, -0.012]
+    lf = synthesize(pics, truth, n_rays=1_200_000, rng=2, widths=0.008,
+                    shuffle=False).lightfield
+    p = write_hdf5(tmp_path / "two.mat", _pieces(lf.rays, 100_000), len(lf), color=True)
+    src = ChunkedSource(p)
+    res = search(src, render=True)
+    found = [f.distance for f in res.found]
+    assert len(found) == 2
+    dof = res.plan.level("C").depth_of_field
+    assert max(abs(f - t) for f, t in zip(sorted(found), truth, strict=True)) < 0.25 * dof
+    mem = search(InMemorySource(lf), render=False)
+    assert len(mem.found) == 2
