@@ -1,0 +1,118 @@
+"""Spot diagrams by the exact trace: where the rays from one object point land on the sensor.
+
+:func:`spot` fills the entrance pupil of a :class:`~paraxial.lens.layout.CameraLayout` with
+rays from an object point ``distance`` in front of the front principal plane and
+``height`` off the axis (along +y), traces them exactly (:mod:`paraxial.lens.trace`) and
+returns their landing points on the sensor. Rays are spread uniformly over a disk on the
+entrance-pupil plane — uniform in pupil area, which is uniform in the power a Lambertian
+point sends into the pupil to within ``1 − cos⁴ θ`` (below 1e-3 for objects beyond 1 m
+at the built-in pupils) — grown until no passing ray lies in its outer part, and the lens
+clips them.
+
+:func:`rms_radius` and :func:`disk_equivalent_radius` turn a spot into one blur radius
+comparable to the circle of confusion: a uniform disk of radius R has an r.m.s. radius of
+``R/√2``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .._random import as_generator
+from .._validate import positive_int, positive_scalar
+from .layout import CameraLayout
+from .trace import geometry, make_rays, to_plane, trace
+
+#: The sampling disk must leave its outer 10 % free of passing rays.
+SPOT_MARGIN = 1.10
+
+
+@dataclass(frozen=True)
+class Spot:
+    """Landing points of the passing rays on the sensor (lens frame, metres).
+
+    Attributes
+    ----------
+    x, y : ndarray
+        Sensor coordinates of the rays that passed.
+    n_traced : int
+        Rays traced (passing or not).
+    transmitted : float
+        Fraction of the paraxial entrance-pupil area that passed.
+    """
+
+    x: NDArray[np.float64]
+    y: NDArray[np.float64]
+    n_traced: int
+    transmitted: float
+
+
+def _pupil_rays(layout: CameraLayout, distance: float, height: float, radius: float,
+                n: int, rng: np.random.Generator):
+    g = geometry(layout.prescription)
+    z_obj = layout.front_principal_z - distance
+    u = rng.uniform(size=(2, n))
+    r, phi = radius * np.sqrt(u[0]), 2.0 * np.pi * u[1]
+    px, py = r * np.cos(phi), r * np.sin(phi)
+    dx, dy, dz = px, py - height, layout.entrance_pupil_z - z_obj
+    norm = np.sqrt(dx * dx + dy * dy + dz * dz)
+    rays = make_rays(0.0, height, z_obj, dx / norm, dy / norm, dz / norm)
+    out = to_plane(trace(g, rays), layout.sensor_z)
+    return out, np.hypot(px, py)
+
+
+def spot(layout: CameraLayout, distance: float, *, height: float = 0.0, n_rays: int = 200_000,
+         rng: int | np.random.Generator | None = 0) -> Spot:
+    """The spot of an object point at ``distance`` (m, from H), ``height`` (m) off axis.
+
+    Parameters
+    ----------
+    layout : CameraLayout
+    distance : float
+        Object distance from the front principal plane (m), > 0.
+    height : float
+        Object height along +y (m).
+    n_rays : int
+        Rays traced over the final sampling disk.
+    rng : int, Generator or None
+        Seed or generator (same seed, same spot).
+
+    Raises
+    ------
+    ValueError
+        No ray passes.
+    """
+    d = positive_scalar("distance", distance)
+    h = float(height)
+    if not math.isfinite(h):
+        raise ValueError(f"height must be finite, got {height!r}")
+    n = positive_int("n_rays", n_rays)
+    gen = as_generator(rng)
+    radius = 1.25 * layout.entrance_pupil_radius
+    for _ in range(8):
+        out, r = _pupil_rays(layout, d, h, radius, max(n // 10, 2000), gen)
+        if not out.valid.any():
+            raise ValueError(f"no ray from the object point at {d:g} m, height {h:g} m passes "
+                             f"the lens")
+        if float(r[out.valid].max()) * SPOT_MARGIN <= radius:
+            break
+        radius *= 1.5
+    out, _ = _pupil_rays(layout, d, h, radius, n, gen)
+    area = (radius / layout.entrance_pupil_radius) ** 2
+    return Spot(x=out.x[out.valid], y=out.y[out.valid], n_traced=n,
+                transmitted=float(out.valid.mean()) * area)
+
+
+def rms_radius(s: Spot) -> float:
+    """R.m.s. distance of the spot's points from their centroid (m)."""
+    dx, dy = s.x - s.x.mean(), s.y - s.y.mean()
+    return float(np.sqrt(np.mean(dx * dx + dy * dy)))
+
+
+def disk_equivalent_radius(s: Spot) -> float:
+    """Radius of the uniform disk with the spot's r.m.s. radius: ``√2 · rms`` (m)."""
+    return math.sqrt(2.0) * rms_radius(s)
