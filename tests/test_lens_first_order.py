@@ -26,14 +26,14 @@ def test_thick_lens_hecht(n, r1, r2, t):
     fo = first_order(System([Aperture(2 * r), thick_lens(n, r1, r2, t)]))
     f = lensmaker(n, r1, r2, t)
     assert fo.efl == pytest.approx(f, rel=1e-12) and fo.efl_front == pytest.approx(f, rel=1e-12)
-    h1, h2 = -f * (n - 1) * t / (n * r2), -f * (n - 1) * t / (n * r1)   # Hecht Eq. 6.3, 6.4
+    h1, h2 = -f * (n - 1) * t / (n * r2), -f * (n - 1) * t / (n * r1)   # Hecht, thick lens
     assert fo.principal_planes == pytest.approx((h1, h2), rel=1e-10, abs=1e-15)
     assert fo.nodal_planes == pytest.approx((h1, h2), rel=1e-10, abs=1e-15)  # in air N = H
     assert fo.bfd == pytest.approx(f + h2, rel=1e-10)
     assert fo.ffd == pytest.approx(f - h1, rel=1e-10)
     # stop at the first vertex: the entrance pupil is the stop; the exit pupil is the first
     # vertex imaged by the second surface (object t in front of it, in glass):
-    # n/t + 1/s' = (1 − n)/r2, m = −n·s'/t  (Gaussian refraction formula, Hecht Eq. 5.8)
+    # n/t + 1/s' = (1 − n)/r2, m = −n·s'/t  (Gaussian refraction formula)
     s_img = 1.0 / ((1 - n) / r2 - n / t)
     assert fo.entrance_pupil.position == 0.0 and fo.entrance_pupil.semi_diameter == r
     assert fo.exit_pupil.position == pytest.approx(s_img, rel=1e-12)
@@ -67,7 +67,7 @@ def test_two_thin_lenses_gullstrand_and_pupils(f1, f2, d, d1):
 @pytest.mark.parametrize("n1, n2, radius", [(1.0, 1.5, 0.1), (1.0, 1.5, -0.05), (1.33, 1.0, 0.2)])
 def test_single_interface_different_media(n1, n2, radius):
     fo = first_order(System([interface(n1, n2, radius)]))
-    # Hecht Eq. 5.5 / 5.6: f_o = n1·R/(n2 − n1), f_i = n2·R/(n2 − n1)
+    # single surface: f_o = n1·R/(n2 − n1), f_i = n2·R/(n2 − n1)
     assert fo.efl == pytest.approx(n2 * radius / (n2 - n1), rel=1e-12)
     assert fo.efl_front == pytest.approx(n1 * radius / (n2 - n1), rel=1e-12)
     assert fo.principal_planes == pytest.approx((0.0, 0.0), abs=1e-15)

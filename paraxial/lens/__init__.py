@@ -21,6 +21,10 @@ API (stable; the exact trace and the Mitsuba real-lens sensor build on it)
     ``conjugates(lens, z1)`` -> ``ThickConjugates``; ``limiting_aperture``; ``object_for_image``.
 ``thick_coc_radius``, ``thick_dof_limits``, ``working_f_number``
     Blur and depth of field with the real pupils (:mod:`paraxial.lens.defocus`).
+``seidel(p, object_distance=inf, field_angle=0)`` -> ``SeidelSums``
+    Third-order sums S_I..S_V, axial/lateral colour, transverse forms
+    (:mod:`paraxial.lens.seidel`); ``predicted_blur(p, focus, d, field_angle)`` ->
+    ``AberrationBlur`` (paraxial CoC beside the third-order blur); ``spherical_defocus_blur``.
 ``load(path)``, ``save(p, path)``, ``parse_text``, ``parse_json``, ``to_text``, ``to_json``
     The plain-text and JSON formats (:mod:`paraxial.lens.io`).
 
@@ -51,12 +55,15 @@ from .first_order import (
 )
 from .io import load, parse_json, parse_text, save, to_json, to_text
 from .prescription import Prescription, Surface
+from .seidel import AberrationBlur, SeidelSums, predicted_blur, seidel, spherical_defocus_blur
 
 __all__ = [
     "BUILTIN_NAMES",
+    "AberrationBlur",
     "FirstOrder",
     "Prescription",
     "Pupil",
+    "SeidelSums",
     "Surface",
     "ThickConjugates",
     "best_form_singlet",
@@ -70,7 +77,10 @@ __all__ = [
     "object_for_image",
     "parse_json",
     "parse_text",
+    "predicted_blur",
     "save",
+    "seidel",
+    "spherical_defocus_blur",
     "thick_coc_radius",
     "thick_dof_limits",
     "to_json",

@@ -49,8 +49,8 @@ def best_form_singlet(n: float = N_BK7, abbe: float | None = V_BK7) -> Prescript
     """The singlet of least spherical aberration for an object at infinity.
 
     Coddington shape factor ``q = (r2 + r1)/(r2 − r1) = 2(n² − 1)/(n + 2)`` for an object at
-    infinity (thin-lens third-order theory: Hecht, *Optics*, 5th ed., §6.3.1; Welford,
-    *Aberrations of Optical Systems*, §7.3); for N-BK7 ``q = 0.740`` (radii ``r1 = 0.594 f``,
+    infinity (thin-lens third-order theory: Hecht, *Optics*, ch. 6; Welford, *Aberrations of
+    Optical Systems*, thin-lens aberrations); for N-BK7 ``q = 0.740`` (``r1 = 0.594 f``,
     ``r2 = −3.97 f`` before thickening). The stop is at the first surface; the centre
     thickness gives a 0.01 f edge at the f/1.4 clear aperture, and the lens is rescaled to
     its focal length.
@@ -60,19 +60,19 @@ def best_form_singlet(n: float = N_BK7, abbe: float | None = V_BK7) -> Prescript
     r1, r2 = 2.0 * (n - 1.0) / (q + 1.0), 2.0 * (n - 1.0) / (q - 1.0)
     return _singlet(r1, r2, n, abbe, f"best-form singlet (n = {n:g})",
                     "Coddington shape factor q = 2(n^2-1)/(n+2) for an object at infinity; "
-                    "Hecht, Optics, 5th ed., sec. 6.3.1")
+                    "Hecht, Optics, ch. 6; Welford, Aberrations of Optical Systems")
 
 
 def equiconvex_singlet(n: float = N_BK7, abbe: float | None = V_BK7) -> Prescription:
     """An equi-convex singlet: ``r1 = −r2 = 2(n − 1) f`` (lensmaker's equation, thin).
 
-    Hecht, *Optics*, 5th ed., Eq. 5.16 (shape factor 0). Stop at the first surface,
+    Hecht, *Optics*, ch. 5 (shape factor 0). Stop at the first surface,
     thickened and rescaled as :func:`best_form_singlet`.
     """
     n = positive_scalar("n", n)
     r = 2.0 * (n - 1.0)
     return _singlet(r, -r, n, abbe, f"equi-convex singlet (n = {n:g})",
-                    "lensmaker's equation, shape factor 0; Hecht, Optics, 5th ed., Eq. 5.16")
+                    "lensmaker's equation, shape factor 0; Hecht, Optics, ch. 5")
 
 
 def cemented_achromat() -> Prescription:

@@ -7,7 +7,7 @@ input plane (the first vertex of a prescription) to the output plane (its last v
 plane toward +z. Object distances ``z1 > 0`` lie in front of the input plane; image distances
 ``z2 > 0`` behind the output plane, as in :mod:`paraxial.imaging`.
 
-Closed forms used (derived from the matrix; Hecht, *Optics*, 5th ed., §6.2):
+Closed forms used (derived from the matrix; Hecht, *Optics*, ch. 5–6):
 
 * rear / front focal lengths ``f' = −1/C``, ``f = −det/C`` (``f/n_in = f'/n_out``);
 * back / front focal distances ``−A/C`` and ``−D/C``;
