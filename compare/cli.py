@@ -1,19 +1,19 @@
-"""The ``raycheck`` command line: one subcommand per part of the study.
+"""The ``raycheck`` command line: one subcommand per registered part, and ``report``.
 
-Each subcommand lives in :mod:`compare.commands` as a module exposing ``HELP`` (one line),
-``add_arguments(parser)`` and ``run(args) -> int`` (the exit status).
+The parts' subcommands come from :data:`compare.registry.PARTS` (help, default output folder,
+extra options); ``report`` lives in :mod:`compare.commands.report`.
 """
 
 from __future__ import annotations
 
 import argparse
 import contextlib
-import importlib
 import signal
 import sys
 from collections.abc import Iterator, Sequence
 
-COMMANDS = ("lens", "dof", "lightfield", "compare", "cost", "report")
+from compare.commands import _common, report
+from compare.registry import PARTS
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -26,11 +26,13 @@ def build_parser() -> argparse.ArgumentParser:
 
     parser.add_argument("--version", action="version", version=f"raycheck {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
-    for name in COMMANDS:
-        module = importlib.import_module(f"compare.commands.{name}")
-        p = sub.add_parser(name, help=module.HELP, description=module.HELP)
-        module.add_arguments(p)
-        p.set_defaults(_run=module.run)
+    for part in PARTS:
+        p = sub.add_parser(part.command_name, help=part.help, description=part.help)
+        _common.add_part_arguments(p, part)
+        p.set_defaults(_run=_common.part_runner(part))
+    p = sub.add_parser("report", help=report.HELP, description=report.HELP)
+    report.add_arguments(p)
+    p.set_defaults(_run=report.run)
     return parser
 
 
@@ -63,9 +65,10 @@ def _signals_raise() -> Iterator[None]:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``raycheck`` console script; returns the exit status.
 
-    0: every check passed; 1: a check failed; 2: bad input (the message names it);
-    128 + signal number (130 for Ctrl-C): stopped by a signal, with one line on stderr and
-    the result folder untouched unless the run had finished.
+    0: every check passed; 1: a check failed; 2: bad input (``ValueError``, a missing or
+    unreadable file; the message names it); 128 + signal number (130 for Ctrl-C): stopped by
+    a signal, with one line on stderr and the result folder untouched unless the run had
+    finished. Any other exception is a bug and propagates with its traceback.
     """
     import shlex
 
@@ -84,7 +87,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"raycheck {args.command}: stopped by {signal.Signals(signum).name}; "
               f"--out {args.out} is replaced only by a complete run", file=sys.stderr)
         return 128 + signum
-    except (ValueError, TypeError, FileNotFoundError, OSError) as exc:
+    except (ValueError, OSError) as exc:
         print(f"raycheck {args.command}: error: {exc}", file=sys.stderr)
         return 2
     finally:

@@ -181,17 +181,16 @@ def test_exception_leaves_old_output_untouched(tmp_path):
     assert sorted(p.name for p in old.iterdir()) == sorted([MARKER, "index.html"])
 
 
-def test_missing_part_is_not_available_and_fails(tmp_path):
+def test_a_part_that_cannot_be_imported_raises_and_leaves_the_old_report(tmp_path):
+    old = tmp_path / "rep"
+    old.mkdir()
+    (old / "index.html").write_text("old report")
     specs = [PartSpec("alpha", "Alpha", make_runner("alpha")),
              PartSpec("ghost", "Ghost part", "compare.parts.no_such_part_module")]
-    rep = build(tmp_path, specs)
-    assert not rep.passed
-    doc = json.loads((tmp_path / "rep" / "metrics.json").read_text())
-    assert doc["parts"]["ghost"]["available"] is False
-    assert any(c["part"] == "ghost" and c["name"] == "available" and not c["passed"]
-               for c in doc["checks"])
-    page = (tmp_path / "rep" / "index.html").read_text()
-    assert "NOT AVAILABLE" in page and "no_such_part_module" in page
+    with pytest.raises(ImportError, match="no_such_part_module") as info:
+        build(tmp_path, specs)
+    assert any("'ghost'" in note for note in info.value.__notes__)
+    assert (old / "index.html").read_text() == "old report"
 
 
 @pytest.mark.parametrize("bad", ["../outside.png", "/etc/passwd", "missing.png",

@@ -1,1 +1,1 @@
-"""One module per ``raycheck`` subcommand; each defines ``HELP``, ``add_arguments`` and ``run``."""
+"""Subcommand pieces: the options shared by every part, a part's extra options, and ``report``."""

@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import argparse
+import functools
 import importlib
 import sys
 from collections.abc import Callable
 from pathlib import Path
 
 from compare.parts import Runner, format_summary, run_to_directory
+from compare.registry import Part
 
 DEFAULT_SEED = 20261213
 
@@ -61,21 +63,25 @@ def run_part(runner: Runner, args: argparse.Namespace) -> int:
     return 0
 
 
-def part_command(runner_module: str, default_out: str
-                 ) -> tuple[Callable[[argparse.ArgumentParser], None],
-                            Callable[[argparse.Namespace], int]]:
-    """``(add_arguments, run)`` of a subcommand that runs one part and nothing else.
+def add_part_arguments(parser: argparse.ArgumentParser, part: Part) -> None:
+    """The part's own options (if it has any), then the common ones with its default ``--out``."""
+    if part.options:
+        importlib.import_module(part.options).add_arguments(parser)
+    add_common_arguments(parser, default_out=part.out)
 
-    ``runner_module`` names the module whose ``run`` is the part runner; it is imported
-    only when the command runs (so ``raycheck --help`` stays fast). Use as
-    ``add_arguments, run = part_command("compare.parts.cost", "out/cost")``.
+
+def part_runner(part: Part) -> Callable[[argparse.Namespace], int]:
+    """The ``run(args) -> exit status`` of the part's subcommand.
+
+    The runner's module is imported only when the command runs (so ``raycheck --help``
+    stays fast); the part's own options become keyword arguments of the runner.
     """
-    def add_arguments(parser: argparse.ArgumentParser) -> None:
-        """Arguments: the common ``--out/--seed/--quick/--full/--no-progress``."""
-        add_common_arguments(parser, default_out=default_out)
-
     def run(args: argparse.Namespace) -> int:
         """Run the part into ``args.out``; exit status 1 if a check failed."""
-        return run_part(importlib.import_module(runner_module).run, args)
+        runner = part.load()
+        if part.options:
+            options = importlib.import_module(part.options).runner_options(args)
+            runner = functools.partial(runner, **options)
+        return run_part(runner, args)
 
-    return add_arguments, run
+    return run

@@ -1,16 +1,10 @@
-"""``raycheck lightfield [FILE]``: Part 4 — refocus a light field and find its hidden pictures."""
+"""Options of ``raycheck lightfield [FILE]`` beyond the common ones (:mod:`compare.registry`)."""
 
 from __future__ import annotations
 
 import argparse
-import functools
 from pathlib import Path
-
-from ._common import add_common_arguments, run_part
-
-HELP = ("light fields: find every hidden picture in a light-field file (MAT v5/v7/v7.3, "
-        ".npz or zarr, streamed in chunks when larger than the memory budget; default: the "
-        "embedded synthetic one), show each sharp, the focus curve and the raw image")
+from typing import Any
 
 
 def _gigabytes(text: str) -> float:
@@ -25,7 +19,7 @@ def _gigabytes(text: str) -> float:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """Arguments: optional ``FILE``, ``--drop-invalid`` and the common options."""
+    """Arguments: optional ``FILE``, ``--drop-invalid`` and ``--memory-budget``."""
     parser.add_argument("file", nargs="?", type=Path, default=None, metavar="FILE",
                         help="light-field file (ray_x, ray_y, ray_theta_x, ray_theta_y "
                              "[, ray_color], or a 4×N 'rays' matrix); omit for the embedded "
@@ -37,13 +31,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="a file whose rays would take more than this in memory is "
                              "streamed in chunks (MAT v7.3, .npz, zarr) with bounded memory "
                              "(default: paraxial.lightfield.stream.MEMORY_BUDGET, 2 GiB)")
-    add_common_arguments(parser, default_out="out/lightfield")
 
 
-def run(args: argparse.Namespace) -> int:
-    """Run Part 4 into ``args.out``; exit status 1 if a check failed."""
-    from compare.parts.lightfield import run as runner
-
-    invalid = "drop" if args.drop_invalid else "raise"
-    budget = {} if args.memory_budget is None else {"memory_budget": args.memory_budget * 1e9}
-    return run_part(functools.partial(runner, path=args.file, invalid=invalid, **budget), args)
+def runner_options(args: argparse.Namespace) -> dict[str, Any]:
+    """Keyword arguments of :func:`compare.parts.lightfield.run` from the parsed options."""
+    options: dict[str, Any] = {"path": args.file,
+                               "invalid": "drop" if args.drop_invalid else "raise"}
+    if args.memory_budget is not None:
+        options["memory_budget"] = args.memory_budget * 1e9
+    return options

@@ -33,10 +33,11 @@ from numpy.typing import NDArray
 
 from compare import suite
 from compare.parts import Check, Figure, PartResult
+from compare.registry import part
 from paraxial.atomic import atomic_path, write_text
 
 KEY = "crosscheck"
-TITLE = "Mitsuba cross-check: SSIM and measured circle of confusion"
+TITLE = part(KEY).title
 
 
 # ------------------------------------------------------------------------- images

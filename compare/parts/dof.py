@@ -33,6 +33,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from compare.parts import Check, Figure, PartResult
+from compare.registry import part
 from paraxial.dof import (
     FULL_STOPS,
     THIRD_STOPS,
@@ -56,7 +57,7 @@ from paraxial.scenes import (
 )
 
 KEY = "dof"
-TITLE = "Part 3 — Depth of field"
+TITLE = part(KEY).title
 
 F = DOF_FOCAL_LENGTH
 S = DOF_FOCUS_DISTANCE

@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from compare.parts import Check, Figure, PartResult
+from compare.registry import part
 from paraxial.atomic import write_text
 from paraxial.imaging import image_distance, imaging_system, magnification, solve_conjugates
 from paraxial.plotting import save_figure
@@ -31,7 +32,7 @@ from paraxial.plotting.lens import ConjugateCurve, conjugate_figure, ray_diagram
 from paraxial.special_rays import SpecialRays, special_rays
 
 KEY = "lens"
-TITLE = "Parts 1–2 — Single-lens imaging with ray-transfer matrices"
+TITLE = part(KEY).title
 
 F = 0.100  # focal length (m)
 CASES = {"z1_250mm": 0.250, "z1_45mm": 0.045}  # object distances of the two ray diagrams (m)

@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 
 from compare.parts import Check, Figure, PartResult, _jsonable
+from compare.registry import part
 from paraxial.atomic import write_text
 from paraxial.lightfield import (
     default_lightfield,
@@ -50,7 +51,7 @@ from paraxial.plotting.lightfield import (
 )
 
 KEY = "lightfield"
-TITLE = "Part 4 — Light fields: refocusing and the hidden-image finder"
+TITLE = part(KEY).title
 #: Depth errors must stay below this fraction of the finder's finest depth of field.
 DEPTH_TOLERANCE = 0.25
 SPEED_TARGET = 15.0

@@ -7,14 +7,12 @@ number the page shows, and more) beside the figures. The staging directory repla
 only when everything succeeded (:func:`paraxial.atomic.staged_directory`): an exception in
 any runner leaves ``out`` as it was.
 
-A part whose module cannot be imported shows up as "not available" with a failed
-``available`` check, so the report is useful while parts are being written but never passes
-without all of them.
+The parts and their order come from :data:`compare.registry.PARTS`; a part whose module
+cannot be imported is an installation error and raises.
 """
 
 from __future__ import annotations
 
-import importlib
 import json
 import time
 from collections.abc import Callable, Sequence
@@ -23,65 +21,25 @@ from pathlib import Path, PurePosixPath
 from typing import Any
 
 from compare.environment import collect_environment, mitsuba_variant
-from compare.parts import Check, PartResult, Runner, _jsonable, format_check
+from compare.parts import Check, PartResult, _jsonable, format_check
+from compare.registry import PARTS, Part
 from paraxial.atomic import staged_directory, write_text
 
 from .html import render_html
 
+#: A report section is a registered part (:class:`compare.registry.Part`).
+PartSpec = Part
 
-@dataclass(frozen=True)
-class PartSpec:
-    """One section of the report: a part runner and where its outputs go.
-
-    Attributes
-    ----------
-    key : str
-        Subdirectory name and identifier (``"lens"``, ``"dof"``, …).
-    title : str
-        Heading used when the part is not available (a runner's own title wins otherwise).
-    runner : str or callable
-        A module path whose ``run`` function is the runner (imported lazily), or the runner.
-    """
-
-    key: str
-    title: str
-    runner: str | Runner
-
-    def __post_init__(self) -> None:
-        p = PurePosixPath(self.key)
-        if not self.key or p.is_absolute() or len(p.parts) != 1 or self.key in {".", ".."}:
-            raise ValueError(f"key must be a plain directory name, got {self.key!r}")
-
-    def load(self) -> Runner:
-        """The runner callable (raises ImportError/AttributeError if it is missing)."""
-        if callable(self.runner):
-            return self.runner
-        module = importlib.import_module(self.runner)
-        return module.run
-
-
-#: The report's parts in the order they appear.
-DEFAULT_PARTS: tuple[PartSpec, ...] = (
-    PartSpec("lens", "Parts 1–2: single-lens imaging with ray-transfer matrices",
-             "compare.parts.lens"),
-    PartSpec("dof", "Part 3: ray-based image formation and depth of field",
-             "compare.parts.dof"),
-    PartSpec("lightfield", "Part 4: light-field refocusing and the hidden-image finder",
-             "compare.parts.lightfield"),
-    PartSpec("crosscheck", "Mitsuba cross-check: SSIM and measured circle of confusion",
-             "compare.parts.crosscheck"),
-    PartSpec("cost", "Accuracy versus time", "compare.parts.cost"),
-)
+#: The report's parts in the order they appear: the registry's.
+DEFAULT_PARTS: tuple[Part, ...] = PARTS
 
 
 @dataclass
 class PartEntry:
-    """A part as the report saw it: its result, whether it ran, and its wall-clock time."""
+    """A part as the report saw it: its result and its wall-clock time."""
 
-    spec: PartSpec
+    spec: Part
     result: PartResult
-    available: bool
-    reason: str = ""
     wall_seconds: float = 0.0
     missing_figures: list[str] = field(default_factory=list)
     tables: dict[str, list[dict[str, Any]]] = field(default_factory=dict)
@@ -97,7 +55,7 @@ class Report:
         The report directory (``index.html``, ``metrics.json``, one subdirectory per part).
     parts : list of PartEntry
     checks : list of (part key, Check)
-        Every check of every part, plus the report's own (figures present, parts available).
+        Every check of every part, plus the report's own (figures present).
     environment : dict
     seconds : float
         Wall-clock time of the whole run (s).
@@ -111,21 +69,13 @@ class Report:
 
     @property
     def passed(self) -> bool:
-        """True when every check passed and every part ran."""
+        """True when every check passed."""
         return all(c.passed for _, c in self.checks)
 
     @property
     def n_failed(self) -> int:
         """Number of failed checks."""
         return sum(not c.passed for _, c in self.checks)
-
-
-def _unavailable(spec: PartSpec, reason: str) -> PartResult:
-    check = Check(name="available", description=f"the {spec.key} part is installed and ran",
-                  value=0.0, tolerance="must run (the final report needs every part)",
-                  passed=False)
-    return PartResult(key=spec.key, title=spec.title, checks=[check],
-                      answers=[("Why is this part missing?", reason)])
 
 
 def _safe_relpath(path: str) -> str | None:
@@ -138,23 +88,18 @@ def _safe_relpath(path: str) -> str | None:
     return str(p)
 
 
-def run_part(spec: PartSpec, stage: Path, *, quick: bool, seed: int,
+def run_part(spec: Part, stage: Path, *, quick: bool, seed: int,
              progress: bool) -> PartEntry:
     """Run one part into ``stage / spec.key`` and check the figures it lists exist.
 
-    An import failure of the part's module gives a "not available" entry; an exception
-    raised by the runner itself propagates (with a note naming the part).
+    An exception raised by the runner (or by importing it) propagates with a note naming
+    the part.
     """
     part_dir = stage / spec.key
     part_dir.mkdir(parents=True, exist_ok=False)
-    try:
-        runner = spec.load()
-    except (ImportError, AttributeError) as exc:
-        reason = f"{type(exc).__name__}: {exc}"
-        return PartEntry(spec, _unavailable(spec, reason), available=False, reason=reason)
     t0 = time.perf_counter()
     try:
-        result = runner(part_dir, quick=quick, seed=seed, progress=progress)
+        result = spec.load()(part_dir, quick=quick, seed=seed, progress=progress)
     except BaseException as exc:
         exc.add_note(f"raised by the report part {spec.key!r}")
         raise
@@ -168,7 +113,7 @@ def run_part(spec: PartSpec, stage: Path, *, quick: bool, seed: int,
         rel = _safe_relpath(fig.path)
         if rel is None or not (part_dir / rel).is_file():
             missing.append(str(fig.path))
-    return PartEntry(spec, result, available=True, wall_seconds=wall, missing_figures=missing,
+    return PartEntry(spec, result, wall_seconds=wall, missing_figures=missing,
                      tables=_table_files(part_dir))
 
 
@@ -212,8 +157,7 @@ def metrics_document(report: Report, *, quick: bool, seed: int) -> dict[str, Any
         "seed": seed,
         "seconds": report.seconds,
         "checks": [{"part": key, **_check_dict(c)} for key, c in report.checks],
-        "parts": {e.spec.key: {**e.result.to_dict(), "available": e.available,
-                               "reason": e.reason, "wall_seconds": e.wall_seconds,
+        "parts": {e.spec.key: {**e.result.to_dict(), "wall_seconds": e.wall_seconds,
                                "missing_figures": e.missing_figures, "tables": e.tables}
                   for e in report.parts},
         "environment": report.environment,
@@ -241,7 +185,7 @@ def _variant_from_parts(entries: Sequence[PartEntry]) -> dict[str, Any] | None:
 
 
 def build_report(out: str | Path, *, quick: bool = True, seed: int, progress: bool = True,
-                 parts: Sequence[PartSpec] | None = None,
+                 parts: Sequence[Part] | None = None,
                  environment: Callable[..., dict[str, Any]] | None = None) -> Report:
     """Run every part and write ``out/index.html`` and ``out/metrics.json`` atomically.
 
@@ -256,7 +200,7 @@ def build_report(out: str | Path, *, quick: bool = True, seed: int, progress: bo
         aside).
     progress : bool
         Show a tqdm bar over the parts and let each part show its own.
-    parts : sequence of PartSpec or None
+    parts : sequence of Part or None
         The sections to run (``None``: :data:`DEFAULT_PARTS`, looked up at call time).
     environment : callable or None
         Collects the environment record (``None``: :func:`collect_environment`; tests pass
@@ -306,8 +250,7 @@ def format_report_summary(report: Report) -> str:
     lines = []
     for e in report.parts:
         n_fail = sum(not c.passed for c in e.result.checks)
-        state = "not available" if not e.available else (
-            "PASS" if n_fail == 0 else f"FAIL ({n_fail} of {len(e.result.checks)})")
+        state = "PASS" if n_fail == 0 else f"FAIL ({n_fail} of {len(e.result.checks)})"
         lines.append(f"  {e.spec.key:<11} {e.wall_seconds:7.1f} s  {state}")
     lines.extend(format_check(c, f"{key}.{c.name}") for key, c in report.checks
                  if not c.passed)

@@ -195,8 +195,7 @@ def build_context(report: Report, doc: Mapping[str, Any]) -> dict[str, Any]:
                     "path": f["path"], "missing": f["path"] in missing}
                    for f in d["figures"]]
         sections.append({
-            "key": e.spec.key, "title": d["title"], "available": e.available,
-            "reason": e.reason, "seconds": fmt(d["seconds"]),
+            "key": e.spec.key, "title": d["title"], "seconds": fmt(d["seconds"]),
             "wall_seconds": fmt(e.wall_seconds), "passed": d["passed"],
             "checks": [{**c, "value_text": fmt(c["value"])} for c in d["checks"]],
             "n_passed": sum(bool(c["passed"]) for c in d["checks"]),

@@ -21,8 +21,9 @@ from compare.cost import (
 )
 from compare.parts import Check, Figure, PartResult
 from compare.parts.cost.answers import answers
+from compare.registry import part
 
-TITLE = "Accuracy versus time"
+TITLE = part("cost").title
 #: The band a Monte-Carlo convergence slope must fall in (−½ expected; wide because each
 #: slope comes from a handful of noisy points, and stratified sampling may beat −½).
 SLOPE_BAND = (-0.75, -0.35)

@@ -1,0 +1,112 @@
+"""The one list of the study's parts, read by the command line and the report.
+
+Each :class:`Part` says where a part's runner lives, what it is called, the one-line help of
+its ``raycheck`` subcommand and where that subcommand writes by default. The CLI builds one
+subcommand per entry (plus ``report``); :func:`compare.report.build_report` runs the entries
+in order, one report section each. To add a part, add its runner module (see
+``CONTRIBUTING.md``) and one entry to :data:`PARTS`.
+
+This module imports nothing heavy, so ``raycheck --help`` stays fast.
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import PurePosixPath
+from typing import Any
+
+#: The signature of a part runner: ``run(out_dir, *, quick, seed, progress, **options)``.
+Runner = Callable[..., Any]
+
+
+@dataclass(frozen=True)
+class Part:
+    """One part of the study.
+
+    Attributes
+    ----------
+    key : str
+        Identifier, the ``key`` of its result and its subdirectory in the report
+        (``"lens"``, ``"dof"``, …); a plain directory name.
+    title : str
+        Heading of its result and its report section.
+    runner : str or callable
+        A module path whose ``run`` function is the runner (imported only when it runs), or
+        the runner itself (tests).
+    command : str
+        Its ``raycheck`` subcommand (``""``: the key).
+    help : str
+        One line of help for that subcommand.
+    default_out : str
+        The subcommand's default ``--out`` directory (``""``: ``out/<command>``).
+    options : str
+        A module with ``add_arguments(parser)`` and ``runner_options(args) -> dict`` for
+        subcommand arguments beyond the common ones, passed to the runner as keywords
+        (``""``: none).
+    """
+
+    key: str
+    title: str
+    runner: str | Runner
+    command: str = ""
+    help: str = ""
+    default_out: str = ""
+    options: str = ""
+
+    def __post_init__(self) -> None:
+        p = PurePosixPath(self.key)
+        if not self.key or p.is_absolute() or len(p.parts) != 1 or self.key in {".", ".."}:
+            raise ValueError(f"key must be a plain directory name, got {self.key!r}")
+
+    @property
+    def command_name(self) -> str:
+        """The subcommand's name."""
+        return self.command or self.key
+
+    @property
+    def out(self) -> str:
+        """The subcommand's default output directory."""
+        return self.default_out or f"out/{self.command_name}"
+
+    def load(self) -> Runner:
+        """The runner callable (imports its module when given by name)."""
+        if callable(self.runner):
+            return self.runner
+        return importlib.import_module(self.runner).run
+
+
+#: The study's parts, in the order the report shows them.
+PARTS: tuple[Part, ...] = (
+    Part("lens", "Parts 1–2 — Single-lens imaging with ray-transfer matrices",
+         "compare.parts.lens",
+         help=("single-lens imaging: ray diagrams (f = 100 mm, z1 = 250 / 45 mm) and z2, m "
+               "against z1 from the matrix solve vs Eq. 13 / Eq. 15")),
+    Part("dof", "Part 3 — Depth of field", "compare.parts.dof",
+         help=("depth of field: blur radius against f-number (closed form, traced, measured), "
+               "the turkey and snow globe at a small and a large depth of field (and at "
+               "f/22), reference vs uniform blur law")),
+    Part("lightfield", "Part 4 — Light fields: refocusing and the hidden-image finder",
+         "compare.parts.lightfield", options="compare.commands.lightfield",
+         help=("light fields: find every hidden picture in a light-field file (MAT "
+               "v5/v7/v7.3, .npz or zarr, streamed in chunks when larger than the memory "
+               "budget; default: the embedded synthetic one), show each sharp, the focus "
+               "curve and the raw image")),
+    Part("crosscheck", "Mitsuba cross-check: SSIM and measured circle of confusion",
+         "compare.parts.crosscheck", command="compare",
+         help=("cross-check against Mitsuba 3's thin lens: knife-edge blur radius vs the CoC "
+               "formula over f/1.4 – f/22, SSIM and radiometric gain on the DOF scene; EXRs, "
+               "previews, validation table and figures")),
+    Part("cost", "Accuracy versus time", "compare.parts.cost",
+         help=("accuracy versus time: error against seconds for both engines and the "
+               "light-field finder")),
+)
+
+
+def part(key: str) -> Part:
+    """The registered part with this ``key``; ``KeyError`` naming the known keys otherwise."""
+    for p in PARTS:
+        if p.key == key:
+            return p
+    raise KeyError(f"no part {key!r}; known: {[p.key for p in PARTS]}")
