@@ -39,15 +39,18 @@ from numpy.typing import NDArray
 from tqdm.auto import tqdm
 
 from paraxial._validate import positive_int, positive_scalar
+from paraxial.dof import FULL_STOPS
 from paraxial.scene import Scene
+from paraxial.seeds import child_seeds
 
 from .blur import EdgeFit, fit_edge_radius
 from .metrics import SsimResult, mean_ratio, ssim
+from .tolerances import BLUR_PX, BLUR_REL
 
-#: Relative tolerance on a measured blur radius.
-TOL_REL = 0.01
-#: Absolute tolerance floor on a measured blur radius (pixels).
-TOL_PX = 0.05
+#: Relative tolerance on a measured blur radius (:data:`compare.tolerances.BLUR_REL`).
+TOL_REL = BLUR_REL
+#: Absolute tolerance floor on a measured blur radius, pixels (:data:`~compare.tolerances.BLUR_PX`).
+TOL_PX = BLUR_PX
 #: Smallest predicted blur radius (pixels) that a knife-edge fit is judged on.
 RESOLVABLE_MIN_PX = 0.5
 #: SSIM target of the paraxial (uniform law) vs Mitsuba comparison.
@@ -56,8 +59,6 @@ SSIM_TARGET = 0.97
 BRIGHTNESS_TOL = 0.02
 #: Radiometric gain target (relative).
 GAIN_TOL = 0.01
-
-FULL_STOPS = (1.4, 2.0, 2.8, 4.0, 5.6, 8.0, 11.0, 16.0, 22.0)
 
 
 @dataclass(frozen=True)
@@ -101,8 +102,8 @@ def settings(quick: bool) -> SuiteSettings:
 
 
 def _seeds(seed: int, n: int) -> list[int]:
-    """``n`` independent 32-bit seeds derived from ``seed``."""
-    return [int(s) for s in np.random.SeedSequence(int(seed)).generate_state(n, np.uint32)]
+    """``n`` independent 32-bit seeds derived from ``seed`` (:func:`paraxial.seeds.child_seeds`)."""
+    return child_seeds(int(seed), n)
 
 
 # --------------------------------------------------------------------------- CoC table

@@ -212,18 +212,16 @@ def picture_dict(picture: Picture, *, masked: bool = True) -> dict[str, Any]:
 
 
 def opaque_crop(picture: Picture) -> Picture | None:
-    """The picture cut down to its box of texels with alpha > 0 (``None`` if it has none).
+    """The picture cut down to its :meth:`~paraxial.scene.Picture.opaque_box` (``None`` if empty).
 
-    The same box :func:`paraxial.plan.opaque_bounds` gives, so an unmasked build covers
+    The box :func:`paraxial.plan.opaque_bounds` measures, so an unmasked build covers
     exactly the region the plan's overlap test looked at.
     """
     rgba = picture.rgba
-    alpha = rgba[..., 3]
-    rows = np.flatnonzero(alpha.max(axis=1) > 0)
-    cols = np.flatnonzero(alpha.max(axis=0) > 0)
-    if rows.size == 0:
+    box = picture.opaque_box()
+    if box is None:
         return None
-    r0, r1, c0, c1 = int(rows[0]), int(rows[-1]) + 1, int(cols[0]), int(cols[-1]) + 1
+    r0, r1, c0, c1 = box
     if (r0, r1, c0, c1) == (0, rgba.shape[0], 0, rgba.shape[1]):
         return picture
     p = picture.texel_pitch

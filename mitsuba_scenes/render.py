@@ -28,6 +28,7 @@ from tqdm.auto import tqdm
 
 from paraxial._validate import positive_int, positive_scalar
 from paraxial.scene import Scene
+from paraxial.seeds import child_seeds
 
 from .build import Camera, build, choose_camera, choose_occlusion, fov_degrees, honoured_effects
 from .variants import VariantChoice, select_variant
@@ -240,7 +241,7 @@ class MitsubaRenderer:
         scene = self.set(f_number=f_number, focus_distance=focus_distance)
         n_pass = -(-spp // pass_spp)
         counts = [pass_spp] * (n_pass - 1) + [spp - pass_spp * (n_pass - 1)]
-        seeds = np.random.SeedSequence(int(seed)).generate_state(n_pass, dtype=np.uint32)
+        seeds = child_seeds(int(seed), n_pass)
         acc = np.zeros((scene.sensor.n_pixels, scene.sensor.n_pixels, 3), dtype=np.float64)
         t0 = time.perf_counter()
         bar = tqdm(total=spp, desc=f"mitsuba {scene.name} f/{scene.lens.f_number:g}",

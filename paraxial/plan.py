@@ -57,6 +57,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import weakref
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -185,26 +186,33 @@ class Overlap:
     area_px2: float
 
 
+#: Texel tables of the pictures seen so far, dropped with their picture (pictures are frozen
+#: and compare by identity, so a picture is its own key and its table never goes stale).
+_TABLES: weakref.WeakKeyDictionary[Picture, TexelTable] = weakref.WeakKeyDictionary()
+
+
 def emitting_table(picture: Picture) -> TexelTable:
-    """The picture's :class:`~paraxial.rays.TexelTable` (cached on the picture object)."""
-    cached = picture.__dict__.get("_texel_table")
-    if cached is None:
-        cached = texel_table(picture.rgba, picture.width, picture.offset)
-        object.__setattr__(picture, "_texel_table", cached)
-    return cached
+    """The picture's :class:`~paraxial.rays.TexelTable`, computed once per picture."""
+    table = _TABLES.get(picture)
+    if table is None:
+        table = texel_table(picture.rgba, picture.width, picture.offset)
+        _TABLES[picture] = table
+    return table
 
 
 def opaque_bounds(picture: Picture) -> tuple[float, float, float, float] | None:
-    """Box (m, own plane) of the picture's texels with alpha > 0; ``None`` if none."""
-    alpha = picture.rgba[..., 3]
-    rows = np.flatnonzero(alpha.max(axis=1) > 0)
-    cols = np.flatnonzero(alpha.max(axis=0) > 0)
-    if rows.size == 0:
+    """``(x_min, x_max, y_min, y_max)`` (m, own plane) of :meth:`Picture.opaque_box`.
+
+    ``None`` if no texel has alpha > 0.
+    """
+    box = picture.opaque_box()
+    if box is None:
         return None
+    r0, r1, c0, c1 = box
     p = picture.texel_pitch
     x0 = picture.offset[0] - picture.width / 2
     y0 = picture.offset[1] + picture.height / 2
-    return (x0 + cols[0] * p, x0 + (cols[-1] + 1) * p, y0 - (rows[-1] + 1) * p, y0 - rows[0] * p)
+    return (x0 + c0 * p, x0 + c1 * p, y0 - r1 * p, y0 - r0 * p)
 
 
 def _reach(bounds: tuple[float, float, float, float]) -> float:

@@ -125,6 +125,21 @@ class Picture:
         return (x0 - self.width / 2, x0 + self.width / 2, y0 - self.height / 2,
                 y0 + self.height / 2)
 
+    def opaque_box(self) -> tuple[int, int, int, int] | None:
+        """The picture's opaque box: the smallest block of texels holding every alpha > 0.
+
+        Returns ``(row0, row1, col0, col1)``, half-open texel indices, or ``None`` when no
+        texel has alpha > 0. This is the one definition of the box: the planner's overlap
+        test (:func:`paraxial.plan.opaque_bounds`) and Mitsuba's unmasked build
+        (:func:`mitsuba_scenes.build.opaque_crop`) both use it.
+        """
+        alpha = self.rgba[..., 3]
+        rows = np.flatnonzero(alpha.max(axis=1) > 0)
+        cols = np.flatnonzero(alpha.max(axis=0) > 0)
+        if rows.size == 0:
+            return None
+        return int(rows[0]), int(rows[-1]) + 1, int(cols[0]), int(cols[-1]) + 1
+
 
 @dataclass(frozen=True)
 class Scene:

@@ -11,6 +11,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from compare.tolerances import BLUR_REL
+
 #: SSIM targets of the head-to-head comparison.
 SSIM_TARGETS: tuple[float, ...] = (0.95, 0.98, 0.99)
 #: Relative RMSE tolerance marked on the image-error plot.
@@ -20,7 +22,7 @@ REF_CHUNK_RAYS = 4_000_000
 #: Repeated timing of a setting stops once its renders add up to this many seconds.
 TIME_BUDGET_S = 1.0
 #: Relative blur-radius tolerance (the cross-check's 1 % target).
-BLUR_TOLERANCE = 0.01
+BLUR_TOLERANCE = BLUR_REL
 
 
 # --------------------------------------------------------------------------- records

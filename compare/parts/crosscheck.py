@@ -35,6 +35,7 @@ from compare import suite
 from compare.parts import Check, Figure, PartResult
 from compare.registry import part
 from paraxial.atomic import atomic_path, write_text
+from paraxial.seeds import child_seeds
 
 KEY = "crosscheck"
 TITLE = part(KEY).title
@@ -336,7 +337,7 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool) -> PartResult:
     out = Path(out_dir)
     cfg = suite.settings(quick)
     choice = select_variant()
-    seeds = [int(s) for s in np.random.SeedSequence(int(seed)).generate_state(3, np.uint32)]
+    seeds = child_seeds(int(seed), 3)
 
     table = suite.coc_validation(cfg.f_numbers, cfg.distances, n_pixels=cfg.edge_pixels,
                                  spp=cfg.edge_spp, n_rays=cfg.edge_rays, seed=seeds[0],

@@ -98,7 +98,7 @@ class Settings:
                        measure_stops=(1.4, 4.0, 11.0, 22.0))
         return cls(scene_rays=16_000_000, scene_pixels=256, texture_pixels=512,
                    psf_rays=4_000_000, psf_pixels=128, edge_rays=4_000_000, edge_pixels=96,
-                   measure_stops=(1.4, 2.0, 2.8, 4.0, 5.6, 8.0, 11.0, 16.0, 22.0))
+                   measure_stops=FULL_STOPS)
 
 
 # ------------------------------------------------------------------------------------------
