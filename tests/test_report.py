@@ -185,6 +185,7 @@ def test_a_part_that_cannot_be_imported_raises_and_leaves_the_old_report(tmp_pat
     old = tmp_path / "rep"
     old.mkdir()
     (old / "index.html").write_text("old report")
+    (old / MARKER).write_text("")
     specs = [PartSpec("alpha", "Alpha", make_runner("alpha")),
              PartSpec("ghost", "Ghost part", "compare.parts.no_such_part_module")]
     with pytest.raises(ImportError, match="no_such_part_module") as info:
