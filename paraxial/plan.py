@@ -42,6 +42,12 @@ Effects and their default thresholds
     sensor corner) and the relative error ``1 − sin θ/θ`` of ``sin θ ≈ θ`` it implies
     (the reason also gives ``tan θ/θ − 1`` and the ``cos⁴θ`` fall-off neither engine
     models); needed above ``paraxial_error_threshold = 1e-3``. Not modelled: a warning.
+``aberration``
+    With ``lens=`` a :class:`~paraxial.lens.Prescription` in place of the ideal thin lens:
+    the largest third-order blur beyond the paraxial CoC over the objects, in pixels
+    (:func:`paraxial.lens.aberration_effect.aberration_effect`); needed when it exceeds
+    ``blur_threshold_px`` *and* ``aberration_threshold = 0.05`` of the CoC. Without a lens
+    its magnitude is 0. Not modelled by the paraxial engine: a warning when needed.
 
 Examples
 --------
@@ -69,7 +75,7 @@ from .rays import LAWS, TexelTable, check_law, texel_table
 from .scene import Picture, Scene
 
 EFFECT_NAMES: tuple[str, ...] = ("defocus", "occlusion", "vignetting", "diffraction", "color",
-                                 "paraxial_error")
+                                 "paraxial_error", "aberration")
 
 
 @dataclass(frozen=True)
@@ -314,7 +320,8 @@ def _reference_transmission(offset: float, d: float, a: float, max_angle: float,
 def plan(scene: Scene, *, blur_threshold_px: float = 0.5, diffraction_threshold_px: float = 0.5,
          paraxial_error_threshold: float = 1e-3, wavelength: float = 550e-9,
          color_threshold: float = 1e-3, vignetting_threshold: float = 1e-3,
-         law: str = "aperture", max_angle: float | None = None) -> EffectPlan:
+         law: str = "aperture", max_angle: float | None = None, lens: Any = None,
+         aberration_threshold: float = 0.05) -> EffectPlan:
     """The effects ``scene`` calls for, with magnitudes (see the module notes for each).
 
     Parameters
@@ -337,6 +344,11 @@ def plan(scene: Scene, *, blur_threshold_px: float = 0.5, diffraction_threshold_
         The angle law the engine will use.
     max_angle : float, optional
         Cone half-angle (rad) of a cone law; default: the renderer's covering cone.
+    lens : paraxial.lens.Prescription, optional
+        A real lens to judge the ``aberration`` effect for (scaled to the scene's focal
+        length and f-number); default the ideal thin lens.
+    aberration_threshold : float
+        Aberration is needed only when its excess blur exceeds this fraction of the CoC.
 
     Returns
     -------
@@ -345,6 +357,7 @@ def plan(scene: Scene, *, blur_threshold_px: float = 0.5, diffraction_threshold_
     if not isinstance(scene, Scene):
         raise TypeError(f"scene must be a Scene, got {type(scene).__name__}")
     law = check_law(law)
+    real_lens = lens  # ``lens`` names the scene's thin lens below
     blur_t = positive_scalar("blur_threshold_px", blur_threshold_px)
     diff_t = positive_scalar("diffraction_threshold_px", diffraction_threshold_px)
     par_t = positive_scalar("paraxial_error_threshold", paraxial_error_threshold)
@@ -453,9 +466,17 @@ def plan(scene: Scene, *, blur_threshold_px: float = 0.5, diffraction_threshold_
         f"1 − sin θ/θ = {sin_err:.3g}, tan θ/θ − 1 = {tan_err:.3g}; cos⁴ fall-off at the "
         f"sensor corner {cos4:.3g} (unmodelled by both engines) vs threshold {par_t:g}",
         False, par_t)
+    from .lens.aberration_effect import aberration_effect
+
+    ab_t = finite_scalar("aberration_threshold", aberration_threshold)
+    if ab_t < 0:
+        raise ValueError(f"aberration_threshold must be >= 0, got {ab_t!r}")
+    eff["aberration"] = aberration_effect(scene, real_lens, threshold_px=blur_t,
+                                          relative_threshold=ab_t)
     settings = {"blur_threshold_px": blur_t, "diffraction_threshold_px": diff_t,
                 "paraxial_error_threshold": par_t, "wavelength": lam,
-                "color_threshold": col_t, "vignetting_threshold": vig_t}
+                "color_threshold": col_t, "vignetting_threshold": vig_t,
+                "aberration_threshold": ab_t}
     if max_angle is not None:
         settings["max_angle"] = float(max_angle)
     return EffectPlan(effects=eff, law=law, settings=settings)

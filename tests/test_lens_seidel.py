@@ -194,3 +194,14 @@ def test_errors():
         seidel(thin_lens_prescription(0.0), -1.0)
     with pytest.raises(ValueError, match="field_angle"):
         seidel(thin_lens_prescription(0.0), field_angle=math.nan)
+
+
+def test_predicted_blur_on_and_off_axis():
+    p = lens.builtin("best_form_singlet", 0.2, f_number=4.0)
+    on = predicted_blur(p, 2.0, 4.0)
+    assert on.predicted == on.defocus_and_spherical and on.coma == 0 and on.astigmatism == 0
+    off = predicted_blur(p, 2.0, 4.0, field_angle=0.05)
+    assert off.coma > 0 and off.astigmatism > 0
+    # the astigmatic foci shift the rim ray by at most the larger half-line
+    assert on.predicted - off.astigmatism <= off.predicted - off.coma
+    assert off.predicted - off.coma <= on.predicted + off.astigmatism + 1e-15

@@ -234,13 +234,15 @@ class AberrationBlur:
         ``max |D·ρ + S·ρ³|`` (:func:`spherical_defocus_blur`): the two on-axis terms together.
     coma, astigmatism : float
         Half the tangential coma length and the larger astigmatic half-line at the
-        object's field angle (0 on axis).
+        paraxial image, at the object's field angle (0 on axis).
     colour : float or None
         Half the F–C axial-colour spread (``None`` without Abbe numbers).
     predicted : float
-        Monochromatic (d line, as both renderers trace one index):
-        ``defocus_and_spherical + coma + astigmatism``, a bound on the largest ray excursion
-        from the chief ray (the terms can partly cancel; they never add to more).
+        Monochromatic (d line, as both renderers trace one index): the larger over the
+        tangential and sagittal sections of ``max |(D + A)·ρ + S·ρ³|``, with ``A`` the
+        signed astigmatic focal shift of that section as a rim-ray height
+        (``(3S_III + S_IV)/(2n'u')`` and ``(S_III + S_IV)/(2n'u')``), plus ``coma``: a bound
+        on the largest ray excursion from the chief ray (coma can partly cancel the rest).
     """
 
     coc: float
@@ -297,10 +299,14 @@ def predicted_blur(p: Prescription, focus_distance: float, object_distance: floa
         raise ValueError("focus_distance and object_distance must image at finite distances")
     d = sums.image_slope * (z_s - sums.image_distance)
     sph = sums.spherical_transverse
-    both = spherical_defocus_blur(d, sph)
+    nu2 = 2.0 * sums.image_index * sums.image_slope
+    tangential = (3.0 * sums.astigmatism + sums.petzval) / nu2
+    sagittal = (sums.astigmatism + sums.petzval) / nu2
     coma = 0.5 * sums.coma_tangential
+    total = max(spherical_defocus_blur(d + tangential, sph),
+                spherical_defocus_blur(d + sagittal, sph)) + coma
+    both = spherical_defocus_blur(d, sph)
     astig = sums.astigmatic_blur
     colour = sums.colour_blur
-    total = both + coma + astig
     return AberrationBlur(coc=abs(d), spherical=abs(sph), defocus_and_spherical=both,
                           coma=coma, astigmatism=astig, colour=colour, predicted=total)
