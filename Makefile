@@ -9,7 +9,7 @@ OUT    ?= report
 MODE   ?= --quick
 JOBS   ?= 2
 
-.PHONY: venv llvm test lint report bench clean
+.PHONY: venv llvm chromium test lint report bench clean
 
 venv: $(STAMP)
 
@@ -25,8 +25,22 @@ llvm:
 		echo "warning: not root or no apt-get; skipping libllvm19 (Mitsuba will use scalar_rgb)"; \
 	fi
 
+# The report's browser test drives Debian's chromium + chromium-driver (selenium). Install them
+# when we can (root with apt-get); otherwise carry on: that one test then skips and says why.
+chromium:
+	@if dpkg -s chromium >/dev/null 2>&1 && dpkg -s chromium-driver >/dev/null 2>&1; then \
+		echo "chromium: present"; \
+	elif [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+		(apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
+			--no-install-recommends chromium chromium-driver) \
+			|| echo "warning: could not install chromium; the browser test will skip"; \
+	else \
+		echo "warning: not root or no apt-get; skipping chromium (the browser test will skip)"; \
+	fi
+
 $(STAMP): pyproject.toml
 	$(MAKE) --no-print-directory llvm
+	$(MAKE) --no-print-directory chromium
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --upgrade pip
 	$(BIN)/python -m pip install -q -e '.[dev]'

@@ -72,11 +72,14 @@ def test_embedded_light_field_part(tmp_path):
     result = run(tmp_path, quick=True, seed=4, progress=False)
     checks = {c.name: c for c in result.checks}
     assert set(checks) == {"pictures_found", "depth_error", "pure_noise",
-                           "speed_ratio_projected"}
+                           "speed_ratio_projected", "separation_gain"}
     for name in ("pictures_found", "depth_error", "pure_noise"):   # not the timing check
         assert checks[name].passed, (name, checks[name].value)
     truth = [t["distance"] for t in result.metrics["truth"]]
     found = [f["distance"] for f in result.metrics["search"]["found"]]
     assert np.allclose(found, truth, atol=0.25 * result.metrics["search"]["plan"]["levels"][2]
                        ["depth_of_field"])
-    assert {f.path for f in result.figures} == {"focus_curve.png", "found.png", "raw.png"}
+    assert {f.path for f in result.figures} == {"focus_curve.png", "found.png", "raw.png",
+                                                "separated.png"}
+    assert checks["separation_gain"].passed, checks["separation_gain"].value
+    assert (tmp_path / result.metrics["movie"]).is_file()

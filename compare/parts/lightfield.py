@@ -30,6 +30,7 @@ from typing import Any
 
 import numpy as np
 
+from compare.lightfield_views import add_views
 from compare.parts import Check, Figure, PartResult, _jsonable
 from compare.registry import part
 from paraxial.atomic import write_text
@@ -42,7 +43,7 @@ from paraxial.lightfield import (
 )
 from paraxial.lightfield.source import RaySource, as_source
 from paraxial.lightfield.stream import MEMORY_BUDGET, open_lightfield
-from paraxial.lightfield.synth import DEFAULT_N_RAYS, DEFAULT_PICTURES
+from paraxial.lightfield.synth import DEFAULT_N_RAYS, DEFAULT_PICTURES, skimage_picture
 from paraxial.plotting.lightfield import (
     CurvePanel,
     ImageTile,
@@ -77,14 +78,15 @@ def _raw_window(lf) -> tuple[float, float, float]:
 
 def run(out_dir: Path, *, quick: bool, seed: int, progress: bool,
         path: str | Path | None = None, invalid: str = "raise",
-        memory_budget: float = MEMORY_BUDGET) -> PartResult:
+        memory_budget: float = MEMORY_BUDGET, movie: bool = True) -> PartResult:
     """Run Part 4 into ``out_dir`` (see the module notes).
 
     ``path`` is an optional light-field file; ``invalid`` (``"raise"`` or ``"drop"``) is what
     :func:`paraxial.lightfield.load` does with NaN/inf rays in it. A file whose rays would
     take more than ``memory_budget`` bytes in memory is streamed in chunks
     (:func:`paraxial.lightfield.stream.open_lightfield`); the naive-sweep timing is then
-    skipped (each of its steps would be a pass over the file).
+    skipped (each of its steps would be a pass over the file). ``movie`` also writes the
+    focal-sweep movie and the report's focus-slider data (:mod:`compare.lightfield_views`).
     """
     t_start = time.perf_counter()
     out_dir = Path(out_dir)
@@ -164,6 +166,8 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool,
     result.figures.append(Figure(
         "raw.png", "The unfocused image: every ray binned where it was recorded (d = 0) — what "
                    "a sensor at the recording plane would have captured."))
+    add_views(result, out_dir, lf, res, truth,
+              [skimage_picture(t.name) for t in truth] if truth else None, movie=movie)
 
     # ---- 4. checks
     significance = [f.significance for f in found]

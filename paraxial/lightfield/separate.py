@@ -41,8 +41,9 @@ from scipy.ndimage import gaussian_filter
 from .._validate import finite_scalar, positive_int, positive_scalar
 from ..binning import accumulate, flat_index
 from ..bundle import RayBundle
-from .io import LightField, as_bundle
-from .refocus import Window, refocused_images
+from .io import LightField
+from .refocus import Window
+from .source import RaySource, as_source
 
 #: Smallest singular value of the layer transfer matrix that counts as recoverable: noise
 #: at most doubled. The embedded field's band edge moves from 0.60 to 0.84 cycles/mm
@@ -131,6 +132,8 @@ def blur_kernel(theta_x: NDArray, theta_y: NDArray, delta: float, width: float,
 def layer_transfer(rays: RayBundle, distances: Sequence[float], width: float,
                    n_pixels: int, *, n_kernel_rays: int = KERNEL_RAYS) -> NDArray[np.complex128]:
     """``H(f)``: the (K, K) transfer between pictures and refocused images, per frequency.
+
+    ``rays`` needs angles only (at most ``n_kernel_rays`` of them are used, evenly strided).
 
     Returns
     -------
@@ -259,14 +262,16 @@ def _crop(x: NDArray, n_full: int, n: int) -> NDArray:
     return x[:, m:m + n, m:m + n]
 
 
-def separate(lf: LightField | RayBundle, distances: Sequence[float], window: Window,
+def separate(lf: LightField | RayBundle | RaySource, distances: Sequence[float], window: Window,
              n_pixels: int, *, regularization: float = REGULARIZATION,
              iterations: int = ITERATIONS) -> Separation:
     """Refocus at every found depth and separate the pictures (see the module notes).
 
     Parameters
     ----------
-    lf : LightField or RayBundle
+    lf : LightField, RayBundle or RaySource
+        In memory or streamed (one pass over the rays for the stack, a spread subset of
+        :data:`KERNEL_RAYS` for the blur kernels).
     distances : sequence of float
         Refocus distances (m) of the found pictures (any order; sorted here).
     window : Window
@@ -280,7 +285,7 @@ def separate(lf: LightField | RayBundle, distances: Sequence[float], window: Win
     -------
     Separation
     """
-    b = as_bundle(lf)
+    src = as_source(lf)
     ds = np.sort(np.array([finite_scalar("distances", d) for d in distances], dtype=float))
     if ds.size == 0:
         raise ValueError("distances must not be empty")
@@ -288,13 +293,10 @@ def separate(lf: LightField | RayBundle, distances: Sequence[float], window: Win
     positive_scalar("window.width", window.width)
     n_full = n + 2 * int(np.ceil(n * (MARGIN - 1) / 2))
     big = Window(window.center_x, window.center_y, window.width * n_full / n)
-    weights = tuple(b.color) if b.color is not None else (None,)
-    stack = np.stack([np.stack(refocused_images(b, d, big, n_full, weights=weights), -1)
-                      for d in ds])
-    if stack.shape[-1] == 1:
-        stack = np.repeat(stack, 3, axis=-1)
+    stack = np.stack(src.refocus_many(ds, big.width, n_full, color=True,
+                                      center=(big.center_x, big.center_y))).astype(np.float64)
     refocused = _crop(stack, n_full, n)
-    transfer = layer_transfer(b, ds, big.width, n_full)
+    transfer = layer_transfer(src.spread(KERNEL_RAYS), ds, big.width, n_full)
     f_c = band_cutoff(transfer, big.pixel(n_full))
     sigma = _HALF_POWER / f_c if 0 < f_c < np.inf else (0.0 if f_c == 0 else np.inf)
     sig_px = sigma / window.pixel(n) if np.isfinite(sigma) else float(n)
