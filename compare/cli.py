@@ -72,12 +72,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     """
     import shlex
 
+    from paraxial import limits
     from paraxial.output_dir import WRITER, resolve_output_dir
 
     parser = build_parser()
     args = parser.parse_args(argv)
     words = sys.argv[1:] if argv is None else list(argv)
     token = WRITER.set(shlex.join(["raycheck", *words]))
+    budgets = {k: v for k, v in (("memory_bytes", getattr(args, "max_memory", None)),
+                                 ("max_rays", getattr(args, "max_rays", None))) if v}
+    limits_token = limits.set_limits(limits.Limits(**{**vars(limits.DEFAULT), **budgets}))
     try:
         with _signals_raise():
             resolve_output_dir(args.out, "--out")  # refuse before any work is done
@@ -92,6 +96,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     finally:
         WRITER.reset(token)
+        limits.reset_limits(limits_token)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -108,6 +108,11 @@ def ssim(a: ArrayLike, b: ArrayLike, *, gain: float | str | None = "fit",
     -------
     SsimResult
 
+    Raises
+    ------
+    ValueError
+        Shapes differ, or the fitted gain is not positive (``b`` anti-correlated with ``a``).
+
     Examples
     --------
     >>> import numpy as np
@@ -123,6 +128,11 @@ def ssim(a: ArrayLike, b: ArrayLike, *, gain: float | str | None = "fit",
         if gain != "fit":
             raise ValueError(f"gain must be 'fit', a number or None, got {gain!r}")
         g = fit_gain(a, b)
+        if not g > 0:
+            raise ValueError(
+                f"the fitted gain is {g:.4g} (<= 0): b is anti-correlated with a (an inverted "
+                f"or negated image?), and no exposure makes them match; SSIM would call "
+                f"-a and a identical")
     elif gain is None:
         g = 1.0
     else:

@@ -65,6 +65,9 @@ def write_exr(path: str | os.PathLike[str], result: Any,
     -------
     Path
     """
+    if not isinstance(result, np.ndarray) and not hasattr(result, "upright"):
+        raise TypeError(f"result must be a MitsubaResult, a RenderResult or an (H, W, 3) "
+                        f"array, got {type(result).__name__}")
     import OpenEXR
 
     if isinstance(result, np.ndarray):

@@ -50,10 +50,10 @@ def _out(x: NDArray[np.float64]) -> FloatOrArray:
 
 
 def _closed_form(z1: ArrayLike, f: ArrayLike,
-                 ratio: Callable[[NDArray, NDArray], tuple[NDArray, NDArray]], *,
+                 ratio: Callable[[NDArray, NDArray], tuple[NDArray, NDArray, NDArray]], *,
                  pole: Callable[[NDArray], ArrayLike],
                  window: Callable[[NDArray], ArrayLike]) -> FloatOrArray:
-    """Evaluate ``numerator / denominator = ratio(z1, f)`` of Eq. 13 or Eq. 15, vectorised.
+    """Evaluate ``scale · (numerator / denominator)``, ``ratio(z1, f)``, of Eq. 13 or 15.
 
     Where the denominator is exactly 0 (``z1 == f``) the result is ``pole(f)`` (no
     division, so no warning); where ``f = ±inf`` (a flat window) it is ``window(z1)``;
@@ -63,9 +63,9 @@ def _closed_form(z1: ArrayLike, f: ArrayLike,
     flat = np.isinf(fa)
     f_safe = np.where(flat, 1.0, fa)
     with np.errstate(over="ignore"):
-        num, den = ratio(z1a, f_safe)
+        scale, num, den = ratio(z1a, f_safe)
         zero = den == 0.0  # the pole, or a flat window's placeholder f = 1 at z1 = 1
-        out = num / np.where(zero, 1.0, den)
+        out = scale * (num / np.where(zero, 1.0, den))
     out = np.where(zero & ~flat, pole(f_safe), out)
     return _out(np.where(flat, window(z1a), out))
 
@@ -73,9 +73,11 @@ def _closed_form(z1: ArrayLike, f: ArrayLike,
 def image_distance(z1: ArrayLike, f: ArrayLike) -> FloatOrArray:
     """Image distance ``z2`` (m) from the thin-lens equation ``1/z1 + 1/z2 = 1/f`` (Eq. 13).
 
-    Computed as ``z2 = f·z1 / (z1 − f)``: one rounding in the subtraction of the two exact
-    inputs, so the relative error is a few ulp for every ``z1`` (exact ``z2 = 0`` at
-    ``z1 = 0``), even next to the pole. ``z1 == f`` gives ``+inf`` (see the module notes);
+    Computed as ``z2 = f·(z1 / (z1 − f))`` where ``|z1| ≥ |f|``, else ``z1·(f / (z1 − f))``:
+    the ratio is formed first, so no product ``f·z1`` under- or overflows at extreme scales
+    (``z1, f ~ 1e±200``), and one rounding in the subtraction of the two exact inputs keeps
+    the relative error a few ulp for every ``z1`` (exact ``z2 = 0`` at ``z1 = 0``), even next
+    to the pole. ``z1 == f`` gives ``+inf`` (see the module notes);
     ``f = ±inf`` (a flat window) gives ``z2 = -z1``. Results beyond the float range are ``±inf``.
 
     Parameters
@@ -97,8 +99,11 @@ def image_distance(z1: ArrayLike, f: ArrayLike) -> FloatOrArray:
     >>> image_distance(0.1, 0.1)
     inf
     """
-    return _closed_form(z1, f, lambda z, g: (g * z, z - g), pole=lambda g: np.inf,
-                        window=lambda z: -z)
+    def ratio(z: NDArray, g: NDArray) -> tuple[NDArray, NDArray, NDArray]:
+        big = np.abs(z) >= np.abs(g)
+        return np.where(big, g, z), np.where(big, z, g), z - g
+
+    return _closed_form(z1, f, ratio, pole=lambda g: np.inf, window=lambda z: -z)
 
 
 def magnification(z1: ArrayLike, f: ArrayLike) -> FloatOrArray:
@@ -113,7 +118,8 @@ def magnification(z1: ArrayLike, f: ArrayLike) -> FloatOrArray:
     >>> magnification(0.25, 0.1)
     -0.6666666666666667
     """
-    return _closed_form(z1, f, lambda z, g: (g, g - z), pole=lambda g: np.copysign(np.inf, -g),
+    return _closed_form(z1, f, lambda z, g: (1.0, g, g - z),
+                        pole=lambda g: np.copysign(np.inf, -g),
                         window=lambda z: 1.0)
 
 

@@ -60,6 +60,7 @@ from ._random import RandomLike, as_generator
 from ._validate import finite_scalar, positive_int, positive_scalar, real_array
 from .binning import _flat_index, pixel_edges
 from .bundle import RayBundle
+from .limits import IMG2RAYS_BYTES_PER_RAY, Limits, check_count
 from .pixels import as_rgba
 
 LAWS: tuple[str, ...] = ("reference", "uniform", "aperture")
@@ -265,7 +266,8 @@ def cone_slopes(n: int, max_angle: float, law: str, rng: np.random.Generator
 def img2rays(img: ArrayLike, width: float, n_rays: int, max_angle: float | None, *,
              rng: RandomLike, law: str = "uniform", distance: float | None = None,
              aperture_radius: float | None = None,
-             offset: tuple[float, float] = (0.0, 0.0)) -> RayBundle:
+             offset: tuple[float, float] = (0.0, 0.0),
+             limits: Limits | None = None) -> RayBundle:
     """Rays leaving a picture: count per texel ∝ brightness, jittered, coloured (float32).
 
     Parameters
@@ -290,6 +292,8 @@ def img2rays(img: ArrayLike, width: float, n_rays: int, max_angle: float | None,
         ``"aperture"`` only: radius (m) of the lens aperture, > 0.
     offset : (float, float)
         Position (m) of the picture's centre in its plane.
+    limits : paraxial.limits.Limits, optional
+        Budgets (default: those in force); ``n_rays`` needing more memory is refused.
 
     Returns
     -------
@@ -307,6 +311,7 @@ def img2rays(img: ArrayLike, width: float, n_rays: int, max_angle: float | None,
     rgba = as_rgba(img, name="img")
     width = positive_scalar("width", width)
     n_rays = positive_int("n_rays", n_rays)
+    check_count("n_rays", n_rays, IMG2RAYS_BYTES_PER_RAY, limits)
     off = tuple(offset)
     if len(off) != 2:
         raise ValueError(f"offset must be (x, y), got {offset!r}")

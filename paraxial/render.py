@@ -64,6 +64,7 @@ from ._random import RandomLike, as_generator
 from ._validate import positive_int
 from .binning import _flat_index
 from .elements import free_space, thin_lens
+from .limits import RENDER_BYTES_PER_PIXEL, Limits, check_image, check_rays
 from .plan import EffectPlan, cone_half_angle, emitting_table, footprint_overlaps, plan
 from .rays import (
     CHUNK_RAYS,
@@ -281,7 +282,7 @@ def _chunks(counts: NDArray[np.int64], size: int) -> list[tuple[slice, NDArray[n
 
 def render(scene: Scene, n_rays: int, *, rng: RandomLike, law: str = "aperture",
            effects: EffectPlan | None = None, progress: bool = False,
-           max_angle: float | None = None) -> RenderResult:
+           max_angle: float | None = None, limits: Limits | None = None) -> RenderResult:
     """Render ``scene`` with ``n_rays`` rays (see the module notes for units and method).
 
     Parameters
@@ -301,6 +302,9 @@ def render(scene: Scene, n_rays: int, *, rng: RandomLike, law: str = "aperture",
     max_angle : float, optional
         Cone half-angle (rad) for the cone laws; default: just covering the aperture from
         every emitting point of each object (no clipping).
+    limits : paraxial.limits.Limits, optional
+        Budgets (default: those in force): ``n_rays`` past the ray budget, or a sensor too
+        large for the memory budget, is refused before anything is traced.
 
     Returns
     -------
@@ -322,6 +326,8 @@ def render(scene: Scene, n_rays: int, *, rng: RandomLike, law: str = "aperture",
     if not isinstance(scene, Scene):
         raise TypeError(f"scene must be a Scene, got {type(scene).__name__}")
     n_rays = positive_int("n_rays", n_rays)
+    check_rays("n_rays", n_rays, limits)
+    check_image("scene.sensor.n_pixels", scene.sensor.n_pixels, RENDER_BYTES_PER_PIXEL, limits)
     law = check_law(law)
     if effects is None:
         effects = plan(scene, law=law, max_angle=max_angle)

@@ -31,6 +31,7 @@ from numpy.typing import NDArray
 from . import artwork
 from ._validate import finite_scalar, positive_int, positive_scalar
 from .dof import coc_radius
+from .limits import RENDER_BYTES_PER_PIXEL, check_image
 from .scene import Picture, Scene, Sensor, ThinLens
 
 __all__ = [
@@ -143,7 +144,8 @@ def dof_scene(f_number: float, *, n_pixels: int = 256, texture_pixels: int = 512
     f_number : float
         ``N`` (> 0); ``a = f/(2N)``.
     n_pixels : int
-        Sensor pixels across (pitch ``25 mm / n_pixels``).
+        Sensor pixels across (pitch ``25 mm / n_pixels``); refused if rendering that many
+        would pass the memory budget (:mod:`paraxial.limits`).
     texture_pixels : int
         Texels across each picture (>= 16); the default 512 gives texels about 5× (turkey)
         and 2.2× (globe) finer than a 256-pixel sensor's pixels, so the artwork never limits
@@ -155,6 +157,7 @@ def dof_scene(f_number: float, *, n_pixels: int = 256, texture_pixels: int = 512
         ``objects = (turkey, snow globe)``, named ``"turkey"`` and ``"snow globe"``.
     """
     n_pixels = positive_int("n_pixels", n_pixels)
+    check_image("n_pixels", n_pixels, RENDER_BYTES_PER_PIXEL)
     texture_pixels = artwork.check_texels("texture_pixels", texture_pixels)
     lens = ThinLens(DOF_FOCAL_LENGTH, f_number)
     sensor = Sensor(DOF_SENSOR_WIDTH, n_pixels)
@@ -194,6 +197,7 @@ def _one_picture(tex: NDArray[np.float32], d: float, width_for: Callable[[Scene]
     The camera is validated first (a probe scene with the picture 1 m wide); the picture's
     width is then ``width_for(probe)`` (m), so it can depend on ``z2`` or the blur.
     """
+    sensor_width = positive_scalar("sensor_width", sensor_width)  # not Sensor's "width"
     lens, sensor = ThinLens(f, f_number), Sensor(sensor_width, n_pixels)
     probe = Scene(lens, focus_distance, sensor, (Picture(tex, 1.0, d),))
     pic = Picture(tex, width_for(probe), d, offset, name=name)

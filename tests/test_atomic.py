@@ -83,3 +83,43 @@ def test_staged_directory_restores_old_output_if_the_swap_fails(tmp_path, monkey
     assert (out / "keep.txt").read_text() == "precious"
     assert [d.name for s, d in calls if s.name.startswith(".out.staging-")] == ["out"]
     assert sorted(x.name for x in tmp_path.iterdir()) == ["out"]
+
+
+def _record_calls(monkeypatch) -> list[tuple[str, int]]:
+    """Record os.fsync and os.replace in order, each with the inode it acted on."""
+    calls: list[tuple[str, int]] = []
+    real_fsync, real_replace = os.fsync, os.replace
+
+    def fsync(fd):
+        calls.append(("fsync", os.fstat(fd).st_ino))
+        return real_fsync(fd)
+
+    def replace(src, dst):
+        calls.append(("replace", os.stat(src).st_ino))
+        return real_replace(src, dst)
+
+    monkeypatch.setattr(atomic.os, "fsync", fsync)
+    monkeypatch.setattr(atomic.os, "replace", replace)
+    return calls
+
+
+def test_atomic_file_is_fsynced_before_the_rename_then_its_folder(tmp_path, monkeypatch):
+    calls = _record_calls(monkeypatch)
+    target = tmp_path / "a.json"
+    with atomic_path(target) as tmp:
+        tmp.write_text("{}")
+    ino = os.stat(target).st_ino
+    dir_ino = os.stat(tmp_path).st_ino
+    assert calls == [("fsync", ino), ("replace", ino), ("fsync", dir_ino)]
+
+
+def test_staged_folder_is_fsynced_before_the_swap(tmp_path, monkeypatch):
+    out = tmp_path / "out"
+    with staged_directory(out) as stage:
+        stage_ino = os.stat(stage).st_ino
+    calls = _record_calls(monkeypatch)
+    with staged_directory(out) as stage:
+        stage_ino = os.stat(stage).st_ino
+    swap = calls.index(("replace", stage_ino))
+    assert ("fsync", stage_ino) in calls[:swap]
+    assert calls[swap + 1:] == [("fsync", os.stat(tmp_path).st_ino)]

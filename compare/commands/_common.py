@@ -33,6 +33,34 @@ def _out_dir(text: str) -> Path:
     return Path(text)
 
 
+_UNITS = {"": 1, "K": 2**10, "M": 2**20, "G": 2**30, "T": 2**40}
+
+
+def _memory(text: str) -> int:
+    """A ``--max-memory`` value: bytes, or a number with K/M/G/T (binary units), e.g. 16G."""
+    t = text.strip().upper().removesuffix("IB").removesuffix("B")
+    unit = t[-1:] if t[-1:] in _UNITS and t[-1:] else ""
+    try:
+        value = float(t[:-1] if unit else t) * _UNITS[unit]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a size such as 16G or 512M, got {text!r}"
+                                         ) from None
+    if not 0 < value < 2**63:
+        raise argparse.ArgumentTypeError(f"must be a positive size, got {text!r}")
+    return int(value)
+
+
+def _count(text: str) -> int:
+    """A ``--max-rays`` value: a positive count (``1e10`` accepted)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}") from None
+    if not 1 <= value < 2**63:
+        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}")
+    return int(value)
+
+
 def add_common_arguments(parser: argparse.ArgumentParser, default_out: str) -> None:
     """``--out``, ``--seed``, ``--quick/--full`` and ``--no-progress``."""
     parser.add_argument("--out", type=_out_dir, default=Path(default_out),
@@ -49,6 +77,11 @@ def add_common_arguments(parser: argparse.ArgumentParser, default_out: str) -> N
                       help="study-grade ray counts and samples per pixel")
     parser.add_argument("--no-progress", dest="progress", action="store_false",
                         help="hide progress bars")
+    parser.add_argument("--max-memory", type=_memory, default=None, metavar="SIZE",
+                        help="memory budget of one step, e.g. 16G (default 4G; see "
+                             "paraxial.limits); bigger requests are refused before they start")
+    parser.add_argument("--max-rays", type=_count, default=None, metavar="N",
+                        help="rays one render may trace (default 2**30, about 100 s)")
 
 
 def run_part(runner: Runner, args: argparse.Namespace) -> int:
@@ -56,6 +89,11 @@ def run_part(runner: Runner, args: argparse.Namespace) -> int:
     result = run_to_directory(runner, args.out, quick=args.quick, seed=args.seed,
                               progress=args.progress)
     print(format_summary(result))
+    n_dropped = int(result.metrics.get("n_dropped", 0) or 0)
+    if n_dropped:  # rays refused by --drop-invalid: said on the terminal, not only in JSON
+        print(f"--drop-invalid: dropped {n_dropped:,} of "
+              f"{n_dropped + int(result.metrics.get('n_rays', 0)):,} rays with NaN/inf "
+              f"coordinates or colour", file=sys.stderr)
     print(f"wrote {args.out}/")
     if not result.passed:
         print("some checks FAILED", file=sys.stderr)

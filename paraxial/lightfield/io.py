@@ -33,16 +33,14 @@ from numpy.typing import NDArray
 
 from ..atomic import atomic_path
 from ..bundle import RayBundle
+from ..limits import Limits, ResourceLimitError, check_declared, current
+from .file_checks import LightFieldFileError, as_float32, check_npy_member, regular_file_size
 
 COURSE_NAMES = ("ray_x", "ray_y", "ray_theta_x", "ray_theta_y")
 COLOR_NAME = "ray_color"
 RAYS_NAME = "rays"
 
 Invalid = Literal["raise", "drop"]
-
-
-class LightFieldFileError(ValueError):
-    """A file that is not a readable light field (wrong format, truncated, missing data)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -105,7 +103,8 @@ def as_bundle(lf: LightField | RayBundle) -> RayBundle:
 # loading
 
 
-def load(path: str | os.PathLike[str], *, invalid: Invalid = "raise") -> LightField:
+def load(path: str | os.PathLike[str], *, invalid: Invalid = "raise",
+         limits: Limits | None = None) -> LightField:
     """Read a light field from a MATLAB (v5/v7 or v7.3) or ``.npz`` file.
 
     Parameters
@@ -116,6 +115,9 @@ def load(path: str | os.PathLike[str], *, invalid: Invalid = "raise") -> LightFi
         What to do with rays whose position, angle or colour is NaN or infinite: refuse the
         file (the error says how many there are) or drop those rays (counted in
         :attr:`LightField.n_dropped`).
+    limits : paraxial.limits.Limits, optional
+        Memory budget (default: the one in force); the datasets' declared sizes are checked
+        against it, and against the file's size, before anything is decoded.
 
     Returns
     -------
@@ -124,7 +126,10 @@ def load(path: str | os.PathLike[str], *, invalid: Invalid = "raise") -> LightFi
     Raises
     ------
     FileNotFoundError
-        No such file.
+        No such file (or a symbolic link to nothing).
+    paraxial.limits.ResourceLimitError
+        Declared datasets past the memory budget, or far larger than the file could hold
+        (a decompression bomb).
     LightFieldFileError
         Not a MAT/HDF5/npz file, a truncated or corrupt one, a missing variable, arrays of
         mismatched lengths or shapes, no rays, or NaN/inf rays with ``invalid="raise"``.
@@ -132,18 +137,16 @@ def load(path: str | os.PathLike[str], *, invalid: Invalid = "raise") -> LightFi
     if invalid not in ("raise", "drop"):
         raise ValueError(f"invalid must be 'raise' or 'drop', got {invalid!r}")
     p = Path(path)
-    if not p.is_file():
-        raise FileNotFoundError(f"light-field file not found: {p}")
-    if p.stat().st_size == 0:
-        raise LightFieldFileError(f"{p}: the file is empty")
+    size = regular_file_size(p)
+    lim = current(limits)
     with open(p, "rb") as fh:
         head = fh.read(128)
     if head.startswith(b"PK"):
-        arrays, fmt = _read_npz(p), "npz"
+        arrays, fmt = _read_npz(p, lim), "npz"
     elif _is_hdf5(p):
-        arrays, fmt = _read_hdf5(p), "mat-v7.3"
+        arrays, fmt = _read_hdf5(p, lim, size), "mat-v7.3"
     else:
-        arrays, fmt = _read_mat5(p, head), "mat-v5"
+        arrays, fmt = _read_mat5(p, head, lim, size), "mat-v5"
     return _assemble(arrays, p, fmt, invalid)
 
 
@@ -163,7 +166,7 @@ def _wanted(names: Any) -> list[str]:
     return [n for n in (*COURSE_NAMES, COLOR_NAME, RAYS_NAME) if n in names]
 
 
-def _read_mat5(p: Path, head: bytes) -> dict[str, Any]:
+def _read_mat5(p: Path, head: bytes, lim: Limits, size: int) -> dict[str, Any]:
     import scipy.io
 
     if head.startswith(b"MATLAB 7.3"):
@@ -177,6 +180,10 @@ def _read_mat5(p: Path, head: bytes) -> dict[str, Any]:
             "not a MATLAB (v5/v7/v7.3), HDF5 or .npz file")
         raise LightFieldFileError(f"{p}: {kind} ({type(exc).__name__}: {exc})") from exc
     names = [n for n, _, _ in listing]
+    wanted = set(_wanted(names))
+    for name, shape, _ in listing:  # 8 bytes per element: the widest MATLAB numeric class
+        if name in wanted:
+            check_declared(str(p), name, tuple(shape), 8, size, lim)
     try:
         data = scipy.io.loadmat(p, variable_names=_wanted(names) or None, squeeze_me=False,
                                 mat_dtype=False)
@@ -187,7 +194,7 @@ def _read_mat5(p: Path, head: bytes) -> dict[str, Any]:
         "__listing__": names}
 
 
-def _read_hdf5(p: Path) -> dict[str, Any]:
+def _read_hdf5(p: Path, lim: Limits, size: int) -> dict[str, Any]:
     import h5py
 
     try:
@@ -202,9 +209,10 @@ def _read_hdf5(p: Path) -> dict[str, Any]:
                 if ds.attrs.get("MATLAB_empty", 0):
                     out[name] = np.zeros((0, 0), dtype=np.float32)
                     continue
+                check_declared(str(p), name, ds.shape, ds.dtype.itemsize, size, lim)
                 # MATLAB stores column-major: an m×n matrix is an n×m dataset. Transpose back.
                 out[name] = np.asarray(ds[()]).T
-    except LightFieldFileError:
+    except (LightFieldFileError, ResourceLimitError):
         raise
     except Exception as exc:
         raise LightFieldFileError(
@@ -213,11 +221,15 @@ def _read_hdf5(p: Path) -> dict[str, Any]:
     return out
 
 
-def _read_npz(p: Path) -> dict[str, Any]:
+def _read_npz(p: Path, lim: Limits) -> dict[str, Any]:
     try:
         with np.load(p, allow_pickle=False) as z:
             names = list(z.files)
+            for n in _wanted(names):
+                check_npy_member(p, z.zip, n, lim)
             return {n: z[n] for n in _wanted(names)} | {"__listing__": names}
+    except (LightFieldFileError, ResourceLimitError):
+        raise
     except (zipfile.BadZipFile, OSError, ValueError, EOFError) as exc:
         raise LightFieldFileError(
             f"{p}: truncated or corrupt .npz file ({type(exc).__name__}: {exc})") from exc
@@ -229,7 +241,7 @@ def _vector(name: str, a: Any, p: Path) -> NDArray[np.float32]:
         raise LightFieldFileError(f"{p}: {name} must be numeric, got dtype {arr.dtype}")
     if arr.ndim > 2 or (arr.ndim == 2 and min(arr.shape) > 1):
         raise LightFieldFileError(f"{p}: {name} must be 1×N or N×1, got shape {arr.shape}")
-    return arr.reshape(-1).astype(np.float32, copy=False)
+    return as_float32(name, arr.reshape(-1), p)
 
 
 def _assemble(arrays: Mapping[str, Any], p: Path, fmt: str, invalid: Invalid) -> LightField:
@@ -253,7 +265,7 @@ def _assemble(arrays: Mapping[str, Any], p: Path, fmt: str, invalid: Invalid) ->
                     f"{c.shape}")
             if c.dtype.kind not in "fiu":
                 raise LightFieldFileError(f"{p}: {COLOR_NAME} must be numeric, got {c.dtype}")
-            color = np.ascontiguousarray(c, dtype=np.float32)
+            color = np.ascontiguousarray(as_float32(COLOR_NAME, c, p))
     elif RAYS_NAME in arrays:
         layout = "rays"
         r = np.asarray(arrays[RAYS_NAME])
@@ -265,7 +277,8 @@ def _assemble(arrays: Mapping[str, Any], p: Path, fmt: str, invalid: Invalid) ->
             r = r.T
         if r.dtype.kind not in "fiu":
             raise LightFieldFileError(f"{p}: {RAYS_NAME} must be numeric, got {r.dtype}")
-        x, tx, y, ty = (np.ascontiguousarray(r[i], dtype=np.float32) for i in range(4))
+        x, tx, y, ty = (np.ascontiguousarray(as_float32(f"{RAYS_NAME}[{i}]", r[i], p))
+                        for i in range(4))
         del r
     else:
         have = [n for n in COURSE_NAMES if n in arrays]

@@ -19,6 +19,7 @@ from numpy.typing import NDArray
 from .._validate import finite_scalar, positive_int, positive_scalar
 from ..binning import accumulate, flat_index
 from ..bundle import RayBundle
+from ..limits import REFOCUS_BYTES_PER_PIXEL, Limits, check_image
 from .io import LightField, as_bundle
 
 
@@ -46,7 +47,8 @@ CHUNK_RAYS = 1 << 18
 
 
 def refocused_images(rays: RayBundle, d: float, window: Window, n_pixels: int,
-                     weights: Sequence[NDArray | None] = (None,)) -> list[NDArray[np.float64]]:
+                     weights: Sequence[NDArray | None] = (None,),
+                     limits: Limits | None = None) -> list[NDArray[np.float64]]:
     """Propagate by ``d`` (m) and bin: one index pass, one ``bincount`` per weight set.
 
     The shared hot path of refocusing (:func:`paraxial.binning.flat_index` and
@@ -63,12 +65,15 @@ def refocused_images(rays: RayBundle, d: float, window: Window, n_pixels: int,
     n_pixels : int
     weights : sequence of (N,) arrays or None
         One image per entry; ``None`` counts rays.
+    limits : paraxial.limits.Limits, optional
+        Budgets (default: those in force); too many pixels for the memory are refused.
 
     Returns
     -------
     list of ndarray, shape (n, n), float64
     """
     n = positive_int("n_pixels", n_pixels)
+    check_image("n_pixels", n, REFOCUS_BYTES_PER_PIXEL / 3 * max(len(weights), 1), limits)
     dt = rays.x.dtype.type
     dd, cx, cy = dt(d), dt(window.center_x), dt(window.center_y)
     out = [np.zeros((n, n)) for _ in weights]
@@ -89,7 +94,8 @@ def refocused_images(rays: RayBundle, d: float, window: Window, n_pixels: int,
 
 
 def refocus(lf: LightField | RayBundle, d: float, width: float, n_pixels: int, *,
-            color: bool = True, center: tuple[float, float] = (0.0, 0.0)) -> NDArray[np.float32]:
+            color: bool = True, center: tuple[float, float] = (0.0, 0.0),
+            limits: Limits | None = None) -> NDArray[np.float32]:
     """Image of the light field refocused at distance ``d``.
 
     Parameters
@@ -107,6 +113,8 @@ def refocus(lf: LightField | RayBundle, d: float, width: float, n_pixels: int, *
         ``False``: ``(n, n)`` ray counts (one bincount).
     center : (float, float)
         Window centre (m).
+    limits : paraxial.limits.Limits, optional
+        Budgets (default: those in force); too many pixels for the memory are refused.
 
     Returns
     -------
@@ -130,8 +138,8 @@ def refocus(lf: LightField | RayBundle, d: float, width: float, n_pixels: int, *
     cy = finite_scalar("center[1]", center[1])
     win = Window(cx, cy, width)
     if not color or b.color is None:
-        (g,) = refocused_images(b, d, win, n)
+        (g,) = refocused_images(b, d, win, n, limits=limits)
         g = g.astype(np.float32)
         return g if not color else np.repeat(g[:, :, None], 3, axis=2)
-    imgs = refocused_images(b, d, win, n, weights=tuple(b.color))
+    imgs = refocused_images(b, d, win, n, weights=tuple(b.color), limits=limits)
     return np.ascontiguousarray(np.stack(imgs, axis=-1), dtype=np.float32)

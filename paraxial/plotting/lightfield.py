@@ -100,8 +100,9 @@ def plot_focus_curves(path: str | os.PathLike[str], survey: CurvePanel,
     ax1.set_title(title or "focus curve: survey of the whole range")
     ax2.set_title("detection sweeps (finer pixels, more rays)")
     # legends outside the axes, so they hide neither the curve nor the labels of the peaks
-    ax1.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
-    ax2.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    for ax in (ax1, ax2):
+        if ax.get_legend_handles_labels()[0]:  # nothing labelled (nothing found): no legend
+            ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     return save_figure(fig, path)
 
 

@@ -1,0 +1,177 @@
+"""Resource budgets, checked from the arguments before any work starts.
+
+A call whose memory or ray count is estimated past a budget is refused at once with a
+:class:`ResourceLimitError` naming the argument, the estimate and how to raise the budget,
+instead of running for minutes and ending in ``MemoryError`` (or running for hours).
+
+Default budgets (:data:`DEFAULT`):
+
+``memory_bytes = 4 GiB``
+    Peak memory of one call: what a shared workstation process may take.
+``max_rays = 2**30`` (about 1.07e9)
+    Rays traced by one :func:`paraxial.render` call: about 100 s at the 1.1e7 rays/s
+    measured for ``render`` on two shared cores (the study's largest reference render uses
+    2.56e8).
+
+Raise them for one call with the ``limits=`` keyword (``limits=Limits(max_rays=10**10)``),
+for a block with ``with paraxial.limits.raised(memory_bytes=32 * 2**30): ...``, or on the
+command line with ``raycheck --max-memory 32G --max-rays 1e10 ...``.
+
+Per-item costs used by the estimates (peak bytes traced with :mod:`tracemalloc`):
+``img2rays`` 32.3 B per ray (x, y, θx, θy and 3 colours in float32, plus the sampling
+temporaries); ``render`` about 7 float32 RGB images (84 B per sensor pixel) plus its ray
+chunks; ``refocus`` 5 float32 RGB images (60 B per pixel).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+from collections.abc import Iterator
+from dataclasses import dataclass, replace
+
+GIB = 2**30
+
+IMG2RAYS_BYTES_PER_RAY = 33
+RENDER_BYTES_PER_PIXEL = 84
+REFOCUS_BYTES_PER_PIXEL = 60
+DEFLATE_MAX_RATIO = 1032
+"""Largest expansion of deflate (zlib/gzip) data: 258 output bytes per 2 bits at best."""
+
+
+class ResourceLimitError(ValueError):
+    """A call refused because its estimated memory or ray count is past the budget."""
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Budgets of one call (see the module notes for the defaults and how they were set).
+
+    Attributes
+    ----------
+    memory_bytes : int
+        Peak memory a call may need (bytes).
+    max_rays : int
+        Rays one render may trace.
+    """
+
+    memory_bytes: int = 4 * GIB
+    max_rays: int = 2**30
+
+    def __post_init__(self) -> None:
+        for name in ("memory_bytes", "max_rays"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int | float) or not value > 0:
+                raise ValueError(f"Limits.{name} must be a positive number, got {value!r}")
+
+
+DEFAULT = Limits()
+_in_force: list[Limits] = [DEFAULT]  # process-wide, so worker threads see it too
+
+_HOW = ("raise it with limits=paraxial.limits.Limits({field}=...), "
+        "'with paraxial.limits.raised({field}=...)', or raycheck's {option}")
+
+
+def current(limits: Limits | None = None) -> Limits:
+    """``limits`` if given, else the budgets in force (:func:`raised` / :func:`set_limits`)."""
+    if limits is None:
+        return _in_force[0]
+    if not isinstance(limits, Limits):
+        raise TypeError(f"limits must be a paraxial.limits.Limits, got {type(limits).__name__}")
+    return limits
+
+
+def set_limits(limits: Limits) -> Limits:
+    """Make ``limits`` the budgets in force; return the previous ones (:func:`reset_limits`)."""
+    previous = _in_force[0]
+    _in_force[0] = current(limits)
+    return previous
+
+
+def reset_limits(previous: Limits) -> None:
+    """Undo :func:`set_limits`: put ``previous`` back in force."""
+    _in_force[0] = previous
+
+
+@contextlib.contextmanager
+def raised(**budgets: int) -> Iterator[Limits]:
+    """Use the current budgets with some replaced (e.g. ``max_rays=10**10``) for the block."""
+    previous = set_limits(replace(current(), **budgets))
+    try:
+        yield current()
+    finally:
+        reset_limits(previous)
+
+
+def _size(n: float) -> str:
+    return f"{n / GIB:.3g} GiB" if n >= 0.1 * GIB else f"{n / 2**20:.3g} MiB"
+
+
+def check_memory(what: str, n_bytes: float, limits: Limits | None = None) -> None:
+    """Refuse ``what`` (e.g. ``"n_rays=1000000000"``) if ``n_bytes`` is past the budget."""
+    budget = current(limits).memory_bytes
+    if n_bytes > budget:
+        raise ResourceLimitError(
+            f"{what} needs about {_size(n_bytes)} of memory, past the budget of "
+            f"{_size(budget)}; " + _HOW.format(field="memory_bytes", option="--max-memory"))
+
+
+def check_count(name: str, n: int, bytes_each: float, limits: Limits | None = None) -> None:
+    """Refuse a count ``n`` (rays, elements) whose ``n·bytes_each`` is past the budget.
+
+    Counts too large to index any array (over ``2**62``) are called that, whatever the budget.
+    """
+    if n > 2**62:
+        raise ResourceLimitError(f"{name}={n} is more than any array can hold "
+                                 f"(NumPy indexes at most 2**63 - 1 bytes)")
+    check_memory(f"{name}={n}", n * bytes_each, limits)
+
+
+def check_rays(name: str, n_rays: int, limits: Limits | None = None,
+               rays_per_second: float = 1.1e7) -> None:
+    """Refuse ``n_rays`` past the ray budget (the estimated time is in the message)."""
+    if n_rays > 2**62:
+        check_count(name, n_rays, 1, limits)
+    budget = current(limits).max_rays
+    if n_rays > budget:
+        raise ResourceLimitError(
+            f"{name}={n_rays} is past the ray budget of {budget:.3g} rays (about "
+            f"{n_rays / rays_per_second:.3g} s at {rays_per_second:.2g} rays/s); "
+            + _HOW.format(field="max_rays", option="--max-rays"))
+
+
+def check_image(name: str, n_pixels: int, bytes_per_pixel: float,
+                limits: Limits | None = None) -> None:
+    """Refuse an ``n_pixels × n_pixels`` image whose working memory is past the budget."""
+    check_memory(f"{name}={n_pixels} ({n_pixels}² pixels)",
+                 float(n_pixels) ** 2 * bytes_per_pixel, limits)
+
+
+def check_declared(source: str, name: str, shape: tuple[int, ...], itemsize: int,
+                   stored_bytes: int, limits: Limits | None = None) -> None:
+    """Refuse a dataset a file declares before reading it.
+
+    Parameters
+    ----------
+    source : str
+        The file (for the message).
+    name : str
+        The dataset's name in the file.
+    shape : tuple of int
+        Its declared shape; ``itemsize`` its bytes per element.
+    stored_bytes : int
+        Bytes it can occupy in the file (the file's size, or the compressed member's size):
+        data expanding by more than :data:`DEFLATE_MAX_RATIO` cannot be real deflate data
+        (unwritten chunks read as a fill value: a decompression bomb).
+    """
+    n = math.prod(int(s) for s in shape)
+    declared = n * itemsize
+    what = f"{source}: {name} declares {n:.3g} elements ({'×'.join(map(str, shape))})"
+    if n > 2**62:
+        raise ResourceLimitError(f"{what}, more than any array can hold")
+    if declared > 2**20 and declared > DEFLATE_MAX_RATIO * max(stored_bytes, 1):
+        raise ResourceLimitError(
+            f"{what} = {_size(declared)}, from {stored_bytes} bytes of file: more than "
+            f"{DEFLATE_MAX_RATIO}× expansion, which no compressed data can reach (a "
+            f"decompression bomb, or data that were never written); refusing to read it")
+    check_memory(what, declared, limits)
