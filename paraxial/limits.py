@@ -169,9 +169,14 @@ def check_declared(source: str, name: str, shape: tuple[int, ...], itemsize: int
     what = f"{source}: {name} declares {n:.3g} elements ({'×'.join(map(str, shape))})"
     if n > 2**62:
         raise ResourceLimitError(f"{what}, more than any array can hold")
+    check_expansion(what, declared, stored_bytes)
+    check_memory(what, declared, limits)
+
+
+def check_expansion(what: str, declared: float, stored_bytes: int) -> None:
+    """Refuse ``declared`` bytes claimed by ``stored_bytes`` of file past deflate's ratio."""
     if declared > 2**20 and declared > DEFLATE_MAX_RATIO * max(stored_bytes, 1):
         raise ResourceLimitError(
             f"{what} = {_size(declared)}, from {stored_bytes} bytes of file: more than "
             f"{DEFLATE_MAX_RATIO}× expansion, which no compressed data can reach (a "
             f"decompression bomb, or data that were never written); refusing to read it")
-    check_memory(what, declared, limits)

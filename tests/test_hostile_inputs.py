@@ -278,6 +278,7 @@ def _hdf5_bomb(path, n: int) -> None:
 
 def test_hdf5_decompression_bomb_is_refused_before_reading(tmp_path):
     from paraxial.lightfield import load
+    from paraxial.lightfield.stream import open_lightfield
     from paraxial.limits import ResourceLimitError
 
     path = tmp_path / "bomb.mat"
@@ -285,6 +286,8 @@ def test_hdf5_decompression_bomb_is_refused_before_reading(tmp_path):
     assert path.stat().st_size < 20_000
     with pytest.raises(ResourceLimitError, match="decompression bomb"):
         load(path)
+    with pytest.raises(ResourceLimitError, match="decompression bomb"):  # nor streamed
+        open_lightfield(path)
 
 
 def test_a_1e10_element_declaration_is_called_that_not_corrupt(tmp_path):

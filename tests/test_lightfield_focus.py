@@ -157,3 +157,13 @@ def test_refocus_colour_sums_and_checks():
         refocus(lf, float("nan"), 1e-3, 4)
     with pytest.raises(TypeError, match="lf"):
         refocus(np.zeros(3), 0.0, 1e-3, 4)
+
+
+def test_laplacian_energy_std_at_2000_rays_per_pixel():
+    # at ~2000 rays per pixel the signal term 4·Σλ(∇²∇²λ)² dominates the variance (the
+    # 30-ray test above is dominated by the noise-noise term); 1500 draws: σ̂ to ~2 %
+    lam = _lam(2000.0)
+    s = _draws(lam, laplacian_energy, seed=7)
+    model = np.mean([laplacian_energy_std(c) for c in
+                     np.random.default_rng(8).poisson(lam, size=(20, *lam.shape))])
+    assert 0.93 < model / s.std() < 1.08

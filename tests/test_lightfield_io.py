@@ -227,3 +227,23 @@ def test_load_memory_at_most_two_copies(tmp_path, layout):
     tracemalloc.stop()
     assert len(back) == n
     assert peak <= 2.2 * one_copy, f"peak {peak / one_copy:.2f} copies"
+
+
+@pytest.mark.parametrize("n", [3, 4])
+def test_v73_with_3_or_4_rays_is_transposed_back_not_guessed(tmp_path, n):
+    # with 3 or 4 rays the 3×N colour and 4×N rays matrices are square: only the reader's
+    # transpose (not a shape guess) puts rows and columns right
+    rng = np.random.default_rng(n)
+    x, y, tx, ty = (rng.normal(size=n).astype(np.float32) for _ in range(4))
+    color = rng.random((3, n)).astype(np.float32)
+    _write_v73(tmp_path / "course.mat", {"ray_x": x[None], "ray_y": y[None],
+                                         "ray_theta_x": tx[None], "ray_theta_y": ty[None],
+                                         "ray_color": color})
+    lf = load(tmp_path / "course.mat")
+    np.testing.assert_array_equal(lf.rays.x, x)
+    np.testing.assert_array_equal(lf.rays.color, color)
+    _write_v73(tmp_path / "rays.mat", {"rays": np.stack([x, tx, y, ty])})
+    lf = load(tmp_path / "rays.mat")
+    for got, want in ((lf.rays.x, x), (lf.rays.theta_x, tx), (lf.rays.y, y),
+                      (lf.rays.theta_y, ty)):
+        np.testing.assert_array_equal(got, want)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 
 import numpy as np
 import pytest
@@ -29,7 +30,8 @@ def test_cli_on_a_file(tmp_path, capsys):
     result = json.loads((out / "result.json").read_text())
     assert len(result["answers"]) == 4
     assert all(any(ch.isdigit() for ch in a) for _, a in result["answers"])
-    assert "PASS" in capsys.readouterr().out
+    marks = re.findall(r"^  \[(PASS|FAIL)\] (\w+): ", capsys.readouterr().out, re.M)
+    assert marks == [("PASS", c["name"]) for c in result["checks"]]  # every check, each PASS
 
 
 def test_cli_refuses_a_bad_file(tmp_path, capsys):

@@ -64,3 +64,15 @@ def test_mean_ratio():
     m[:3] = True
     assert mean_ratio(a, b, m) == pytest.approx(2.0)
     assert mean_ratio(a, b, m, gain=2.0) == pytest.approx(1.0)
+
+
+def test_ssim_is_scale_invariant_so_a_rotated_dim_image_still_fails():
+    # data_range follows the images: scaled by 0.01, a 180°-rotated image must score as low
+    # as unscaled (a data_range fixed at 1 would make both nearly 1 at this scale)
+    x = np.random.default_rng(5).random((48, 48, 3))
+    y = x[::-1, ::-1]
+    full = ssim(x, y)
+    dim = ssim(0.01 * x, 0.01 * y)
+    assert full.ssim < 0.2
+    assert abs(dim.ssim - full.ssim) < 1e-9
+    assert abs(dim.data_range - 0.01 * full.data_range) < 1e-12

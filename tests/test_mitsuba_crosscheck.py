@@ -8,6 +8,7 @@ import pytest
 
 from compare.blur import fit_edge_radius
 from compare.metrics import fit_gain, ssim
+from compare.suite import TOL_PX, TOL_REL
 from mitsuba_scenes.render import MitsubaRenderer, render
 from paraxial.dof import coc_radius
 from paraxial.render import render as paraxial_render
@@ -68,11 +69,13 @@ def test_radiometric_gain_is_z2_squared_over_pi_a_squared(f_number):
 def test_paraxial_knife_edge_radius_matches_coc(distance):
     for f_number in (2.8, 8.0):
         scene = knife_edge(distance, f_number=f_number, n_pixels=64, texture_pixels=2)
-        res = paraxial_render(scene, 2_000_000, rng=int(10 * f_number + distance))
+        res = paraxial_render(scene, 4_000_000, rng=int(10 * f_number + distance))
         fit = fit_edge_radius(res)
         predicted = float(coc_radius(0.2, f_number, 2.0, distance))
-        assert abs(fit.radius - predicted) <= 4.0 * fit.uncertainty, (fit, predicted)
-        assert fit.uncertainty < 0.03 * predicted
+        # the project's tolerance (the report's CoC check); σ at 4 M rays is <= 0.4 of it
+        tol = max(TOL_REL * predicted, TOL_PX * scene.sensor.pixel_pitch)
+        assert abs(fit.radius - predicted) <= tol, (fit, predicted)
+        assert fit.uncertainty < 0.45 * tol
         assert fit.high > fit.low                     # white on the right, upright
 
 
@@ -80,7 +83,9 @@ def test_both_engines_measure_the_same_blur_through_a_traverse_sweep():
     scene = knife_edge(4.0, f_number=2.8, n_pixels=64, texture_pixels=2)
     r = MitsubaRenderer(scene, camera="thinlens")
     for f_number in (4.0, 11.0):
-        fm = fit_edge_radius(r.render(spp=64, seed=7, f_number=f_number))
-        fp = fit_edge_radius(paraxial_render(scene.with_f_number(f_number), 2_000_000, rng=8))
-        diff = fm.radius - fp.radius
-        assert abs(diff) <= 4.0 * np.hypot(fm.uncertainty, fp.uncertainty)
+        fm = fit_edge_radius(r.render(spp=256, seed=7, f_number=f_number))
+        fp = fit_edge_radius(paraxial_render(scene.with_f_number(f_number), 4_000_000, rng=8))
+        predicted = float(coc_radius(0.2, f_number, 2.0, 4.0))
+        tol = max(TOL_REL * predicted, TOL_PX * scene.sensor.pixel_pitch)
+        assert abs(fm.radius - fp.radius) <= tol, (fm, fp, tol)  # the project's tolerance
+        assert np.hypot(fm.uncertainty, fp.uncertainty) < 0.6 * tol

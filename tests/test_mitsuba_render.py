@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from compare.blur import fit_edge_radius
+from compare.suite import TOL_PX, TOL_REL
 from mitsuba_scenes.build import build, fov_degrees
 from mitsuba_scenes.exr import read_exr, write_exr
 from mitsuba_scenes.render import MitsubaRenderer, irradiance_gain, render
@@ -107,14 +108,17 @@ def test_knife_edge_radius_matches_coc_both_sides_of_focus(distance):
     r = MitsubaRenderer(scene, camera="thinlens")
     pitch = scene.sensor.pixel_pitch
     for n_f in (2.8, 8.0):
-        res = r.render(spp=64, seed=11, f_number=n_f)
+        res = r.render(spp=256, seed=11, f_number=n_f)
         assert res.scene.lens.f_number == n_f
         fit = fit_edge_radius(res)
         predicted = float(coc_radius(F, n_f, S, distance))
         assert predicted > 1.0 * pitch                      # resolvable
+        # judged at the project's tolerance (the report's CoC check), with noise to spare:
+        # at 256 spp the fit's σ is 0.3-0.4 of it (64 spp: up to 0.7)
+        tol = max(TOL_REL * predicted, TOL_PX * pitch)
         err = fit.radius - predicted
-        assert abs(err) <= 4.0 * fit.uncertainty, (n_f, distance, fit, predicted)
-        assert fit.uncertainty < 0.03 * predicted           # the check has teeth
+        assert abs(err) <= tol, (n_f, distance, fit, predicted)
+        assert fit.uncertainty < 0.45 * tol                 # the check has teeth
         # the bright side is on the right of the upright view (object white at x > 0)
         assert fit.high > fit.low
 
@@ -281,12 +285,14 @@ def test_pinhole_changes_the_blur_by_less_than_the_threshold_only_where_negligib
     p = plan(scene)
     r_px = p.effects["defocus"].magnitude
     threshold = p.effects["defocus"].threshold
-    lens = fit_edge_radius(render(scene, spp=64, seed=3, camera="thinlens"))
+    lens = fit_edge_radius(render(scene, spp=256, seed=3, camera="thinlens"))
     pin = render(scene, spp=64, seed=3)                     # the plan's choice
     assert pin.camera == ("perspective" if r_px <= threshold else "thinlens")
     pinhole = fit_edge_radius(render(scene, spp=64, seed=3, camera="perspective"))
     assert pinhole.radius_px < 0.1                          # a pinhole does not blur
-    assert lens.radius_px == pytest.approx(r_px, abs=max(4 * lens.uncertainty_px, 0.05))
+    tol_px = max(TOL_REL * r_px, TOL_PX)                    # the project's CoC tolerance
+    assert lens.radius_px == pytest.approx(r_px, abs=tol_px)
+    assert lens.uncertainty_px < 0.45 * tol_px
     change = lens.radius_px - pinhole.radius_px
     if p.needed("defocus"):                                 # 1.78 px at 4 m
         assert change > threshold

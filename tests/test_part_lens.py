@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 
 import numpy as np
 import pytest
@@ -55,8 +56,9 @@ def test_answers_quote_the_numbers(result):
 
 def test_cli(tmp_path, capsys):
     assert main(["lens", "--out", str(tmp_path / "o"), "--no-progress"]) == 0
-    assert (tmp_path / "o" / "result.json").exists()
-    assert "PASS" in capsys.readouterr().out
+    checks = json.loads((tmp_path / "o" / "result.json").read_text())["checks"]
+    marks = re.findall(r"^  \[(PASS|FAIL)\] (\w+): ", capsys.readouterr().out, re.M)
+    assert marks == [("PASS", c["name"]) for c in checks]  # every check printed, each PASS
 
 
 def test_full_grid_judges_only_the_well_conditioned_distances(tmp_path):

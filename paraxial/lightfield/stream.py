@@ -32,6 +32,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..bundle import RayBundle
+from ..limits import check_expansion
 from .chunked import Column, columns, hdf5_arrays, npz_arrays, zarr_arrays
 from .io import Invalid, LightField, LightFieldFileError, load
 from .refocus import CHUNK_RAYS
@@ -281,6 +282,8 @@ def open_lightfield(path: str | os.PathLike[str], *, invalid: Invalid = "raise",
         return load(path, invalid=invalid), "read whole (MATLAB v5/v7 cannot be read in chunks)"
     n_raw, has_color = declared_size(path)
     need = declared_bytes(n_raw, has_color)
+    if fmt != "zarr":  # a folder of chunk files; the others are one file
+        check_expansion(f"{path}: declares {n_raw:.3g} rays", need, os.path.getsize(path))
     gb = f"{need / 1e9:.2f} GB in memory against a budget of {memory_budget / 1e9:.2f} GB"
     if need > memory_budget:
         src = ChunkedSource(path, invalid=invalid, chunk_rays=chunk_rays)
