@@ -114,9 +114,12 @@ def _check_replaceable(target: Path, shown: str) -> None:
     except OSError as exc:
         raise OutputDirError(f"{shown}: cannot list the folder: {exc.strerror}") from None
     if entries and MARKER not in entries:
+        legacy = ("; it looks like a result of a raycheck older than the marker: delete it "
+                  "yourself to reuse the name") if {"result.json", "metrics.json"} & set(
+                      entries) else ""
         raise OutputDirError(f"{shown}: is a non-empty folder that raycheck did not write "
                              f"(no {MARKER} file among its {len(entries)} entries); refusing "
-                             f"to replace it; choose a new or empty folder")
+                             f"to replace it; choose a new or empty folder{legacy}")
 
 
 def marker_text() -> str:

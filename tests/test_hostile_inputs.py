@@ -57,6 +57,14 @@ def test_refuses_a_folder_of_the_users_files(tmp_path, capsys):
     assert (d / "thesis.tex").read_text() == "precious"
 
 
+def test_an_old_unmarked_result_is_refused_with_a_hint(tmp_path, capsys):
+    d = tmp_path / "lens"
+    d.mkdir()
+    (d / "result.json").write_text("{}")
+    assert "older than the marker" in _refused(capsys, str(d))
+    assert (d / "result.json").read_text() == "{}"
+
+
 def test_refuses_the_current_folder_dot_and_empty(tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "notes.txt").write_text("keep")
@@ -325,7 +333,8 @@ def test_a_folder_given_as_file(tmp_path, capsys):
         load(tmp_path)
     assert main(["lightfield", str(tmp_path), "--out", str(tmp_path / "o"),
                  "--no-progress"]) == 2
-    assert "is a folder" in capsys.readouterr().err
+    err = capsys.readouterr().err  # the CLI also reads zarr folders, so it says which it is not
+    assert "a directory, but not a zarr group" in err and "not found" not in err
 
 
 def test_a_symlink_loop_and_a_dangling_link_given_as_file(tmp_path):
