@@ -199,3 +199,22 @@ def test_single_interface_principal_planes_at_vertex():
     # issue 10: both principal planes of one refracting surface lie at its vertex
     s = System([interface(1.0, 1.5, 0.1)])
     assert s.principal_planes == pytest.approx((0.0, 0.0), abs=1e-15)
+
+
+def test_petzval_matches_the_patent():
+    # US 1,415,002: F = 100 mm at F/2.2; front pair about 1.36 F, rear pair about 2.42 F
+    import dataclasses
+
+    p = lens.petzval_projection()
+    s = p.to_system()
+    assert s.effective_focal_length == pytest.approx(0.100, rel=1e-4)
+    front = dataclasses.replace(p, surfaces=p.surfaces[:3])
+    rear = dataclasses.replace(p, surfaces=p.surfaces[4:])
+    f = s.effective_focal_length
+    assert front.to_system().effective_focal_length / f == pytest.approx(1.36, abs=0.01)
+    assert rear.to_system().effective_focal_length / f == pytest.approx(2.42, abs=0.01)
+    # the F/2.2 axial beam fills the 23 mm front rim almost completely
+    from paraxial.lens.first_order import first_order
+
+    assert first_order(p).entrance_pupil.semi_diameter == pytest.approx(0.1 / 4.4, rel=1e-3)
+    assert first_order(p).entrance_pupil.semi_diameter < p.surfaces[0].semi_aperture

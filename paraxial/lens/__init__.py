@@ -42,6 +42,7 @@ from .catalogue import (
     builtin,
     cemented_achromat,
     equiconvex_singlet,
+    petzval_projection,
 )
 from .defocus import thick_coc_radius, thick_dof_limits, working_f_number
 from .first_order import (
@@ -77,6 +78,7 @@ __all__ = [
     "object_for_image",
     "parse_json",
     "parse_text",
+    "petzval_projection",
     "predicted_blur",
     "save",
     "seidel",

@@ -94,10 +94,42 @@ def cemented_achromat() -> Prescription:
                         "prescription (N-BK7/N-SF5, EFL 100.0 mm)")
 
 
+def petzval_projection() -> Prescription:
+    """A Petzval-type projection objective: US 1,415,002 (W. H. Repp, 1922), f = 100 mm, F/2.2.
+
+    The patent's sole example (radii, thicknesses, ``n_D`` and ``V`` as printed for
+    F = 100 mm; its table gives radius magnitudes, the signs follow the drawing: equi-convex
+    crown I cemented to plano-concave flint II, an air space of 28.094 mm, a flint meniscus
+    III convex to the front, and a plano-convex crown IV). Crown 1.5160 / 63.8, flint
+    1.6182 / 36.4. The patent shows no iris: the stop is placed here in the middle of the
+    28.094 mm air space and sized for F/2.2; every clear semi-aperture is 23 mm (the drawing
+    is full size), so the lens opens to about F/2.2 — a faster stop is clipped by the front
+    cell. The last thickness is the paraxial back focus.
+    """
+    mm = 1e-3
+    crown, v_crown, flint, v_flint = 1.5160, 63.8, 1.6182, 36.4
+    h = 23 * mm
+    rows = ((57.111, 10.798, crown, v_crown, h, False),
+            (-57.111, 4.515, flint, v_flint, h, False),
+            (math.inf, 14.047, 1.0, None, h, False),
+            (math.inf, 14.047, 1.0, None, h, True),
+            (57.111, 3.141, flint, v_flint, h, False),
+            (38.314, 5.595, 1.0, None, h, False),
+            (57.111, 6.086, crown, v_crown, h, False),
+            (math.inf, 61.622, 1.0, None, h, False))
+    surfaces = tuple(Surface(r * mm, t * mm, n, v, sa, stop=stop)
+                     for r, t, n, v, sa, stop in rows)
+    p = Prescription(surfaces, name="Petzval projection lens (US 1,415,002)",
+                     citation="W. H. Repp, US patent 1,415,002 (1922), sole example, "
+                     "F = 100 mm, F/2.2; stop placed mid air space")
+    return p.at_f_number(2.2)
+
+
 _BUILDERS: dict[str, Callable[[], Prescription]] = {
     "best_form_singlet": best_form_singlet,
     "equiconvex_singlet": equiconvex_singlet,
     "cemented_achromat": cemented_achromat,
+    "petzval_projection": petzval_projection,
 }
 #: Names accepted by :func:`builtin`.
 BUILTIN_NAMES: tuple[str, ...] = tuple(_BUILDERS)
