@@ -51,14 +51,17 @@ from tqdm import tqdm
 
 from ._random import RandomLike, as_generator
 from ._validate import positive_int
+from .dof import coc_radius
 from .elements import free_space, thin_lens
 from .plan import EffectPlan, footprint_overlaps, plan
 from .render import UNITS, RenderResult
 from .scene import Picture, Scene
 from .system import System, propagate
 
-#: Samples handled per vectorised pass (keeps the temporaries of a pass near 100 MB).
-CHUNK_SAMPLES = 1 << 20
+#: Samples per tile of pixels traced in one vectorised pass (temporaries of a few MB, in
+#: cache-friendly passes), and the bounds of the tile side (pixels).
+TILE_SAMPLES = 1 << 15
+TILE_MIN, TILE_MAX = 8, 64
 
 SAMPLER = "sensor-side"
 
@@ -170,6 +173,9 @@ def _back_matrices(scene: Scene) -> list[NDArray[np.float64]]:
             for o in scene.objects]
 
 
+Box = tuple[float, float, float, float]
+
+
 @dataclass(frozen=True, eq=False)
 class _Setup:
     scene: Scene
@@ -179,6 +185,45 @@ class _Setup:
     near_of: dict[int, list[int]]           # far -> nearer objects that can occlude it
     defocus: bool
     colour: bool
+    emit_boxes: list[Box | None]            # sensor region whose rays can meet k's light
+    occlude_boxes: list[Box | None]         # sensor region whose rays can cross k's opaque part
+
+
+def _sensor_box(scene: Scene, box: Box | None, d: float, grow: float) -> Box | None:
+    """The sensor rectangle (as the light falls) of a box in the plane at ``d``, grown."""
+    if box is None:
+        return None
+    k = scene.sensor_distance / d
+    x0, x1, y0, y1 = box
+    g = grow + scene.sensor.pixel_pitch          # one pixel for rounding
+    return (-k * x1 - g, -k * x0 + g, -k * y1 - g, -k * y0 + g)
+
+
+def _reach_boxes(scene: Scene, defocus: bool) -> tuple[list[Box | None], list[Box | None]]:
+    """Per object, the sensor regions whose samples can meet its light or its opaque part.
+
+    A sample's ray meets the plane at ``d`` within the blur radius ``R = a·z2·|1/s − 1/d|``
+    (:func:`paraxial.dof.coc_radius`, mapped back by ``d/z2``) of its chief-ray point, so a
+    picture's box seen from the sensor is its chief-ray image grown by ``R``. Without
+    defocus the emission is the chief point itself (grow 0) and the occlusion path from it
+    to the lens spans at most ``a·z2/d``.
+    """
+    from .plan import emitting_table, opaque_bounds
+
+    lens, z2 = scene.lens, scene.sensor_distance
+    emit, occ = [], []
+    for o in scene.objects:
+        r = float(coc_radius(lens.f, lens.f_number, scene.focus_distance, o.distance))
+        tab = emitting_table(o)
+        eb = tab.bounds if tab.weight.size else None
+        emit.append(_sensor_box(scene, eb, o.distance, r if defocus else 0.0))
+        occ.append(_sensor_box(scene, opaque_bounds(o), o.distance,
+                               r if defocus else lens.aperture_radius * z2 / o.distance))
+    return emit, occ
+
+
+def _meets(a: Box | None, b: Box) -> bool:
+    return a is not None and a[0] <= b[1] and b[0] <= a[1] and a[2] <= b[3] and b[2] <= a[3]
 
 
 def _object_ray(setup: _Setup, k: int, xs: NDArray[np.float32], ys: NDArray[np.float32],
@@ -186,63 +231,75 @@ def _object_ray(setup: _Setup, k: int, xs: NDArray[np.float32], ys: NDArray[np.f
                 ) -> tuple[NDArray[np.float32], ...]:
     """Height and slope ``(x, θx, y, θy)`` of the ray at object ``k``'s plane."""
     d = setup.scene.objects[k].distance
+    z2 = np.float32(setup.scene.sensor_distance)
     if setup.defocus:
-        z2 = np.float32(setup.scene.sensor_distance)
         x, tx = propagate(setup.back[k], xs, (xs - u) / z2, check_finite=False)
         y, ty = propagate(setup.back[k], ys, (ys - v) / z2, check_finite=False)
         return x, tx, y, ty
     # pinhole: the chief-ray point, then the straight path from it to the lens point
-    x, _ = propagate(setup.back[k], xs, xs / np.float32(setup.scene.sensor_distance),
-                     check_finite=False)
-    y, _ = propagate(setup.back[k], ys, ys / np.float32(setup.scene.sensor_distance),
-                     check_finite=False)
+    x, _ = propagate(setup.back[k], xs, xs / z2, check_finite=False)
+    y, _ = propagate(setup.back[k], ys, ys / z2, check_finite=False)
     return x, (u - x) / np.float32(d), y, (v - y) / np.float32(d)
 
 
-def _chunk_radiance(setup: _Setup, xs: NDArray[np.float32], ys: NDArray[np.float32],
-                    u: NDArray[np.float32], v: NDArray[np.float32], hits: NDArray[np.int64]
-                    ) -> NDArray[np.float32]:
-    """Composited radiance ``(n, 3)`` of the samples' rays.
-
-    Adds to ``hits[k]`` the samples that met object ``k``'s picture, and to ``hits[-1]``
-    those that brought light.
-    """
+def _transmission(setup: _Setup, k: int, j: int, ray: tuple[NDArray[np.float32], ...]
+                  ) -> NDArray[np.float32]:
+    """``1 − α`` of nearer object ``j`` where object ``k``'s ray crosses its plane."""
     objs = setup.scene.objects
+    x, tx, y, ty = ray
+    gap = free_space(objs[k].distance - objs[j].distance)
+    xj, _ = propagate(gap, x, tx, check_finite=False)
+    yj, _ = propagate(gap, y, ty, check_finite=False)
+    tab = setup.tables[j]
+    return np.float32(1.0) - np.take(tab.alpha, _texel_index(tab, xj, yj))
+
+
+def _tile_radiance(setup: _Setup, xs: NDArray[np.float32], ys: NDArray[np.float32],
+                   u: NDArray[np.float32], v: NDArray[np.float32], tile: Box,
+                   hits: NDArray[np.int64]) -> NDArray[np.float32]:
+    """Composited radiance ``(n, 3)`` of the samples' rays of one tile.
+
+    Only the objects whose light (and the occluders whose opaque part) the tile can reach
+    are traced. Adds to ``hits[k]`` the samples that met object ``k``'s picture, and to
+    ``hits[-1]`` those that brought light.
+    """
     out = np.zeros((xs.size, 3), dtype=np.float32)
-    for k, o in enumerate(objs):
-        x, tx, y, ty = _object_ray(setup, k, xs, ys, u, v)
-        idx = _texel_index(setup.tables[k], x, y)
-        hits[k] += int(np.count_nonzero(idx != setup.tables[k].h * setup.tables[k].w))
-        val = setup.tables[k].emitted[idx]
+    for k in range(len(setup.scene.objects)):
+        if not _meets(setup.emit_boxes[k], tile):
+            continue
+        ray = _object_ray(setup, k, xs, ys, u, v)
+        tab = setup.tables[k]
+        idx = _texel_index(tab, ray[0], ray[2])
+        hits[k] += int(np.count_nonzero(idx != tab.h * tab.w))
+        val = np.take(tab.emitted, idx, axis=0)
         for j in setup.near_of.get(k, []):
-            gap = free_space(o.distance - objs[j].distance)
-            xj, _ = propagate(gap, x, tx, check_finite=False)
-            yj, _ = propagate(gap, y, ty, check_finite=False)
-            val *= (np.float32(1.0) - setup.tables[j].alpha[_texel_index(setup.tables[j], xj,
-                                                                           yj)])[:, None]
+            if _meets(setup.occlude_boxes[j], tile):
+                val *= _transmission(setup, k, j, ray)[:, None]
         out += val
     hits[-1] += int(np.count_nonzero(out.any(axis=1)))
     return out
 
 
-def _pixel_block(setup: _Setup, p0: int, p1: int, gen: np.random.Generator,
-                 hits: NDArray[np.int64]) -> NDArray[np.float64]:
-    """Mean radiance ``(p1 − p0, 3)`` of pixels ``p0 … p1 − 1`` (flat, row-major)."""
+def _tile(setup: _Setup, rows: range, cols: range, gen: np.random.Generator,
+          hits: NDArray[np.int64]) -> NDArray[np.float64]:
+    """Mean radiance ``(len(rows), len(cols), 3)`` of a tile of pixels."""
     sensor = setup.scene.sensor
     n, pitch, spp = sensor.n_pixels, sensor.pixel_pitch, setup.points.shape[0]
-    m = p1 - p0
-    shift = gen.random((m, 1, 4), dtype=np.float32)
-    q = setup.points[None, :, :] + shift
-    q -= np.floor(q)
-    flat = np.arange(p0, p1)
-    rows, cols = np.divmod(flat, n)
     # pixel (row, col) spans x in [(col − n/2)·p, …], y in [(n/2 − row − 1)·p, …]
-    xs = ((cols[:, None] - n / 2 + q[..., 0]) * pitch).astype(np.float32).ravel()
-    ys = ((n / 2 - rows[:, None] - q[..., 1]) * pitch).astype(np.float32).ravel()
-    a = setup.scene.lens.aperture_radius
-    u, v = concentric_disk(q[..., 2].ravel(), q[..., 3].ravel(), a)
-    rad = _chunk_radiance(setup, xs, ys, u, v, hits)
-    return rad.reshape(m, spp, 3).mean(axis=1, dtype=np.float64)
+    box = ((cols.start - n / 2) * pitch, (cols.stop - n / 2) * pitch,
+           (n / 2 - rows.stop) * pitch, (n / 2 - rows.start) * pitch)
+    shape = (len(rows), len(cols))
+    if not any(_meets(b, box) for b in setup.emit_boxes):
+        return np.zeros((*shape, 3))
+    r, c = np.meshgrid(np.asarray(rows), np.asarray(cols), indexing="ij")
+    m = r.size
+    q = setup.points[None, :, :] + gen.random((m, 1, 4), dtype=np.float32)
+    q -= np.floor(q)
+    xs = ((c.reshape(m, 1) - n / 2 + q[..., 0]) * pitch).astype(np.float32).ravel()
+    ys = ((n / 2 - r.reshape(m, 1) - q[..., 1]) * pitch).astype(np.float32).ravel()
+    u, v = concentric_disk(q[..., 2].ravel(), q[..., 3].ravel(), setup.scene.lens.aperture_radius)
+    rad = _tile_radiance(setup, xs, ys, u, v, box, hits)
+    return rad.reshape(*shape, spp, 3).mean(axis=2, dtype=np.float64)
 
 
 def render_sensor_side(scene: Scene, spp: int, *, rng: RandomLike,
@@ -296,21 +353,24 @@ def render_sensor_side(scene: Scene, spp: int, *, rng: RandomLike,
     near_of: dict[int, list[int]] = {}
     for far, near in pairs:
         near_of.setdefault(far, []).append(near)
+    defocus = effects.needed("defocus")
+    emit_boxes, occlude_boxes = _reach_boxes(scene, defocus)
     setup = _Setup(scene, stratified_points(spp, gen), _back_matrices(scene),
-                   [_lookup_table(o) for o in scene.objects], near_of,
-                   effects.needed("defocus"), effects.needed("color"))
+                   [_lookup_table(o) for o in scene.objects], near_of, defocus,
+                   effects.needed("color"), emit_boxes, occlude_boxes)
     n = scene.sensor.n_pixels
-    block = max(1, CHUNK_SAMPLES // spp)
-    starts = list(range(0, n * n, block))
+    side = int(min(TILE_MAX, max(TILE_MIN, math.isqrt(max(1, TILE_SAMPLES // spp)))))
+    tiles = [(range(r0, min(r0 + side, n)), range(c0, min(c0 + side, n)))
+             for r0 in range(0, n, side) for c0 in range(0, n, side)]
     hits = np.zeros(len(scene.objects) + 1, dtype=np.int64)
-    acc = np.empty((n * n, 3), dtype=np.float64)
-    for p0 in tqdm(starts, disable=not progress, desc="render (sensor-side)", unit="block"):
-        p1 = min(p0 + block, n * n)
-        acc[p0:p1] = _pixel_block(setup, p0, p1, gen, hits)
+    acc = np.empty((n, n, 3), dtype=np.float64)
+    for rows, cols in tqdm(tiles, disable=not progress, desc="render (sensor-side)",
+                           unit="tile"):
+        acc[rows.start:rows.stop, cols.start:cols.stop] = _tile(setup, rows, cols, gen, hits)
     if not setup.colour:
-        acc[:] = acc.mean(axis=1, keepdims=True)
+        acc[:] = acc.mean(axis=2, keepdims=True)
     a, z2 = scene.lens.aperture_radius, scene.sensor_distance
-    image = (acc * (math.pi * a * a / (z2 * z2))).reshape(n, n, 3).astype(np.float32)
+    image = (acc * (math.pi * a * a / (z2 * z2))).astype(np.float32)
     names: dict[str, int] = {}
     for i, o in enumerate(scene.objects):
         names[o.name if o.name not in names else f"{o.name}#{i}"] = int(hits[i])
