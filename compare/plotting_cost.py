@@ -166,3 +166,56 @@ def plot_lightfield(rows: Sequence[dict[str, Any]], tolerance: float | None, pat
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     return save_figure(fig, path)
+
+
+_FAMILY_STYLE = {"forward": ("tab:blue", "o"), "sensor-side": ("tab:green", "D"),
+                 "mitsuba": ("tab:orange", "s")}
+
+
+def plot_family(rows: Sequence[dict[str, Any]], targets: Sequence[str], path: str | Path
+                ) -> Path:
+    """Seconds to self-SSIM 0.99 per scene and engine, and Mitsuba ÷ the planner's choice.
+
+    ``rows`` are :func:`compare.cost.family.run_family_study` rows; a target an engine did
+    not reach is drawn as a hollow marker at the top of its ladder (an arrow up).
+    """
+    fig = new_figure(figsize=(12.0, 4.8))
+    ax_t, ax_r = fig.subplots(1, 2)
+    x = np.arange(len(rows))
+    top = str(targets[-1])
+    for k, (engine, (color, marker)) in enumerate(_FAMILY_STYLE.items()):
+        dx = (k - 1) * 0.22
+        for i, r in enumerate(rows):
+            e = r["engines"].get(engine)
+            if e is None:
+                continue
+            t = e["seconds_to"].get(top)
+            chosen = r["choice"]["sampler"] == engine
+            if t is None:
+                secs = [p["seconds"] for p in e["curve"]["points"]]
+                ax_t.plot([x[i] + dx], [max(secs)], marker="^", mfc="none", color=color, ms=9)
+            else:
+                ax_t.plot([x[i] + dx], [t], marker=marker, color=color, ms=11 if chosen else 7,
+                          mec="k" if chosen else color)
+        ax_t.plot([], [], marker, color=color, label=engine)
+    ax_t.plot([], [], "o", mfc="w", mec="k", ms=11, label="planner's choice (outlined)")
+    ax_t.plot([], [], "^", mfc="none", color="gray", label="not reached (ladder's top)")
+    ax_t.set_yscale("log")
+    ax_t.set_ylabel(f"seconds to self-SSIM {top} (one render)")
+    ax_t.set_title(f"seconds to SSIM {top}, per scene")
+    for j, t in enumerate(targets):
+        ratios = [r["ratio"].get(str(t)) for r in rows]
+        ok = [i for i, v in enumerate(ratios) if v is not None]
+        ax_r.plot(x[ok] + (j - 1) * 0.15, [ratios[i] for i in ok], "o", ms=6,
+                  label=f"SSIM {t}")
+    ax_r.axhline(1.0, color="k", lw=1)
+    ax_r.axhline(3.0, color="k", ls=":", lw=1, label="3× (median target)")
+    ax_r.set_yscale("log")
+    ax_r.set_ylabel("Mitsuba seconds ÷ planner's choice seconds")
+    ax_r.set_title("speed-up of the planner's choice over Mitsuba")
+    for ax in (ax_t, ax_r):
+        ax.set_xticks(x, [f"#{r['index']}" for r in rows])
+        ax.set_xlabel("scene")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=8)
+    return save_figure(fig, path)

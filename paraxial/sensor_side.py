@@ -104,6 +104,15 @@ class _Lookup:
 
 
 def _lookup_table(pic: Picture) -> _Lookup:
+    """The picture's :class:`_Lookup` (cached on the picture object, which is immutable)."""
+    cached = pic.__dict__.get("_sensor_side_lookup")
+    if cached is None:
+        cached = _new_lookup(pic)
+        object.__setattr__(pic, "_sensor_side_lookup", cached)
+    return cached
+
+
+def _new_lookup(pic: Picture) -> _Lookup:
     h, w = pic.shape
     rgba = pic.rgba.reshape(-1, 4)
     emitted = np.zeros((h * w + 1, 3), dtype=np.float32)
@@ -276,7 +285,7 @@ def _tile_radiance(setup: _Setup, xs: NDArray[np.float32], ys: NDArray[np.float3
             if _meets(setup.occlude_boxes[j], tile):
                 val *= _transmission(setup, k, j, ray)[:, None]
         out += val
-    hits[-1] += int(np.count_nonzero(out.any(axis=1)))
+    hits[-1] += int(np.count_nonzero(out[:, 0] + out[:, 1] + out[:, 2]))
     return out
 
 
@@ -299,7 +308,8 @@ def _tile(setup: _Setup, rows: range, cols: range, gen: np.random.Generator,
     ys = ((n / 2 - r.reshape(m, 1) - q[..., 1]) * pitch).astype(np.float32).ravel()
     u, v = concentric_disk(q[..., 2].ravel(), q[..., 3].ravel(), setup.scene.lens.aperture_radius)
     rad = _tile_radiance(setup, xs, ys, u, v, box, hits)
-    return rad.reshape(*shape, spp, 3).mean(axis=2, dtype=np.float64)
+    total = np.einsum("ijk->ik", rad.reshape(m, spp, 3))      # float32 sum over samples
+    return total.reshape(*shape, 3) / np.float64(spp)
 
 
 def render_sensor_side(scene: Scene, spp: int, *, rng: RandomLike,

@@ -166,9 +166,13 @@ def test_mitsuba_error_falls_like_monte_carlo():
 def test_cost_part_runner_writes_figures_and_checks(tmp_path, tiny_study, monkeypatch):
     from compare.parts import cost as part
 
+    from compare.cost.family import FamilySettings
+
     monkeypatch.setattr(part, "run_cost_study", lambda settings, **kw: tiny_study)
     res = part.run(tmp_path, quick=True, seed=123, progress=False,
-                   settings=CostSettings.tiny())
+                   settings=CostSettings.tiny(), family_settings=FamilySettings.tiny())
+    assert (tmp_path / "cost_family_table.json").is_file()
+    assert any("family" in q for q, _ in res.answers)
     assert res.key == "cost" and res.figures
     for f in res.figures:
         assert (tmp_path / f.path).stat().st_size > 1000
@@ -225,7 +229,10 @@ def test_raycheck_cost_command(tmp_path, monkeypatch):
     from compare.cli import main
     from compare.cost import CostSettings as CS
 
+    from compare.cost.family import FamilySettings as FS
+
     monkeypatch.setattr(CS, "quick", classmethod(lambda cls: cls.tiny()))
+    monkeypatch.setattr(FS, "quick", classmethod(lambda cls: cls.tiny()))
     rc = main(["cost", "--out", str(tmp_path / "cost"), "--no-progress", "--seed", "3"])
     doc = json.loads((tmp_path / "cost" / "result.json").read_text())
     assert rc == (0 if doc["passed"] else 1)

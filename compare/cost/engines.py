@@ -37,11 +37,11 @@ class _Timed:
     result: Any
 
 
-def _paraxial_render(scene: Any, n_rays: int, seed: int) -> _Timed:
+def _paraxial_render(scene: Any, n_rays: int, seed: int, effects: Any = None) -> _Timed:
     from paraxial.render import render
 
     t0 = time.perf_counter()
-    res = render(scene, n_rays, rng=np.random.default_rng(seed))
+    res = render(scene, n_rays, rng=np.random.default_rng(seed), effects=effects)
     seconds = time.perf_counter() - t0
     return _Timed(np.asarray(res.upright, dtype=np.float64), seconds, float(n_rays), res)
 
@@ -82,3 +82,12 @@ def _ssim(image: NDArray[np.floating], reference: NDArray[np.floating], *,
     return float(ssim(np.asarray(image, dtype=np.float64), ref,
                       gain="fit" if fit_gain else None,
                       data_range=rng if rng > 0 else None).ssim)
+
+
+def _sensor_side_render(scene: Any, spp: int, seed: int, effects: Any = None) -> _Timed:
+    from paraxial.sensor_side import render_sensor_side
+
+    t0 = time.perf_counter()
+    res = render_sensor_side(scene, spp, rng=np.random.default_rng(seed), effects=effects)
+    seconds = time.perf_counter() - t0
+    return _Timed(np.asarray(res.upright, dtype=np.float64), seconds, float(res.n_rays), res)

@@ -3,8 +3,10 @@ and answers its questions from the measured numbers."""
 
 from __future__ import annotations
 
+import json
 import math
 import time
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
@@ -18,10 +20,14 @@ from compare.cost import (
     Curve,
     cheapest_meeting,
     run_cost_study,
+    seed_ints,
 )
+from compare.cost.family import FamilySettings, run_family_study
 from compare.parts import Check, Figure, PartResult
+from compare.parts.cost import family as fam_part
 from compare.parts.cost.answers import answers
 from compare.registry import part
+from paraxial.atomic import write_text
 
 TITLE = part("cost").title
 #: The band a Monte-Carlo convergence slope must fall in (−½ expected; wide because each
@@ -115,21 +121,35 @@ def _checks(study: CostStudy) -> list[Check]:
 
 
 def run(out_dir: Path, *, quick: bool, seed: int, progress: bool,
-        settings: CostSettings | None = None) -> PartResult:
+        settings: CostSettings | None = None,
+        family_settings: FamilySettings | None = None) -> PartResult:
     """Run the accuracy-versus-time study into ``out_dir`` (figures) and return its result.
 
-    ``settings`` overrides the quick/full presets (tests use :meth:`CostSettings.tiny`).
+    The DOF-scene study (:func:`compare.cost.run_cost_study`) and the study over a family of
+    scenes (:func:`compare.cost.family.run_family_study`: a slice in quick mode, the whole
+    family in full mode). ``settings`` and ``family_settings`` override the presets (tests
+    use the ``tiny`` ones).
     """
     t0 = time.perf_counter()
     if settings is None:
         settings = CostSettings.quick() if quick else CostSettings.full()
+    if family_settings is None:
+        family_settings = FamilySettings.quick() if quick else FamilySettings.full()
     study = run_cost_study(settings, seed=seed, progress=progress)
-    figures = _figures(study, Path(out_dir))
+    fam = run_family_study(family_settings, seed=seed_ints(seed, 7)[6], progress=progress)
+    out_dir = Path(out_dir)
+    figures = _figures(study, out_dir) + fam_part.figures(fam, out_dir, quick=quick)
+    fam_part.write_table(fam, out_dir)
+    write_text(out_dir / "cost_family.json", json.dumps(_round_free(fam.to_dict())) + "\n")
     metrics: dict[str, Any] = study.to_dict()
+    metrics["family"] = {"summary": fam.summary, "settings": asdict(fam.settings),
+                         "seed": fam.seed, "seconds": fam.seconds,
+                         "record": "cost_family.json (every ladder point)"}
     metrics["tolerances"] = {"rmse": RMSE_TOLERANCE, "blur": BLUR_TOLERANCE,
                              "slope_band": list(SLOPE_BAND)}
     return PartResult(key="cost", title=TITLE, metrics=_round_free(metrics),
-                      checks=_checks(study), figures=figures, answers=answers(study),
+                      checks=_checks(study) + fam_part.checks(fam), figures=figures,
+                      answers=fam_part.answers(fam, quick=quick) + answers(study),
                       effects=study.effects, seconds=time.perf_counter() - t0)
 
 
