@@ -164,9 +164,8 @@ def test_mitsuba_error_falls_like_monte_carlo():
 
 
 def test_cost_part_runner_writes_figures_and_checks(tmp_path, tiny_study, monkeypatch):
-    from compare.parts import cost as part
-
     from compare.cost.family import FamilySettings
+    from compare.parts import cost as part
 
     monkeypatch.setattr(part, "run_cost_study", lambda settings, **kw: tiny_study)
     res = part.run(tmp_path, quick=True, seed=123, progress=False,
@@ -228,7 +227,6 @@ def test_raycheck_cost_command(tmp_path, monkeypatch):
 
     from compare.cli import main
     from compare.cost import CostSettings as CS
-
     from compare.cost.family import FamilySettings as FS
 
     monkeypatch.setattr(CS, "quick", classmethod(lambda cls: cls.tiny()))
