@@ -40,28 +40,39 @@ row 0 is +y, column 0 is −x; :attr:`RenderResult.upright` turns it).
 from __future__ import annotations
 
 import math
+import os
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.stats import qmc
 from tqdm import tqdm
 
 from ._random import RandomLike, as_generator
 from ._validate import positive_int
-from .dof import coc_radius
-from .elements import free_space, thin_lens
-from .plan import EffectPlan, footprint_overlaps, plan
+from .elements import free_space
+from .plan import EffectPlan, plan
 from .render import UNITS, RenderResult
-from .scene import Picture, Scene
-from .system import System, propagate
+from .scene import Scene
+from .sensor_geometry import (
+    Box,
+    Lookup,
+    concentric_disk,
+    geometry,
+    meets,
+    stratified_points,
+    texel_index,
+)
+from .system import propagate
 
 #: Samples per tile of pixels traced in one vectorised pass (temporaries of a few MB, in
 #: cache-friendly passes), and the bounds of the tile side (pixels).
 TILE_SAMPLES = 1 << 15
 TILE_MIN, TILE_MAX = 8, 64
+#: Default number of threads (Mitsuba's CPU variant also uses every core).
+DEFAULT_WORKERS = 2
 
 SAMPLER = "sensor-side"
 
@@ -91,148 +102,16 @@ class SensorSideResult(RenderResult):
 
 
 @dataclass(frozen=True, eq=False)
-class _Lookup:
-    """A picture flattened for nearest-texel look-up; index ``h·w`` is 'outside' (zeros)."""
-
-    emitted: NDArray[np.float32]      # (h*w + 1, 3): RGB·α
-    alpha: NDArray[np.float32]        # (h*w + 1,)
-    x_min: float
-    y_max: float
-    inv_pitch: float
-    h: int
-    w: int
-
-
-def _lookup_table(pic: Picture) -> _Lookup:
-    """The picture's :class:`_Lookup` (cached on the picture object, which is immutable)."""
-    cached = pic.__dict__.get("_sensor_side_lookup")
-    if cached is None:
-        cached = _new_lookup(pic)
-        object.__setattr__(pic, "_sensor_side_lookup", cached)
-    return cached
-
-
-def _new_lookup(pic: Picture) -> _Lookup:
-    h, w = pic.shape
-    rgba = pic.rgba.reshape(-1, 4)
-    emitted = np.zeros((h * w + 1, 3), dtype=np.float32)
-    emitted[:-1] = rgba[:, :3] * rgba[:, 3:4]
-    alpha = np.zeros(h * w + 1, dtype=np.float32)
-    alpha[:-1] = rgba[:, 3]
-    x0, _, _, y1 = pic.bounds
-    return _Lookup(emitted, alpha, x0, y1, 1.0 / pic.texel_pitch, h, w)
-
-
-def _texel_index(tab: _Lookup, x: NDArray[np.float32], y: NDArray[np.float32]
-                 ) -> NDArray[np.intp]:
-    """Flat texel index of each point ``(x, y)`` (m, picture plane); ``h·w`` outside."""
-    col = x - np.float32(tab.x_min)
-    col *= np.float32(tab.inv_pitch)
-    row = np.float32(tab.y_max) - y
-    row *= np.float32(tab.inv_pitch)
-    outside = col < 0
-    outside |= col >= tab.w
-    outside |= row < 0
-    outside |= row >= tab.h
-    np.floor(col, out=col)
-    np.floor(row, out=row)
-    np.clip(col, 0, tab.w - 1, out=col)
-    np.clip(row, 0, tab.h - 1, out=row)
-    row *= tab.w
-    row += col
-    idx = row.astype(np.intp)
-    idx[outside] = tab.h * tab.w
-    return idx
-
-
-def concentric_disk(s: NDArray[np.floating], t: NDArray[np.floating], radius: float
-                    ) -> tuple[NDArray[np.floating], NDArray[np.floating]]:
-    """Shirley–Chiu map of the unit square onto the disk of ``radius`` (area-preserving).
-
-    Uniform ``(s, t)`` give points uniform over the disk; strata of the square become
-    strata of the disk of the same area.
-    """
-    a = 2.0 * s - 1.0
-    b = 2.0 * t - 1.0
-    first = np.abs(a) > np.abs(b)
-    r = np.where(first, a, b)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        phi = np.where(first, (math.pi / 4) * (b / a), math.pi / 2 - (math.pi / 4) * (a / b))
-    phi = np.where(r == 0, 0.0, phi).astype(s.dtype)
-    r = r * s.dtype.type(radius)
-    return r * np.cos(phi), r * np.sin(phi)
-
-
-def stratified_points(spp: int, gen: np.random.Generator) -> NDArray[np.float32]:
-    """``spp`` points of a 4-D Owen-scrambled Sobol' set seeded from ``gen``, shape (spp, 4).
-
-    The first ``spp`` points of a ``2^m ≥ spp`` set (each point is uniform on its own,
-    whatever ``spp``; powers of two keep the full net property).
-    """
-    m = max(0, math.ceil(math.log2(spp)))
-    sob = qmc.Sobol(d=4, scramble=True, seed=gen)
-    return sob.random_base2(m)[:spp].astype(np.float32)
-
-
-def _back_matrices(scene: Scene) -> list[NDArray[np.float64]]:
-    """Per object, the inverse of its object-plane → sensor matrix (float64)."""
-    lens = thin_lens(scene.lens.f)
-    gap = free_space(scene.sensor_distance)
-    return [np.linalg.inv(System([free_space(o.distance), lens, gap]).matrix)
-            for o in scene.objects]
-
-
-Box = tuple[float, float, float, float]
-
-
-@dataclass(frozen=True, eq=False)
 class _Setup:
     scene: Scene
     points: NDArray[np.float32]             # (spp, 4)
     back: list[NDArray[np.float64]]
-    tables: list[_Lookup]
+    tables: list[Lookup]
     near_of: dict[int, list[int]]           # far -> nearer objects that can occlude it
     defocus: bool
     colour: bool
     emit_boxes: list[Box | None]            # sensor region whose rays can meet k's light
     occlude_boxes: list[Box | None]         # sensor region whose rays can cross k's opaque part
-
-
-def _sensor_box(scene: Scene, box: Box | None, d: float, grow: float) -> Box | None:
-    """The sensor rectangle (as the light falls) of a box in the plane at ``d``, grown."""
-    if box is None:
-        return None
-    k = scene.sensor_distance / d
-    x0, x1, y0, y1 = box
-    g = grow + scene.sensor.pixel_pitch          # one pixel for rounding
-    return (-k * x1 - g, -k * x0 + g, -k * y1 - g, -k * y0 + g)
-
-
-def _reach_boxes(scene: Scene, defocus: bool) -> tuple[list[Box | None], list[Box | None]]:
-    """Per object, the sensor regions whose samples can meet its light or its opaque part.
-
-    A sample's ray meets the plane at ``d`` within the blur radius ``R = a·z2·|1/s − 1/d|``
-    (:func:`paraxial.dof.coc_radius`, mapped back by ``d/z2``) of its chief-ray point, so a
-    picture's box seen from the sensor is its chief-ray image grown by ``R``. Without
-    defocus the emission is the chief point itself (grow 0) and the occlusion path from it
-    to the lens spans at most ``a·z2/d``.
-    """
-    from .plan import emitting_table, opaque_bounds
-
-    lens, z2 = scene.lens, scene.sensor_distance
-    emit, occ = [], []
-    for o in scene.objects:
-        r = float(coc_radius(lens.f, lens.f_number, scene.focus_distance, o.distance))
-        tab = emitting_table(o)
-        eb = tab.bounds if tab.weight.size else None
-        emit.append(_sensor_box(scene, eb, o.distance, r if defocus else 0.0))
-        occ.append(_sensor_box(scene, opaque_bounds(o), o.distance,
-                               r if defocus else lens.aperture_radius * z2 / o.distance))
-    return emit, occ
-
-
-def _meets(a: Box | None, b: Box) -> bool:
-    return a is not None and a[0] <= b[1] and b[0] <= a[1] and a[2] <= b[3] and b[2] <= a[3]
 
 
 def _object_ray(setup: _Setup, k: int, xs: NDArray[np.float32], ys: NDArray[np.float32],
@@ -260,7 +139,7 @@ def _transmission(setup: _Setup, k: int, j: int, ray: tuple[NDArray[np.float32],
     xj, _ = propagate(gap, x, tx, check_finite=False)
     yj, _ = propagate(gap, y, ty, check_finite=False)
     tab = setup.tables[j]
-    return np.float32(1.0) - np.take(tab.alpha, _texel_index(tab, xj, yj))
+    return np.float32(1.0) - np.take(tab.alpha, texel_index(tab, xj, yj))
 
 
 def _tile_radiance(setup: _Setup, xs: NDArray[np.float32], ys: NDArray[np.float32],
@@ -274,47 +153,87 @@ def _tile_radiance(setup: _Setup, xs: NDArray[np.float32], ys: NDArray[np.float3
     """
     out = np.zeros((xs.size, 3), dtype=np.float32)
     for k in range(len(setup.scene.objects)):
-        if not _meets(setup.emit_boxes[k], tile):
+        if not meets(setup.emit_boxes[k], tile):
             continue
         ray = _object_ray(setup, k, xs, ys, u, v)
         tab = setup.tables[k]
-        idx = _texel_index(tab, ray[0], ray[2])
+        idx = texel_index(tab, ray[0], ray[2])
         hits[k] += int(np.count_nonzero(idx != tab.h * tab.w))
         val = np.take(tab.emitted, idx, axis=0)
         for j in setup.near_of.get(k, []):
-            if _meets(setup.occlude_boxes[j], tile):
+            if meets(setup.occlude_boxes[j], tile):
                 val *= _transmission(setup, k, j, ray)[:, None]
         out += val
     hits[-1] += int(np.count_nonzero(out[:, 0] + out[:, 1] + out[:, 2]))
     return out
 
 
-def _tile(setup: _Setup, rows: range, cols: range, gen: np.random.Generator,
-          hits: NDArray[np.int64]) -> NDArray[np.float64]:
-    """Mean radiance ``(len(rows), len(cols), 3)`` of a tile of pixels."""
+def _tile(setup: _Setup, rows: range, cols: range, shifts: NDArray[np.float32]
+          ) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+    """Mean radiance ``(len(rows), len(cols), 3)`` of a tile of pixels, and its hit counts.
+
+    ``shifts`` is the ``(n, n, 4)`` array of per-pixel Cranley–Patterson shifts, drawn
+    before any tile is traced so that the image does not depend on the tiles' order.
+    """
+    hits = np.zeros(len(setup.scene.objects) + 1, dtype=np.int64)
     sensor = setup.scene.sensor
     n, pitch, spp = sensor.n_pixels, sensor.pixel_pitch, setup.points.shape[0]
     # pixel (row, col) spans x in [(col − n/2)·p, …], y in [(n/2 − row − 1)·p, …]
     box = ((cols.start - n / 2) * pitch, (cols.stop - n / 2) * pitch,
            (n / 2 - rows.stop) * pitch, (n / 2 - rows.start) * pitch)
     shape = (len(rows), len(cols))
-    if not any(_meets(b, box) for b in setup.emit_boxes):
-        return np.zeros((*shape, 3))
+    if not any(meets(b, box) for b in setup.emit_boxes):
+        return np.zeros((*shape, 3)), hits
     r, c = np.meshgrid(np.asarray(rows), np.asarray(cols), indexing="ij")
     m = r.size
-    q = setup.points[None, :, :] + gen.random((m, 1, 4), dtype=np.float32)
+    shift = shifts[rows.start:rows.stop, cols.start:cols.stop].reshape(m, 1, 4)
+    q = setup.points[None, :, :] + shift
     q -= np.floor(q)
     xs = ((c.reshape(m, 1) - n / 2 + q[..., 0]) * pitch).astype(np.float32).ravel()
     ys = ((n / 2 - r.reshape(m, 1) - q[..., 1]) * pitch).astype(np.float32).ravel()
     u, v = concentric_disk(q[..., 2].ravel(), q[..., 3].ravel(), setup.scene.lens.aperture_radius)
     rad = _tile_radiance(setup, xs, ys, u, v, box, hits)
     total = np.einsum("ijk->ik", rad.reshape(m, spp, 3))      # float32 sum over samples
-    return total.reshape(*shape, 3) / np.float64(spp)
+    return total.reshape(*shape, 3) / np.float64(spp), hits
+
+
+_POOLS: dict[int, ThreadPoolExecutor] = {}
+
+
+def _trace_tiles(setup: _Setup, shifts: NDArray[np.float32], workers: int, progress: bool
+                 ) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+    """Trace every tile (on ``workers`` threads); the summed radiance image and hit counts."""
+    n = setup.scene.sensor.n_pixels
+    per_pixel = max(1, TILE_SAMPLES // setup.points.shape[0])
+    side = int(min(TILE_MAX, max(TILE_MIN, math.isqrt(per_pixel))))
+    tiles = [(range(r0, min(r0 + side, n)), range(c0, min(c0 + side, n)))
+             for r0 in range(0, n, side) for c0 in range(0, n, side)]
+    acc = np.empty((n, n, 3), dtype=np.float64)
+    hits = np.zeros(len(setup.scene.objects) + 1, dtype=np.int64)
+    if workers > 1 and len(tiles) > 1:
+        pool = _POOLS.get(workers)
+        if pool is None:
+            pool = _POOLS.setdefault(workers, ThreadPoolExecutor(max_workers=workers))
+        done = pool.map(lambda t: _tile(setup, t[0], t[1], shifts), tiles)
+    else:
+        done = (_tile(setup, r, c, shifts) for r, c in tiles)
+    if progress:
+        done = tqdm(done, total=len(tiles), unit="tile", desc="render (sensor-side)")
+    for (rows, cols), (block, h) in zip(tiles, done, strict=True):
+        acc[rows.start:rows.stop, cols.start:cols.stop] = block
+        hits += h
+    return acc, hits
+
+
+def _workers(workers: int | None) -> int:
+    if workers is None:
+        return max(1, min(DEFAULT_WORKERS, os.cpu_count() or 1))
+    return positive_int("workers", workers)
 
 
 def render_sensor_side(scene: Scene, spp: int, *, rng: RandomLike,
-                       effects: EffectPlan | None = None, progress: bool = False
-                       ) -> SensorSideResult:
+                       effects: EffectPlan | None = None, progress: bool = False,
+                       workers: int | None = None) -> SensorSideResult:
     """Render ``scene`` with ``spp`` stratified samples per pixel (see the module notes).
 
     Parameters
@@ -329,7 +248,10 @@ def render_sensor_side(scene: Scene, spp: int, *, rng: RandomLike,
         has); default ``plan(scene)``. ``defocus``, ``occlusion`` and ``color`` are
         honoured as in :func:`paraxial.render.render`.
     progress : bool
-        Show a tqdm bar over pixel blocks.
+        Show a tqdm bar over pixel tiles.
+    workers : int, optional
+        Threads tracing tiles at once (NumPy releases the GIL in its loops); default
+        ``min(DEFAULT_WORKERS, CPU count)``. The image does not depend on it.
 
     Returns
     -------
@@ -358,25 +280,13 @@ def render_sensor_side(scene: Scene, spp: int, *, rng: RandomLike,
         raise ValueError(f"effects was planned for law={effects.law!r}; the sensor-side "
                          f"sampler samples the aperture: plan with law='aperture'")
     gen = as_generator(rng)
-    pairs = ([(o.far, o.near) for o in footprint_overlaps(scene)]
-             if effects.needed("occlusion") else [])
-    near_of: dict[int, list[int]] = {}
-    for far, near in pairs:
-        near_of.setdefault(far, []).append(near)
     defocus = effects.needed("defocus")
-    emit_boxes, occlude_boxes = _reach_boxes(scene, defocus)
-    setup = _Setup(scene, stratified_points(spp, gen), _back_matrices(scene),
-                   [_lookup_table(o) for o in scene.objects], near_of, defocus,
-                   effects.needed("color"), emit_boxes, occlude_boxes)
+    geo = geometry(scene, defocus, effects.needed("occlusion"))
+    setup = _Setup(scene, stratified_points(spp, gen), geo.back, geo.tables, geo.near_of,
+                   defocus, effects.needed("color"), geo.emit_boxes, geo.occlude_boxes)
     n = scene.sensor.n_pixels
-    side = int(min(TILE_MAX, max(TILE_MIN, math.isqrt(max(1, TILE_SAMPLES // spp)))))
-    tiles = [(range(r0, min(r0 + side, n)), range(c0, min(c0 + side, n)))
-             for r0 in range(0, n, side) for c0 in range(0, n, side)]
-    hits = np.zeros(len(scene.objects) + 1, dtype=np.int64)
-    acc = np.empty((n, n, 3), dtype=np.float64)
-    for rows, cols in tqdm(tiles, disable=not progress, desc="render (sensor-side)",
-                           unit="tile"):
-        acc[rows.start:rows.stop, cols.start:cols.stop] = _tile(setup, rows, cols, gen, hits)
+    acc, hits = _trace_tiles(setup, gen.random((n, n, 4), dtype=np.float32),
+                             _workers(workers), progress)
     if not setup.colour:
         acc[:] = acc.mean(axis=2, keepdims=True)
     a, z2 = scene.lens.aperture_radius, scene.sensor_distance
@@ -389,4 +299,4 @@ def render_sensor_side(scene: Scene, spp: int, *, rng: RandomLike,
         image=image, extent=(-half, half, -half, half), n_rays=spp * n * n,
         n_on_sensor=int(hits[-1]), seconds=time.perf_counter() - t_start, effects=effects,
         units=UNITS, scene=scene, law="aperture", rays_per_object=names,
-        occlusion_pairs=tuple(pairs), spp=spp)
+        occlusion_pairs=geo.pairs, spp=spp)

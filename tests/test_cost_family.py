@@ -51,7 +51,8 @@ def _row(label, choice_s, mitsuba_s):
     eng = {"sensor-side": {"seconds_to": dict(zip(("0.95", "0.98", "0.99"), choice_s,
                                                   strict=True))},
            "mitsuba": {"seconds_to": dict(zip(("0.95", "0.98", "0.99"), mitsuba_s,
-                                              strict=True))}}
+                                              strict=True)),
+                       "curve": {"points": [{"seconds": 2.0}, {"seconds": 5.0}]}}}
     r = {"label": label, "choice": {"sampler": "sensor-side"}, "engines": eng}
     _judge(r)
     return r
@@ -65,11 +66,13 @@ def test_judge_and_summary_name_the_scenes_that_miss():
     assert rows[1]["verdict"]["0.95"] == "mitsuba first"
     assert rows[1]["verdict"]["0.99"] == "choice not reached"
     assert rows[2]["verdict"]["0.99"] == "only the choice reached"
+    assert rows[2]["ratio_at_least"]["0.99"] == pytest.approx(5.0)    # slowest render / 1 s
     s = summarise(rows)
     assert s["0.95"]["median_ratio"] == pytest.approx(3.0)
     assert s["0.95"]["worst_ratio"] == pytest.approx(0.5)
     assert s["0.95"]["not_first"] == ["b"] and s["0.99"]["not_first"] == ["b"]
-    assert s["0.99"]["n_compared"] == 1
+    assert s["0.99"]["n_compared"] == 1 and s["0.99"]["n_only_choice"] == 1
+    assert s["0.99"]["median_ratio_at_least"] == pytest.approx(4.0)   # median of 3 and 5
 
 
 @pytest.fixture(scope="module")

@@ -126,3 +126,12 @@ def test_bad_input_is_refused_with_its_name():
         render_sensor_side("scene", 4, rng=0)
     with pytest.raises(ValueError, match="law"):
         render_sensor_side(sc, 4, rng=0, effects=plan(sc, law="reference"))
+
+
+def test_image_does_not_depend_on_the_number_of_threads():
+    sc = dof_scene(2.8, n_pixels=48, texture_pixels=64)
+    one = render_sensor_side(sc, 4, rng=9, workers=1)
+    two = render_sensor_side(sc, 4, rng=9, workers=2)
+    assert np.array_equal(one.image, two.image) and one.n_on_sensor == two.n_on_sensor
+    with pytest.raises(ValueError, match="workers"):
+        render_sensor_side(sc, 4, rng=9, workers=0)

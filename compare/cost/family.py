@@ -185,17 +185,27 @@ def _scene_row(fs: Any, settings: FamilySettings, seed: int) -> dict[str, Any]:
     return row
 
 
+def _slowest(engine: dict[str, Any]) -> float | None:
+    pts = engine.get("curve", {}).get("points", [])
+    return max((p["seconds"] for p in pts), default=None)
+
+
 def _judge(row: dict[str, Any]) -> None:
-    """Add the ratio Mitsuba seconds / chosen sampler's seconds at each target."""
+    """Add the ratio Mitsuba seconds / chosen sampler's seconds at each target.
+
+    Where only the choice reached a target, ``ratio_at_least`` holds the lower bound
+    (Mitsuba's slowest render of its ladder ÷ the choice's seconds).
+    """
     eng = row["engines"]
     chosen = eng.get(row["choice"]["sampler"])
     mi = eng.get("mitsuba")
-    row["ratio"] = {}
-    row["verdict"] = {}
+    row["ratio"], row["ratio_at_least"], row["verdict"] = {}, {}, {}
     for t in (f"{x:g}" for x in SSIM_TARGETS):
         c = chosen["seconds_to"][t] if chosen else None
         m = mi["seconds_to"][t] if mi else None
         row["ratio"][t] = (m / c) if (c and m) else None
+        top = _slowest(mi) if (mi and c and m is None) else None
+        row["ratio_at_least"][t] = top / c if top else None
         if m is None and c is None:
             row["verdict"][t] = "neither reached"
         elif c is None:
@@ -222,16 +232,25 @@ def family_scenes(settings: FamilySettings, *, seed: int) -> list[Any]:
 
 
 def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
-    """Median and worst ratio (Mitsuba / choice) per target, and the scenes that miss."""
+    """Median and worst ratio (Mitsuba / choice) per target, and the scenes that miss.
+
+    ``median_ratio`` is over the scenes where both reached the target;
+    ``median_ratio_at_least`` also counts, at their lower bounds, the scenes where only the
+    choice did (a lower bound on the median over all of them).
+    """
     out: dict[str, Any] = {}
     for t in (f"{x:g}" for x in SSIM_TARGETS):
         ratios = [r["ratio"][t] for r in rows if r["ratio"].get(t) is not None]
+        bounds = [r["ratio_at_least"][t] for r in rows
+                  if r.get("ratio_at_least", {}).get(t) is not None]
         bad = [r["label"] for r in rows
                if r["verdict"].get(t) in ("mitsuba first", "choice not reached")]
         per_engine = {e: _median([r["engines"][e]["seconds_to"][t] for r in rows
                                   if e in r["engines"]]) for e in ENGINES}
         out[t] = {"median_ratio": _median(ratios), "worst_ratio": min(ratios, default=None),
                   "n_compared": len(ratios), "not_first": bad,
+                  "median_ratio_at_least": _median(ratios + bounds),
+                  "n_only_choice": len(bounds),
                   "median_seconds": per_engine}
     return out
 
