@@ -40,8 +40,10 @@ from .plan import plan as plan
 from .rays import img2rays, rays2img, to_display_uint8
 from .render import RenderResult
 from .render import render as render
+from .sampling import SamplerChoice, choose_sampler
 from .scene import Picture, Scene, Sensor, ThinLens
 from .scenes import dof_scene, footprint, glyph_scene, knife_edge, point_source
+from .sensor_side import SensorSideResult, render_sensor_side
 from .special_rays import SpecialRays, special_rays
 from .system import System, matrix_product, propagate
 
@@ -56,11 +58,14 @@ __all__ = [
     "Picture",
     "RayBundle",
     "RenderResult",
+    "SamplerChoice",
     "Scene",
     "Sensor",
+    "SensorSideResult",
     "SpecialRays",
     "System",
     "ThinLens",
+    "choose_sampler",
     "coc_radius",
     "dof_limits",
     "dof_scene",
@@ -83,6 +88,7 @@ __all__ = [
     "propagate",
     "rays2img",
     "render",
+    "render_sensor_side",
     "solve_conjugates",
     "special_rays",
     "thick_lens",

@@ -6,7 +6,9 @@ magnitude, a unit, whether it is *needed* (magnitude above its threshold) and wh
 engines *model* it. Engines honour the plan (the paraxial renderer skips the occlusion pass
 without overlapping footprints, images every ray to its ideal point — a pinhole — when no
 object is blurred beyond the threshold, bins one channel for grey scenes); effects that are
-needed but not modelled become :attr:`EffectPlan.warnings`, with their size.
+needed but not modelled become :attr:`EffectPlan.warnings`, with their size. How to sample
+(forward from the pictures, or sensor-side per pixel) is the planner's sampler verdict,
+:func:`paraxial.sampling.choose_sampler`, made from the same geometry.
 
 Effects and their default thresholds
 ------------------------------------

@@ -10,7 +10,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.stats import qmc
 
 from .dof import coc_radius
 from .elements import free_space, thin_lens
@@ -98,6 +97,8 @@ def stratified_points(spp: int, gen: np.random.Generator) -> NDArray[np.float32]
     The first ``spp`` points of a ``2^m ≥ spp`` set (each point is uniform on its own,
     whatever ``spp``; powers of two keep the full net property).
     """
+    from scipy.stats import qmc  # here: scipy.stats is slow to import
+
     m = max(0, math.ceil(math.log2(spp)))
     sob = qmc.Sobol(d=4, scramble=True, seed=gen)
     return sob.random_base2(m)[:spp].astype(np.float32)
