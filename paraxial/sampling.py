@@ -20,11 +20,19 @@ The two samplers
 
 Rule
 ----
-The forward sampler is chosen for rays (``purpose="rays"``), and for an image when the
-fraction of its rays that land at random is small: ``spread`` — the power-weighted mean
-over the pictures of ``min(1, (R² + t²)/p²)`` with blur radius ``R``, imaged texel side
-``t`` and pixel pitch ``p`` — at most :data:`FORWARD_SPREAD_MAX`, and no occlusion pass
-(which the forward sampler pays per ray and per pair). Otherwise sensor-side.
+The forward sampler is chosen for rays (``purpose="rays"``), and for an image when every
+picture is *point-like*: its sharp (chief-ray) image of the emitting texels covers no more
+than what one pixel sees of its plane, the pixel grown by the blur radius ``R`` on each side
+(area ``(1 + 2R)²`` px²). A sensor-side sample then meets the light with a probability of
+about ``A/(1 + 2R)²`` and its estimate is mostly zeros, while every forward ray carries the
+light. Otherwise sensor-side. How this was chosen: on the generated family of
+:mod:`compare.cost.scenes` (seed 101, 10 scenes of 64–128² px, 1–4 textured pictures,
+f/1.4–f/22) the sensor-side sampler reached self-SSIM 0.99 first on every scene (median
+≈ 7× sooner where both got there; the forward one missed 0.99 within its ladder on 4), and
+0.95 / 0.98 first on all but one (f/20, one sharp picture: forward 1.5× sooner, both under
+0.03 s); also with texels 8× finer than the pixels, where the forward sampler's per-texel ray
+counts help it most, it was about 10× sooner at 0.99. The report's family (other seeds)
+checks it.
 """
 
 from __future__ import annotations
@@ -35,14 +43,15 @@ from typing import Any
 
 from ._validate import finite_scalar
 from .dof import coc_radius
-from .plan import emitting_table, footprint_overlaps
+from .plan import emitting_table
 from .scene import Scene
 
 SAMPLERS: tuple[str, ...] = ("forward", "sensor-side")
 PURPOSES: tuple[str, ...] = ("image", "rays")
 
-#: Largest random-landing fraction for which the forward sampler is chosen for an image.
-FORWARD_SPREAD_MAX = 0.05
+#: A picture is point-like when its sharp image covers at most this many times what one
+#: pixel sees of its plane (1: the pixel grown by the blur radius on each side).
+POINT_LIKE_MAX = 1.0
 
 
 @dataclass(frozen=True)
@@ -56,35 +65,36 @@ class SamplerChoice:
         One sentence with the numbers behind the verdict.
     target_ssim : float
         The accuracy it was chosen for.
-    spread : float
-        Power-weighted fraction of forward rays that land at random (see the module notes).
-    occlusion_pairs : int
-        Pairs of pictures whose occlusion a forward render would trace.
+    largest_footprint : float
+        Over the pictures, the largest ratio of the sharp image's area to what one pixel sees
+        of its plane, ``A/(1 + 2R)²`` (see the module notes).
     """
 
     sampler: str
     reason: str
     target_ssim: float
-    spread: float
-    occlusion_pairs: int
+    largest_footprint: float
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dictionary."""
         return dataclasses.asdict(self)
 
 
-def random_landing_fraction(scene: Scene) -> float:
-    """Power-weighted mean over the pictures of ``min(1, (R² + t²)/p²)`` (module notes)."""
+def footprint_ratios(scene: Scene) -> list[float]:
+    """Per picture, its sharp image's area over what one pixel sees of its plane (module
+    notes); 0 for a picture that emits nothing."""
     lens, pitch, z2 = scene.lens, scene.sensor.pixel_pitch, scene.sensor_distance
-    total = weighted = 0.0
+    out = []
     for o in scene.objects:
         tab = emitting_table(o)
-        power = float(tab.weight.sum()) * tab.pitch ** 2 / o.distance ** 2
-        r = float(coc_radius(lens.f, lens.f_number, scene.focus_distance, o.distance))
-        t = tab.pitch * z2 / o.distance
-        weighted += power * min(1.0, (r * r + t * t) / (pitch * pitch))
-        total += power
-    return weighted / total if total > 0 else 1.0
+        if tab.weight.size == 0:
+            out.append(0.0)
+            continue
+        x0, x1, y0, y1 = tab.bounds
+        k = z2 / o.distance / pitch                  # object metres -> sensor pixels
+        r = float(coc_radius(lens.f, lens.f_number, scene.focus_distance, o.distance)) / pitch
+        out.append((x1 - x0) * k * (y1 - y0) * k / (1.0 + 2.0 * r) ** 2)
+    return out
 
 
 def choose_sampler(scene: Scene, *, target_ssim: float = 0.99, purpose: str = "image"
@@ -110,18 +120,17 @@ def choose_sampler(scene: Scene, *, target_ssim: float = 0.99, purpose: str = "i
         raise ValueError(f"target_ssim must be in (0, 1), got {target!r}")
     if purpose not in PURPOSES:
         raise ValueError(f"purpose must be one of {PURPOSES}, got {purpose!r}")
-    spread = random_landing_fraction(scene)
-    pairs = len(footprint_overlaps(scene))
+    ratios = footprint_ratios(scene)
+    worst = max(ratios)
     if purpose == "rays":
         return SamplerChoice("forward", "the rays themselves are wanted (a light field): "
-                             "only the forward sampler makes them", target, spread, pairs)
-    facts = (f"{spread:.3g} of the forward rays would land at random (blur and texel "
-             f"spread over a pixel; forward chosen at <= {FORWARD_SPREAD_MAX:g}), "
-             f"{pairs} occlusion pair{'s' if pairs != 1 else ''}")
-    if spread <= FORWARD_SPREAD_MAX and pairs == 0:
-        return SamplerChoice("forward", f"forward: {facts} — its per-texel ray counts make "
-                             f"the image almost noise-free at SSIM {target:g}", target,
-                             spread, pairs)
+                             "only the forward sampler makes them", target, worst)
+    facts = (f"the largest picture's sharp image covers {worst:.3g}× what one pixel sees of "
+             f"its plane (point-like at <= {POINT_LIKE_MAX:g})")
+    if worst <= POINT_LIKE_MAX:
+        return SamplerChoice("forward", f"forward: {facts} — a pixel's samples would mostly "
+                             f"miss the light, while every forward ray carries it", target,
+                             worst)
     return SamplerChoice("sensor-side", f"sensor-side: {facts} — per-pixel stratified "
-                         f"samples reach SSIM {target:g} with fewer samples", target,
-                         spread, pairs)
+                         f"samples reach SSIM {target:g} sooner on extended pictures (first "
+                         f"at 0.99 on every scene of the generated family)", target, worst)

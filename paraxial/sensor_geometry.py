@@ -1,11 +1,12 @@
 """Geometry of the sensor-side sampler (:mod:`paraxial.sensor_side`): nearest-texel look-up
 tables, the stratified sample points, the inverse ABCD matrices and, per object, the sensor
-region whose rays can reach it. Everything per scene is cached on the (frozen) scene and
-pictures, so repeated renders of one scene pay for it once."""
+region whose rays can reach it. All of it is cached per scene and per picture (weakly
+keyed), so repeated renders of one scene pay for it once."""
 
 from __future__ import annotations
 
 import math
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -31,13 +32,16 @@ class Lookup:
     w: int
 
 
+_LOOKUPS: weakref.WeakKeyDictionary[Picture, Lookup] = weakref.WeakKeyDictionary()
+_GEOMETRY: weakref.WeakKeyDictionary[Scene, dict] = weakref.WeakKeyDictionary()
+
+
 def lookup_table(pic: Picture) -> Lookup:
-    """The picture's :class:`Lookup` (cached on the picture object, which is immutable)."""
-    cached = pic.__dict__.get("_sensor_side_lookup")
-    if cached is None:
-        cached = _new_lookup(pic)
-        object.__setattr__(pic, "_sensor_side_lookup", cached)
-    return cached
+    """The picture's :class:`Lookup`, computed once per picture."""
+    table = _LOOKUPS.get(pic)
+    if table is None:
+        table = _LOOKUPS[pic] = _new_lookup(pic)
+    return table
 
 
 def _new_lookup(pic: Picture) -> Lookup:
@@ -161,9 +165,9 @@ class Geometry:
 
 
 def geometry(scene: Scene, defocus: bool, occlusion: bool) -> Geometry:
-    """What a render of ``scene`` needs besides its samples (cached on the frozen scene)."""
-    key = ("_sensor_side_geometry", defocus, occlusion)
-    cache = scene.__dict__.setdefault("_sensor_side_cache", {})
+    """What a render of ``scene`` needs besides its samples (computed once per scene)."""
+    key = (defocus, occlusion)
+    cache = _GEOMETRY.setdefault(scene, {})
     if key not in cache:
         pairs = tuple((o.far, o.near) for o in footprint_overlaps(scene)) if occlusion else ()
         near_of: dict[int, list[int]] = {}

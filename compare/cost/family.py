@@ -32,6 +32,7 @@ import numpy as np
 
 from compare.cost.curves import SSIM_TARGETS, Curve, fit_slope, seconds_to_reach
 from compare.cost.engines import _MitsubaEngine, _paraxial_render, _sensor_side_render, _Timed
+from paraxial.seeds import child_seeds
 
 ENGINES: tuple[str, ...] = ("forward", "sensor-side", "mitsuba")
 KNOBS = {"forward": "rays", "sensor-side": "spp", "mitsuba": "spp"}
@@ -164,8 +165,7 @@ def _scene_row(fs: Any, settings: FamilySettings, seed: int) -> dict[str, Any]:
     scene = fs.scene
     choice = choose_sampler(scene)
     ladders, startup = _ladders(scene, fs.label, settings)
-    seeds = [int(s) for s in np.random.SeedSequence(seed).generate_state(
-        2 * max(len(lad.settings) for lad in ladders))]
+    seeds = child_seeds(seed, 2 * max(len(lad.settings) for lad in ladders))
     _climb(ladders, settings, seeds)
     eff = plan(scene).effects
     row: dict[str, Any] = {
@@ -283,7 +283,7 @@ def run_family_study(settings: FamilySettings, *, seed: int, progress: bool = Fa
 
     t0 = time.perf_counter()
     scenes = family_scenes(settings, seed=seed)
-    seeds = [int(s) for s in np.random.SeedSequence(seed).generate_state(len(scenes))]
+    seeds = child_seeds(seed, len(scenes), "cost family renders")
     rows = [_scene_row(fs, settings, sd)
             for fs, sd in tqdm(list(zip(scenes, seeds, strict=True)), desc="cost family",
                                disable=not progress, leave=False)]

@@ -1,8 +1,9 @@
 """A seeded family of scenes for the cost study: textured scikit-image pictures in front of a
 thin-lens camera.
 
-Every scene is drawn from its own seed (``SeedSequence(seed).spawn``), so scene ``i`` of a
-family is the same whatever the family's size. Ranges (all drawn independently):
+Every scene is drawn from its own seed (:func:`paraxial.seeds.child_seeds` of the family's
+seed, stream ``"cost family scenes"``), so scene ``i`` of a family is the same whatever the
+family's size. Ranges (all drawn independently):
 
 - focal length 35, 50 or 85 mm; f-number log-uniform in [1.4, 22]; focus log-uniform in
   [0.8, 4] m; a square sensor 6–12 mm wide of ``n_pixels`` from ``pixels``;
@@ -97,7 +98,7 @@ def _distance(gen: np.random.Generator, s: float, f: float) -> float:
     return max(d, 1.5 * f)
 
 
-def family_scene(seed: int | np.random.SeedSequence, index: int = 0, *,
+def family_scene(seed: int, index: int = 0, *,
                  pixels: tuple[int, ...] = PIXELS) -> FamilyScene:
     """One scene of the family, drawn from ``seed`` (see the module notes for the ranges)."""
     from paraxial.scene import Picture, Scene, Sensor, ThinLens
@@ -136,5 +137,7 @@ def scene_family(n: int, *, seed: int, pixels: tuple[int, ...] = PIXELS,
     """Scenes ``first … first + n − 1`` of the family of ``seed``."""
     if isinstance(n, bool) or not isinstance(n, int) or n < 0:
         raise ValueError(f"n must be an integer >= 0, got {n!r}")
-    children = np.random.SeedSequence(seed).spawn(first + n)
+    from paraxial.seeds import child_seeds
+
+    children = child_seeds(seed, first + n, "cost family scenes")
     return [family_scene(children[i], i, pixels=pixels) for i in range(first, first + n)]

@@ -20,7 +20,6 @@ from compare.cost import (
     Curve,
     cheapest_meeting,
     run_cost_study,
-    seed_ints,
 )
 from compare.cost.family import FamilySettings, run_family_study
 from compare.parts import Check, Figure, PartResult
@@ -28,6 +27,7 @@ from compare.parts.cost import family as fam_part
 from compare.parts.cost.answers import answers
 from compare.registry import part
 from paraxial.atomic import write_text
+from paraxial.seeds import child_seeds
 
 TITLE = part("cost").title
 #: The band a Monte-Carlo convergence slope must fall in (−½ expected; wide because each
@@ -136,7 +136,8 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool,
     if family_settings is None:
         family_settings = FamilySettings.quick() if quick else FamilySettings.full()
     study = run_cost_study(settings, seed=seed, progress=progress)
-    fam = run_family_study(family_settings, seed=seed_ints(seed, 7)[6], progress=progress)
+    fam = run_family_study(family_settings, seed=child_seeds(seed, 1, "cost family")[0],
+                           progress=progress)
     out_dir = Path(out_dir)
     figures = _figures(study, out_dir) + fam_part.figures(fam, out_dir, quick=quick)
     fam_part.write_table(fam, out_dir)
