@@ -13,6 +13,7 @@ increasing offsets only move forward.
 
 from __future__ import annotations
 
+import warnings
 import zipfile
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -175,7 +176,10 @@ def hdf5_arrays(f: Any, p: Path) -> dict[str, ArrayInfo]:
 def zarr_arrays(group: Any, p: Path) -> dict[str, ArrayInfo]:
     """Arrays of an open zarr group (logical shape = stored shape)."""
     out = {}
-    names = list(group.array_keys())
+    with warnings.catch_warnings():
+        # files that are not zarr nodes (a marker, a README) are no arrays; skip them quietly
+        warnings.filterwarnings("ignore", message=".*not recognized as a component")
+        names = list(group.array_keys())
     for name in _wanted(names):
         arr = group[name]
         out[name] = ArrayInfo(tuple(arr.shape), np.dtype(arr.dtype),
