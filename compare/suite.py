@@ -36,15 +36,15 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from tqdm.auto import tqdm
 
 from paraxial._validate import positive_int, positive_scalar
 from paraxial.dof import FULL_STOPS
 from paraxial.scene import Scene
 from paraxial.seeds import child_seeds
 
-from .blur import EdgeFit, fit_edge_radius
-from .metrics import SsimResult, mean_ratio, ssim
+from . import tasks
+from .blur import EdgeFit
+from .metrics import SsimResult, mean_ratio
 from .tolerances import BLUR_PX, BLUR_REL
 
 #: Relative tolerance on a measured blur radius (:data:`compare.tolerances.BLUR_REL`).
@@ -260,11 +260,6 @@ def coc_validation(f_numbers: Sequence[float] = QUICK.f_numbers,
     -------
     CocTable
     """
-    from mitsuba_scenes.render import MitsubaRenderer
-    from paraxial.dof import coc_radius
-    from paraxial.plan import plan
-    from paraxial.render import render as paraxial_render
-    from paraxial.scenes import knife_edge
 
     stops = [positive_scalar("f_numbers[i]", n) for n in f_numbers]
     dists = [positive_scalar("distances[i]", d) for d in distances]
@@ -275,58 +270,28 @@ def coc_validation(f_numbers: Sequence[float] = QUICK.f_numbers,
                          f"(the blur is zero there), got {dists}")
     n_pixels = positive_int("n_pixels", n_pixels)
     seeds = _seeds(seed, 2 * len(stops) * len(dists))
-    rows: list[CocRow] = []
-    fits: dict[tuple[float, float], dict[str, EdgeFit]] = {}
-    images: dict[tuple[float, float], dict[str, NDArray[np.float32]]] = {}
-    effects: dict[tuple[float, float], dict[str, list[str]]] = {}
+    from .suite_tasks import CocTask, coc_row_task
+
+    runner = tasks.current()
+    # one task per (distance, stop), seeds in the order of the former loop (distance-major);
+    # on a cluster every worker chooses its own Mitsuba variant
+    specs = [CocTask(f_number=n_f, distance=d, widest_stop=min(stops), f=f,
+                     focus_distance=focus_distance, n_pixels=n_pixels, spp=spp,
+                     n_rays=n_rays, seeds=(seeds[2 * k], seeds[2 * k + 1]),
+                     variant=None if runner.distributed else variant)
+             for k, (d, n_f) in enumerate((d, n_f) for d in dists for n_f in stops)]
     t0 = time.perf_counter()
-    variant_name = ""
-    bar = tqdm(total=len(stops) * len(dists), desc="knife edges", unit="edge",
-               disable=not progress)
-    k = 0
-    with bar:
-        for d in dists:
-            # sized for the widest blur of the sweep, so the picture covers every stop's field
-            base = knife_edge(d, f=f, f_number=min(stops), focus_distance=focus_distance,
-                              n_pixels=n_pixels, texture_pixels=2)
-            renderer = MitsubaRenderer(base, variant=variant, camera="thinlens")
-            variant_name = renderer.variant
-            for n_f in stops:
-                scene = base.with_f_number(n_f)
-                pitch = scene.sensor.pixel_pitch
-                pred = float(coc_radius(f, n_f, focus_distance, d))
-                pred_px = pred / pitch
-                tol = max(TOL_REL * pred, TOL_PX * pitch)
-                resolvable = RESOLVABLE_MIN_PX <= pred_px <= n_pixels / 4
-                # every judged blur must be simulated: plan with half the resolvable limit
-                # as the defocus threshold (smaller blurs may still go to a pinhole)
-                px = paraxial_render(scene, n_rays, rng=seeds[k], law="aperture",
-                                     effects=plan(scene, law="aperture",
-                                                  blur_threshold_px=0.5 * RESOLVABLE_MIN_PX))
-                mres = renderer.render(spp=spp, seed=seeds[k + 1], f_number=n_f)
-                k += 2
-                fp = fit_edge_radius(px, law="uniform")
-                fm = fit_edge_radius(mres, law="uniform")
-                rows.append(CocRow(
-                    f_number=n_f, distance=d, side="near" if d < focus_distance else "far",
-                    predicted=pred, predicted_px=pred_px, tolerance=tol, resolvable=resolvable,
-                    paraxial=fp.radius, paraxial_unc=fp.uncertainty,
-                    paraxial_rel_err=(fp.radius - pred) / pred,
-                    paraxial_pass=_judge(fp.radius, pred, tol, resolvable),
-                    mitsuba=fm.radius, mitsuba_unc=fm.uncertainty,
-                    mitsuba_rel_err=(fm.radius - pred) / pred,
-                    mitsuba_pass=_judge(fm.radius, pred, tol, resolvable),
-                    pixel_pitch=pitch, paraxial_seconds=px.seconds,
-                    mitsuba_seconds=mres.seconds))
-                fits[(n_f, d)] = {"paraxial": fp, "mitsuba": fm}
-                images[(n_f, d)] = {"paraxial": np.ascontiguousarray(px.upright),
-                                    "mitsuba": mres.image}
-                effects[(n_f, d)] = {"paraxial": list(px.effects_ran),
-                                     "mitsuba": mres.effects_ran}
-                bar.update(1)
-    return CocTable(rows=rows, variant=variant_name, n_pixels=n_pixels, spp=spp,
-                    n_rays=n_rays, seconds=time.perf_counter() - t0, fits=fits, images=images,
-                    effects=effects)
+    outs = runner.map(coc_row_task, specs, group="knife edges", progress=progress)
+    table = CocTable(rows=[o["row"] for o in outs],
+                     variant=", ".join(sorted({o["variant"] for o in outs})),
+                     n_pixels=n_pixels, spp=spp, n_rays=n_rays,
+                     seconds=time.perf_counter() - t0)
+    for spec, o in zip(specs, outs, strict=True):
+        key = (spec.f_number, spec.distance)
+        table.fits[key] = o["fits"]
+        table.images[key] = o["images"]
+        table.effects[key] = o["effects"]
+    return table
 
 
 # ------------------------------------------------------------------------- DOF scene
@@ -457,30 +422,18 @@ def dof_comparison(f_numbers: Sequence[float] = QUICK.dof_f_numbers, *,
     -------
     list of DofComparison
     """
-    from mitsuba_scenes.render import MitsubaRenderer, irradiance_gain
-    from paraxial.render import render as paraxial_render
-    from paraxial.scenes import dof_scene
 
     stops = [positive_scalar("f_numbers[i]", n) for n in f_numbers]
     if not stops:
         raise ValueError("f_numbers must not be empty")
-    seeds = _seeds(seed, 3 * len(stops))
-    base = dof_scene(stops[0], n_pixels=n_pixels, texture_pixels=texture_pixels)
-    renderer = MitsubaRenderer(base, variant=variant, camera="thinlens")
-    out = []
-    for i, n_f in enumerate(tqdm(stops, desc="DOF scene", unit="stop", disable=not progress)):
-        scene = base.with_f_number(n_f)
-        px = paraxial_render(scene, n_rays, rng=seeds[3 * i], law="uniform", progress=progress)
-        ref = paraxial_render(scene, n_rays, rng=seeds[3 * i + 1], law="reference",
-                              progress=progress)
-        mres = renderer.render(spp=spp, seed=seeds[3 * i + 2], f_number=n_f, progress=progress)
-        g_pred = irradiance_gain(scene)
-        s = ssim(px.upright, mres.image)
-        s_ref = ssim(ref.upright, mres.image)
-        out.append(DofComparison(
-            f_number=n_f, ssim=s, ssim_reference=s_ref, gain_predicted=g_pred,
-            brightness=brightness_ratios(px.upright, mres.image, scene, g_pred),
-            brightness_reference=brightness_ratios(ref.upright, mres.image, scene, g_pred),
-            paraxial=px, reference=ref, mitsuba=mres))
-    return out
+    from .suite_tasks import DofTask, dof_task
 
+    seeds = _seeds(seed, 3 * len(stops))
+    runner = tasks.current()
+    specs = [DofTask(f_number=n_f, first_stop=stops[0], n_pixels=n_pixels, spp=spp,
+                     n_rays=n_rays, texture_pixels=texture_pixels,
+                     seeds=(seeds[3 * i], seeds[3 * i + 1], seeds[3 * i + 2]),
+                     variant=None if runner.distributed else variant,
+                     progress=progress and not runner.distributed)
+             for i, n_f in enumerate(stops)]
+    return runner.map(dof_task, specs, group="DOF scene", progress=progress)

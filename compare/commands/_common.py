@@ -15,15 +15,20 @@ from compare.registry import Part
 DEFAULT_SEED = 20261213
 
 
-def _seed(text: str) -> int:
-    """A ``--seed`` value: a non-negative integer (NumPy's SeedSequence refuses negatives)."""
+def int_at_least(text: str, lowest: int, what: str) -> int:
+    """An integer option value ``>= lowest``; ``what`` names the kind in the error."""
     try:
         value = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a non-negative integer, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be a non-negative integer, got {value}")
+        raise argparse.ArgumentTypeError(f"must be {what}, got {text!r}") from None
+    if value < lowest:
+        raise argparse.ArgumentTypeError(f"must be {what}, got {value}")
     return value
+
+
+def _seed(text: str) -> int:
+    """A ``--seed`` value: a non-negative integer (NumPy's SeedSequence refuses negatives)."""
+    return int_at_least(text, 0, "a non-negative integer")
 
 
 def _out_dir(text: str) -> Path:

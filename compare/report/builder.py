@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
 from typing import Any
 
+from compare import tasks
 from compare.environment import collect_environment, mitsuba_variant
 from compare.parts import Check, PartResult, _jsonable, format_check
 from compare.registry import PARTS, Part
@@ -184,6 +185,23 @@ def _variant_from_parts(entries: Sequence[PartEntry]) -> dict[str, Any] | None:
     return None
 
 
+def _execution(stage: Path, seconds: float, runner: tasks.Runner) -> dict[str, Any]:
+    """Where the suite's tasks ran, their durations and the modelled time on N workers
+    (figure ``execution.png`` when there were tasks)."""
+    record = runner.summary() | tasks.scaling_model(runner, seconds)
+    if runner.records:
+        from paraxial.plotting.scaling import plot_worker_scaling
+
+        plot_worker_scaling(stage / "execution.png", record["modelled_workers"],
+                            record["modelled_seconds"], ideal=record["ideal_seconds"],
+                            measured={runner.n_workers: seconds},
+                            floor=record["floor_seconds"],
+                            title=f"report wall time against workers ({record['n_tasks']} "
+                                  f"suite tasks)")
+        record["figure"] = "execution.png"
+    return record
+
+
 def build_report(out: str | Path, *, quick: bool = True, seed: int, progress: bool = True,
                  parts: Sequence[Part] | None = None,
                  environment: Callable[..., dict[str, Any]] | None = None) -> Report:
@@ -219,7 +237,7 @@ def build_report(out: str | Path, *, quick: bool = True, seed: int, progress: bo
     if len(set(keys)) != len(keys):
         raise ValueError(f"parts must have distinct keys, got {keys!r}")
     t0 = time.perf_counter()
-    with staged_directory(out) as stage:
+    with staged_directory(out) as stage, tasks.using(tasks.current().fresh()) as runner:
         entries: list[PartEntry] = []
         bar = tqdm(parts, desc="report", unit="part", disable=not progress)
         for spec in bar:
@@ -237,6 +255,7 @@ def build_report(out: str | Path, *, quick: bool = True, seed: int, progress: bo
         env = environment(seed=seed, quick=quick, total_seconds=seconds,
                           part_seconds={e.spec.key: e.wall_seconds for e in entries},
                           variant=variant)
+        env["execution"] = _execution(stage, seconds, runner)
         report = Report(out=Path(out), parts=entries, checks=checks, environment=env,
                         seconds=seconds)
         doc = metrics_document(report, quick=quick, seed=seed)
