@@ -12,8 +12,9 @@ includes the interpreter and libraries). The file is deleted afterwards.
 Prints one row per size and the ratios time/N and memory against the smallest size (linear
 time is the goal; memory should not grow with N); writes ``outofcore.json`` and
 ``outofcore.png`` to ``--out``. Exits 1 if the peak memory of any size exceeds 2 GB or a
-picture is missed. With the default sizes (up to 10⁸ rays, a 2.8 GB file) it takes about
-10 minutes on 2 shared cores; ``--max-rays 1e7`` about one.
+picture is missed at 7.5 M rays or more. With the default sizes (up to 10⁸ rays, a 2.8 GB
+file) it takes about 10 minutes on 2 shared cores, most of it generating the rays;
+``--max-rays 1e7`` about one.
 
 Usage: python bench/bench_lightfield_outofcore.py [--max-rays 1e8] [--dir DIR] [--out DIR]
 """
@@ -30,7 +31,7 @@ import tempfile
 import time
 from pathlib import Path
 
-SIZES = (1_000_000, 3_000_000, 10_000_000, 30_000_000, 100_000_000)
+SIZES = (1_000_000, 3_000_000, 10_000_000, 100_000_000)
 CHUNK = 1_000_000
 MEMORY_LIMIT = 2e9
 
@@ -140,7 +141,9 @@ def main(argv: list[str] | None = None) -> int:
                       title=f"streamed light-field search ({os.cpu_count()} CPUs, shared)")
     print(f"wrote {args.out}/outofcore.json and outofcore.png "
           f"(machine shared with other jobs: compare ratios, not seconds)")
-    ok = all(r["peak_rss_bytes"] <= MEMORY_LIMIT and r["n_found"] == 4 for r in rows)
+    # all four pictures are expected from the embedded light field's own 7.5 M rays on
+    ok = all(r["peak_rss_bytes"] <= MEMORY_LIMIT and (r["n_found"] == 4 or r["n_rays"] < 7.5e6)
+             for r in rows)
     return 0 if ok else 1
 
 

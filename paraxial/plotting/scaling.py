@@ -19,24 +19,25 @@ def plot_worker_scaling(path: str | os.PathLike[str], workers: Sequence[int],
                         modelled: Sequence[float], *, ideal: Sequence[float],
                         measured: Mapping[int, float] | None = None,
                         floor: float | None = None, title: str = "") -> Path:
-    """Seconds against workers on log-log axes: the modelled schedule, perfect scaling
-    (``ideal``), the longest task plus serial work (``floor``) and measured points."""
+    """Seconds against workers (log x, linear y from 0): the modelled schedule, perfect
+    scaling (``ideal``), the longest task plus serial work (``floor``) and measured points."""
     fig = new_figure(figsize=(6.5, 4.2))
     ax = fig.add_subplot()
-    ax.loglog(workers, modelled, "o-", ms=3, label="modelled: measured task durations, "
+    ax.semilogx(workers, modelled, "o-", ms=3, label="modelled: measured task durations, "
                                                    "longest first to the least-loaded worker")
-    ax.loglog(workers, ideal, "--", color="grey", label="perfect scaling of the task time")
+    ax.semilogx(workers, ideal, "--", color="grey", label="perfect scaling of the task time")
     if floor is not None:
         ax.axhline(floor, color="tab:red", lw=0.8, ls=":",
                    label="longest task + serial work (no more speed-up)")
     if measured:
         ks = sorted(measured)
-        ax.loglog(ks, [measured[k] for k in ks], "ks", label="measured")
+        ax.semilogx(ks, [measured[k] for k in ks], "ks", label="measured")
     ax.set_xlabel("workers")
     ax.set_ylabel("wall time (s)")
     ax.set_title(title)
+    ax.set_ylim(0, None)
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(loc="upper right")
+    ax.legend(loc="lower left", fontsize=8)
     return save_figure(fig, path)
 
 
