@@ -37,6 +37,10 @@ RENDER_BYTES_PER_PIXEL = 84
 REFOCUS_BYTES_PER_PIXEL = 60
 DEFLATE_MAX_RATIO = 1032
 """Largest expansion of deflate (zlib/gzip) data: 258 output bytes per 2 bits at best."""
+EXPANSION_LIMIT = 2 * DEFLATE_MAX_RATIO
+"""Declared over stored bytes refused: twice deflate's limit (measured: an all-zero single
+MAT v7 variable of 3e6 elements reaches 1012:1, so real data never come near it; the bombs
+of a few kB declaring GB are past 1e5:1)."""
 
 
 class ResourceLimitError(ValueError):
@@ -175,8 +179,8 @@ def check_declared(source: str, name: str, shape: tuple[int, ...], itemsize: int
 
 def check_expansion(what: str, declared: float, stored_bytes: int) -> None:
     """Refuse ``declared`` bytes claimed by ``stored_bytes`` of file past deflate's ratio."""
-    if declared > 2**20 and declared > DEFLATE_MAX_RATIO * max(stored_bytes, 1):
+    if declared > 2**20 and declared > EXPANSION_LIMIT * max(stored_bytes, 1):
         raise ResourceLimitError(
             f"{what} = {_size(declared)}, from {stored_bytes} bytes of file: more than "
-            f"{DEFLATE_MAX_RATIO}× expansion, which no compressed data can reach (a "
+            f"{EXPANSION_LIMIT}× expansion, twice what deflate-compressed data can reach (a "
             f"decompression bomb, or data that were never written); refusing to read it")

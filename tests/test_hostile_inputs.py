@@ -309,6 +309,18 @@ def test_a_1e10_element_declaration_is_called_that_not_corrupt(tmp_path):
     assert "corrupt" not in str(e.value)
 
 
+def test_real_data_at_deflates_best_ratio_still_load(tmp_path):
+    import scipy.io
+
+    from paraxial.lightfield import load
+
+    zeros = np.zeros((1, 2_000_000), np.float32)  # compresses about 1000:1, the most there is
+    scipy.io.savemat(tmp_path / "z.mat", {n: zeros for n in ("ray_x", "ray_y", "ray_theta_x",
+                                                              "ray_theta_y")},
+                     do_compression=True)
+    assert load(tmp_path / "z.mat").n_rays == 2_000_000
+
+
 def test_npz_declaring_more_than_it_holds_is_refused(tmp_path):
     from paraxial.lightfield import load
     from paraxial.limits import ResourceLimitError

@@ -21,6 +21,10 @@ from ..limits import Limits, check_declared
 
 FLOAT32_MAX = float(np.finfo(np.float32).max)
 
+MATLAB_ITEMSIZE = {"double": 8, "single": 4, "int8": 1, "uint8": 1, "int16": 2, "uint16": 2,
+                   "int32": 4, "uint32": 4, "int64": 8, "uint64": 8, "logical": 1, "char": 2}
+"""Bytes per element of each MATLAB class as ``scipy.io.whosmat`` names it (others: 8)."""
+
 
 class LightFieldFileError(ValueError):
     """A file that is not a readable light field (wrong format, truncated, missing data)."""

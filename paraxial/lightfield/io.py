@@ -34,7 +34,13 @@ from numpy.typing import NDArray
 from ..atomic import atomic_path
 from ..bundle import RayBundle
 from ..limits import Limits, ResourceLimitError, check_declared, current
-from .file_checks import LightFieldFileError, as_float32, check_npy_member, regular_file_size
+from .file_checks import (
+    MATLAB_ITEMSIZE,
+    LightFieldFileError,
+    as_float32,
+    check_npy_member,
+    regular_file_size,
+)
 
 COURSE_NAMES = ("ray_x", "ray_y", "ray_theta_x", "ray_theta_y")
 COLOR_NAME = "ray_color"
@@ -181,9 +187,9 @@ def _read_mat5(p: Path, head: bytes, lim: Limits, size: int) -> dict[str, Any]:
         raise LightFieldFileError(f"{p}: {kind} ({type(exc).__name__}: {exc})") from exc
     names = [n for n, _, _ in listing]
     wanted = set(_wanted(names))
-    for name, shape, _ in listing:  # 8 bytes per element: the widest MATLAB numeric class
+    for name, shape, cls in listing:
         if name in wanted:
-            check_declared(str(p), name, tuple(shape), 8, size, lim)
+            check_declared(str(p), name, tuple(shape), MATLAB_ITEMSIZE.get(cls, 8), size, lim)
     try:
         data = scipy.io.loadmat(p, variable_names=_wanted(names) or None, squeeze_me=False,
                                 mat_dtype=False)
