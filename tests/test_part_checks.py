@@ -42,20 +42,32 @@ def test_cost_edge_check_fails_when_the_blur_tolerance_is_never_reached():
     assert not cost_part._edge_check(_curve(blur_errors=(0.001, math.nan))).passed
 
 
-def test_lens_runner_checks_catch_a_wrong_eq13(tmp_path, monkeypatch):
-    real = lens_part.image_distance
-
-    def off_by_a_part_per_billion(z1, f):
-        return real(z1, f) * (1 + 1e-9)
-
-    monkeypatch.setattr(lens_part, "image_distance", off_by_a_part_per_billion)
+def test_lens_runner_checks_catch_a_wrong_eq13_and_eq15(tmp_path, monkeypatch):
+    z2_real, m_real = lens_part.image_distance, lens_part.magnification
+    monkeypatch.setattr(lens_part, "image_distance", lambda z1, f: z2_real(z1, f) * (1 + 1e-9))
+    monkeypatch.setattr(lens_part, "magnification", lambda z1, f: m_real(z1, f) * (1 - 1e-9))
     res = lens_part.run(tmp_path, quick=True, seed=0, progress=False)
     failed = {c.name for c in res.checks if not c.passed}
-    assert "eq13_vs_matrix" in failed and not res.passed
+    assert {"eq13_vs_matrix", "eq15_vs_matrix"} <= failed and not res.passed
 
 
-def test_lens_runner_checks_catch_a_wrong_eq15(tmp_path, monkeypatch):
-    real = lens_part.magnification
-    monkeypatch.setattr(lens_part, "magnification", lambda z1, f: real(z1, f) * (1 + 1e-9))
-    res = lens_part.run(tmp_path, quick=True, seed=0, progress=False)
-    assert "eq15_vs_matrix" in {c.name for c in res.checks if not c.passed}
+def test_lightfield_runner_pure_noise_check_fails_when_noise_hides_a_picture(tmp_path,
+                                                                            monkeypatch):
+    import numpy as np
+    import skimage.data
+
+    from compare.parts import lightfield as lf_part
+    from paraxial.lightfield import save, synthesize
+
+    def picture_field(seed: int) -> object:
+        lf, _ = synthesize([np.asarray(skimage.data.camera())[::4, ::4]], [-0.03],
+                           n_rays=300_000, rng=seed, widths=0.008, max_angle=0.2)
+        return lf
+
+    path = save(tmp_path / "lf.npz", picture_field(1))
+    # the "pure noise" field handed to the check holds a picture: the check must say FAIL
+    monkeypatch.setattr(lf_part, "noise_lightfield", lambda n, rng: picture_field(2))
+    res = lf_part.run(tmp_path / "o", quick=True, seed=0, progress=False, path=path,
+                      movie=False)
+    noise = next(c for c in res.checks if c.name == "pure_noise")
+    assert not noise.passed and noise.value >= 1

@@ -19,8 +19,8 @@ pytestmark = pytest.mark.mitsuba
 
 
 def test_coc_validation_rows_match_the_closed_form():
-    table = suite.coc_validation((2.8, 22.0), (1.5, 4.0), n_pixels=48, spp=96,
-                                 n_rays=1_500_000, seed=3)
+    table = suite.coc_validation((2.8, 22.0), (1.5, 4.0), n_pixels=48, spp=256,
+                                 n_rays=4_000_000, seed=3)
     assert len(table.rows) == 4
     for r in table.rows:
         a = 0.2 / (2 * r.f_number)
@@ -35,8 +35,11 @@ def test_coc_validation_rows_match_the_closed_form():
             assert "defocus" in ran["paraxial"]       # a judged blur is never a pinhole's
             # pass/fail is the stated tolerance, applied to the measured numbers
             assert r.mitsuba_pass == (abs(r.mitsuba - r.predicted) <= r.tolerance)
-            assert abs(r.mitsuba - r.predicted) <= max(4 * r.mitsuba_unc, r.tolerance)
-            assert abs(r.paraxial - r.predicted) <= max(4 * r.paraxial_unc, r.tolerance)
+            # judged at the report's tolerance, with the fits' σ at most 0.45 of it (256 spp and
+            # 4 M rays give 0.22-0.40; 96 spp gave up to 0.61)
+            assert abs(r.mitsuba - r.predicted) <= r.tolerance
+            assert abs(r.paraxial - r.predicted) <= r.tolerance
+            assert max(r.mitsuba_unc, r.paraxial_unc) < 0.45 * r.tolerance
         else:
             assert r.mitsuba_pass is None and r.paraxial_pass is None
     # f/22 at 1.5 m: 0.43 px at 64 px → 0.32 px at 48 px: not judged
@@ -75,7 +78,7 @@ def test_dof_comparison_radiometry_on_a_tiny_render():
     a, z2 = 0.2 / 8.0, 0.2 * 2.0 / 1.8
     assert c.gain_predicted == pytest.approx(z2 ** 2 / (np.pi * a ** 2), rel=1e-12)
     assert abs(c.gain_rel_err) < 0.01
-    assert all(abs(v - 1) < 0.03 for v in c.brightness.values())
+    assert all(abs(v - 1) <= suite.BRIGHTNESS_TOL for v in c.brightness.values())
     assert c.ssim.ssim > c.ssim_reference.ssim
     s = c.summary()
     json.dumps(s)
