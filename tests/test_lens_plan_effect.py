@@ -66,3 +66,33 @@ def test_thresholds():
         plan(sc, aberration_threshold=-1.0)
     with pytest.raises(TypeError, match="Prescription"):
         plan(sc, lens="doublet")
+
+
+@pytest.mark.parametrize("name", ["best_form_singlet", "equiconvex_singlet"])
+@pytest.mark.parametrize("f_number", [1.4, 2.8, 8.0, 22.0])
+def test_verdict_agrees_with_exact_rays(name, f_number):
+    # independent check by the exact trace (h10b's spot diagrams): where the planner says
+    # negligible, the real blur (disk-equivalent radius of the exact spot) is within the
+    # pixel threshold of the paraxial CoC; where it says needed, it is not, and it differs
+    # from the CoC by more than the relative threshold
+    from paraxial.lens.layout import camera_layout
+    from paraxial.lens.spot import disk_equivalent_radius, spot
+
+    sc = point_scene(f_number, 4.0)
+    e = plan(sc, lens=lens.builtin(name, 0.2)).effects["aberration"]
+    lay = camera_layout(lens.builtin(name, 0.2, f_number=f_number), 2.0)
+    real = disk_equivalent_radius(spot(lay, 4.0, n_rays=20_000, rng=1))
+    coc = lay.coc_radius(4.0)
+    off_px = (real - coc) / sc.sensor.pixel_pitch
+    if e.needed:
+        assert off_px > 0.5 and real / coc - 1 > 0.05
+    else:
+        assert abs(off_px) < 0.5
+
+
+def test_clipping_by_a_clear_aperture_is_reported():
+    # the achromat (25.4 mm for f = 100 mm) cannot open to f/1.4: its rear surfaces clip
+    e = plan(point_scene(1.4, 4.0), lens=lens.cemented_achromat()).effects["aberration"]
+    assert e.needed and "clipped by the clear aperture" in e.reason
+    calm = plan(point_scene(8.0, 4.0), lens=lens.cemented_achromat()).effects["aberration"]
+    assert "clipped" not in calm.reason

@@ -6,9 +6,10 @@ object, predicts the third-order blur of its outermost emitting point
 (:func:`paraxial.lens.seidel.predicted_blur`) beside the paraxial blur with the real pupils.
 The *excess* ``predicted − CoC`` is what the paraxial model leaves out. It is needed when it
 is both larger than ``threshold_px`` pixels (it shows) and larger than ``relative_threshold``
-of the CoC (the CoC model is off by more than that). Object and focus distances are measured
-from the lens's front principal plane, as the thin-lens scene measures them from its lens
-(and as :func:`paraxial.lens.layout.camera_layout` places a real lens).
+of the CoC (the CoC model is off by more than that) — or when another clear aperture clips
+the axial beam the stop admits (the lens cannot open that wide). Object and focus distances
+are measured from the lens's front principal plane, as the thin-lens scene measures them from
+its lens (and as :func:`paraxial.lens.layout.camera_layout` places a real lens).
 """
 
 from __future__ import annotations
@@ -31,6 +32,23 @@ def _reach(picture: Picture) -> float:
     return math.hypot(max(abs(x0), abs(x1)), max(abs(y0), abs(y1)))
 
 
+def _clipping_surfaces(p: Prescription, distance: float) -> list[int]:
+    """Surfaces whose clear aperture cuts the paraxial axial beam from ``distance`` (m in
+    front of the first vertex) that the stop admits (1e-9 relative slack)."""
+    fo = first_order(p)
+    z_e, r_e = fo.entrance_pupil.position, fo.entrance_pupil.semi_diameter
+    y, u = (r_e, 0.0) if math.isinf(distance) else (r_e * distance / (distance + z_e),
+                                                    r_e / (distance + z_e))
+    n, out = p.object_index, []
+    for i, s in enumerate(p.surfaces):
+        if not s.stop and abs(y) > s.semi_aperture * (1.0 + 1e-9):
+            out.append(i)
+        u = (n * u - y * s.curvature * (s.index - n)) / s.index
+        n = s.index
+        y += s.thickness * u
+    return out
+
+
 def aberration_effect(scene: Scene, lens: Prescription | None, *, threshold_px: float,
                       relative_threshold: float) -> Effect:
     """The ``aberration`` :class:`~paraxial.plan.Effect` of ``scene`` with ``lens`` (see notes).
@@ -48,6 +66,7 @@ def aberration_effect(scene: Scene, lens: Prescription | None, *, threshold_px: 
         raise TypeError(f"lens must be a Prescription or None, got {type(lens).__name__}")
     p = lens.scaled(scene.lens.f).at_f_number(scene.lens.f_number)
     front = first_order(p).principal_planes[0]
+    clipped = _clipping_surfaces(p, scene.focus_distance - front)
     pitch = scene.sensor.pixel_pitch
     worst = None
     for o in scene.objects:
@@ -63,7 +82,7 @@ def aberration_effect(scene: Scene, lens: Prescription | None, *, threshold_px: 
     excess_px = b.excess / pitch
     in_focus = b.coc <= 1e-9 * pitch   # rounding noise of an object at the focus distance
     rel = math.inf if in_focus else b.excess / b.coc
-    needed = excess_px > threshold_px and rel > relative_threshold
+    needed = (excess_px > threshold_px and rel > relative_threshold) or bool(clipped)
     verdict = "needed" if needed else "negligible"
     rel_txt = "in focus: CoC 0" if math.isinf(rel) else f"{rel:.3g} of the CoC"
     reason = (f"{verdict}: {p.name or 'lens'} at f/{scene.lens.f_number:g}, {o.name!r} at "
@@ -73,4 +92,8 @@ def aberration_effect(scene: Scene, lens: Prescription | None, *, threshold_px: 
               f"{b.coma * 1e6:.3g}, astigmatism {b.astigmatism * 1e6:.3g} µm); excess "
               f"{b.excess * 1e6:.3g} µm = {excess_px:.3g} px ({rel_txt}) vs thresholds "
               f"{threshold_px:g} px and {relative_threshold:g} of the CoC")
+    if clipped:
+        reason += (f"; the f/{scene.lens.f_number:g} axial beam is clipped by the clear "
+                   f"aperture of surface(s) {clipped}: the real lens is slower than the "
+                   "thin-lens model")
     return Effect(name, needed, excess_px, unit, reason, False, threshold_px)

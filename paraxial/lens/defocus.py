@@ -11,7 +11,9 @@ they fill a disk of radius
 at the lens (``z_X = 0``, ``r_X = a``) this is the thin-lens ``a·z2·|1/s − 1/d|`` of
 :mod:`paraxial.dof`. ``R`` is a *radius*, and so is the acceptable blur ``c``; pass
 ``c_diameter=`` for a photographer's circle-of-confusion diameter. Distances are measured
-from the input plane (the first vertex), in front of it, as in :mod:`.first_order`.
+from the input plane (the first vertex), in front of it, as in :mod:`.first_order`; for
+distances from the front principal plane (as :mod:`paraxial.lens.layout` and the thin-lens
+scenes measure them) subtract ``H = first_order(p).principal_planes[0]`` from them first.
 
 Examples
 --------
