@@ -53,6 +53,7 @@ from tqdm import tqdm
 from ._random import RandomLike, as_generator
 from ._validate import positive_int
 from .elements import free_space
+from .limits import RENDER_BYTES_PER_PIXEL, check_image, check_rays
 from .plan import EffectPlan, plan
 from .render import UNITS, RenderResult
 from .scene import Scene
@@ -272,6 +273,9 @@ def render_sensor_side(scene: Scene, spp: int, *, rng: RandomLike,
     if not isinstance(scene, Scene):
         raise TypeError(f"scene must be a Scene, got {type(scene).__name__}")
     spp = positive_int("spp", spp)
+    n_px = scene.sensor.n_pixels
+    check_rays(f"spp={spp} on {n_px}² pixels: rays", spp * n_px * n_px)
+    check_image("scene.sensor.n_pixels", n_px, RENDER_BYTES_PER_PIXEL)
     if effects is None:
         effects = plan(scene)
     elif not isinstance(effects, EffectPlan):
