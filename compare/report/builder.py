@@ -27,6 +27,7 @@ from compare.registry import PARTS, Part
 from paraxial.atomic import staged_directory, write_text
 
 from .html import render_html
+from .viewer import load_viewer
 
 #: A report section is a registered part (:class:`compare.registry.Part`).
 PartSpec = Part
@@ -44,6 +45,7 @@ class PartEntry:
     wall_seconds: float = 0.0
     missing_figures: list[str] = field(default_factory=list)
     tables: dict[str, list[dict[str, Any]]] = field(default_factory=dict)
+    viewer: dict[str, Any] | None = None
 
 
 @dataclass
@@ -115,7 +117,7 @@ def run_part(spec: Part, stage: Path, *, quick: bool, seed: int,
         if rel is None or not (part_dir / rel).is_file():
             missing.append(str(fig.path))
     return PartEntry(spec, result, wall_seconds=wall, missing_figures=missing,
-                     tables=_table_files(part_dir))
+                     tables=_table_files(part_dir), viewer=load_viewer(part_dir))
 
 
 def _table_files(part_dir: Path) -> dict[str, list[dict[str, Any]]]:

@@ -1,7 +1,9 @@
 """Turn the report's records into one offline HTML page with Jinja2 (autoescaping on).
 
 Everything the page shows is taken from the ``metrics.json`` document (so every number on
-the page is in that file); this module only arranges and formats it. No physics here.
+the page is in that file), except the frames of a part's focus slider, which come from its
+``viewer.json`` (:mod:`compare.report.viewer`); this module only arranges and formats it. No
+physics here.
 """
 
 from __future__ import annotations
@@ -14,6 +16,8 @@ from typing import TYPE_CHECKING, Any
 from urllib.parse import quote
 
 import jinja2
+
+from .viewer import viewer_context
 
 if TYPE_CHECKING:
     from .builder import Report
@@ -202,6 +206,7 @@ def build_context(report: Report, doc: Mapping[str, Any]) -> dict[str, Any]:
             "figures": figures, "answers": [(str(q), str(a)) for q, a in d["answers"]],
             "metrics": metric_blocks(d["metrics"]),
             "tables": metric_blocks(d.get("tables", {}))["tables"],
+            "viewer": viewer_context(e.viewer, e.spec.key) if e.viewer else None,
         })
         effects += effect_groups(e.spec.key, d["effects"])
     env = doc["environment"]
