@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from compare.parts import Check, Figure, PartResult
+from compare.report.viewer import VIEWER_FILE
 from compare.separation import score_separation
 from paraxial.atomic import write_text
 from paraxial.bundle import RayBundle
@@ -35,8 +36,6 @@ from paraxial.plotting.lightfield_sweep import (
     write_focal_sweep,
 )
 
-#: The file the report reads the slider's data from (in the part's directory).
-VIEWER_FILE = "viewer.json"
 #: Pixels per side of the focal-stack frames (the slider and the movie), and the rays they
 #: are refocused from (a strided subset of an in-memory light field; a streamed file is read
 #: whole): 3 M rays give ~120 rays per pixel, enough to see each picture, at 40 % of the cost.
@@ -146,9 +145,30 @@ def _viewer(stack: FocalStack, sep: Separation, rows: list[dict[str, Any]],
             + ([_curve_svg(curve.detail, curve.detail_range, curve.found, stack.distances,
                            "where the pictures are: detection sweeps (mm)", True)]
                if curve.detail_range is not None and curve.detail else []),
-            "buttons": buttons,
+            "buttons": buttons, "pairs": _pairs(sep, rows),
+            "band": (f"SSIM to the true picture in that band (both images high-passed by "
+                     f"a Gaussian of σ = {sep.band_sigma * 1e6:.0f} µm, half power at "
+                     f"{sep.band_cutoff / 1e3:.2f} cycles/mm)"
+                     if rows and 0 < sep.band_cutoff < np.inf else ""), "reason": sep.reason,
             "start": stack.index_of(float(sep.distances[0])), "movie": movie,
             "n_pixels": int(stack.images.shape[1])}
+
+
+def _pairs(sep: Separation, rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Each found picture plain-refocused and separated (same grid), with its band SSIMs."""
+    if sep.separated is None:
+        return []
+    by_depth = {round(r["found_distance"], 9): r for r in rows}
+    out = []
+    for k, d in enumerate(sep.distances):
+        r = by_depth.get(round(float(d), 9), {})
+        out.append({"name": f"picture {k + 1}" + (f" ({r['name']})" if r else ""),
+                    "depth_mm": round(float(d) * MM, 3),
+                    "refocused": jpeg_data_uri(sep.refocused[k]),
+                    "separated": jpeg_data_uri(sep.separated[k]),
+                    "ssim_refocused": r.get("ssim_refocused"),
+                    "ssim_separated": r.get("ssim_separated")})
+    return out
 
 
 def _sweep_curve(search_result: Any, found: Sequence[float]) -> SweepCurve:

@@ -92,5 +92,8 @@ def test_report_is_one_offline_folder(report):
     assert "http://" not in html and "https://" not in html     # nothing to fetch
     movie = report.parent / "lightfield" / "focal_sweep.mp4"
     assert movie.is_file() and 'href="lightfield/focal_sweep.mp4"' in html
+    # each picture refocused and separated side by side, with its band SSIM under each
+    assert 'id="separated-lightfield"' in html
+    assert html.count('class="lf-pair"') == 2 and html.count("band SSIM 0.") >= 4
     size = sum(p.stat().st_size for p in report.parent.rglob("*") if p.is_file())
     assert size < 15e6, size

@@ -59,4 +59,8 @@ def viewer_context(data: dict[str, Any], part_key: str) -> dict[str, Any]:
             "first_frame": data["frames"][start], "depth": data["depths_mm"][start],
             "curves": data.get("curves", []), "buttons": buttons,
             "movie_href": quote(f"{part_key}/{movie}") if isinstance(movie, str) else None,
-            "n_pixels": data.get("n_pixels")}
+            "n_pixels": data.get("n_pixels"), "band": str(data.get("band", "")),
+            "reason": str(data.get("reason", "")),
+            "pairs": [p for p in data.get("pairs", []) if isinstance(p, dict)
+                      and all(str(p.get(k, "")).startswith("data:image/")
+                              for k in ("refocused", "separated"))]}
