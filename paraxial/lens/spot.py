@@ -39,6 +39,8 @@ class Spot:
     ----------
     x, y : ndarray
         Sensor coordinates of the rays that passed.
+    chief_x, chief_y : float
+        Where the ray through the entrance-pupil centre lands.
     n_traced : int
         Rays traced (passing or not).
     transmitted : float
@@ -47,17 +49,24 @@ class Spot:
 
     x: NDArray[np.float64]
     y: NDArray[np.float64]
+    chief_x: float
+    chief_y: float
     n_traced: int
     transmitted: float
 
 
 def _pupil_rays(layout: CameraLayout, distance: float, height: float, radius: float,
-                n: int, rng: np.random.Generator):
+                n: int, rng: np.random.Generator | None):
+    """Rays from the object point to ``n`` random points of the pupil disk (or, with
+    ``rng=None``, the one ray to its centre), traced to the sensor."""
     g = geometry(layout.prescription)
     z_obj = layout.front_principal_z - distance
-    u = rng.uniform(size=(2, n))
-    r, phi = radius * np.sqrt(u[0]), 2.0 * np.pi * u[1]
-    px, py = r * np.cos(phi), r * np.sin(phi)
+    if rng is None:
+        px = py = np.zeros(1)
+    else:
+        u = rng.uniform(size=(2, n))
+        r, phi = radius * np.sqrt(u[0]), 2.0 * np.pi * u[1]
+        px, py = r * np.cos(phi), r * np.sin(phi)
     dx, dy, dz = px, py - height, layout.entrance_pupil_z - z_obj
     norm = np.sqrt(dx * dx + dy * dy + dz * dz)
     rays = make_rays(0.0, height, z_obj, dx / norm, dy / norm, dz / norm)
@@ -102,8 +111,10 @@ def spot(layout: CameraLayout, distance: float, *, height: float = 0.0, n_rays: 
             break
         radius *= 1.5
     out, _ = _pupil_rays(layout, d, h, radius, n, gen)
+    chief, _ = _pupil_rays(layout, d, h, radius, 1, None)
     area = (radius / layout.entrance_pupil_radius) ** 2
-    return Spot(x=out.x[out.valid], y=out.y[out.valid], n_traced=n,
+    return Spot(x=out.x[out.valid], y=out.y[out.valid], chief_x=float(chief.x[0]),
+                chief_y=float(chief.y[0]), n_traced=n,
                 transmitted=float(out.valid.mean()) * area)
 
 
@@ -116,3 +127,29 @@ def rms_radius(s: Spot) -> float:
 def disk_equivalent_radius(s: Spot) -> float:
     """Radius of the uniform disk with the spot's r.m.s. radius: ``√2 · rms`` (m)."""
     return math.sqrt(2.0) * rms_radius(s)
+
+
+def geometric_radius(s: Spot) -> float:
+    """Distance of the spot's farthest point from the chief ray's (m): the geometric blur
+    radius."""
+    dx, dy = s.x - s.chief_x, s.y - s.chief_y
+    return float(np.sqrt(np.max(dx * dx + dy * dy)))
+
+
+def object_height_for(layout: CameraLayout, distance: float, sensor_height: float) -> float:
+    """Object height (m, ≥ 0) at ``distance`` whose paraxial chief ray lands ``sensor_height``
+    (m) from the axis on the sensor.
+
+    The chief ray aims at the entrance-pupil centre; its landing height is linear in the
+    object height in the paraxial limit, measured here with the exact trace of one ray
+    from a height of ``1e-7·distance``.
+    """
+    d = positive_scalar("distance", distance)
+    h0 = 1e-7 * d
+    z_obj = layout.front_principal_z - d
+    dz = layout.entrance_pupil_z - z_obj
+    norm = math.hypot(h0, dz)
+    ray = make_rays(0.0, h0, z_obj, 0.0, -h0 / norm, dz / norm)
+    out = to_plane(trace(geometry(layout.prescription), ray), layout.sensor_z)
+    k = abs(float(np.ravel(out.y)[0])) / h0
+    return abs(float(sensor_height)) / k

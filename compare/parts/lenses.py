@@ -1,0 +1,181 @@
+"""The real-lens part: where the paraxial circle of confusion holds, by exact trace and renders.
+
+Runs :mod:`compare.lens_suite` — the exact-trace grid over lenses, f-numbers and field
+heights, knife edges rendered through the Mitsuba real-lens sensor, and the DOF scene through
+a singlet against Mitsuba's thin lens — and writes into ``out_dir``:
+
+* ``error_map.png`` — measured / paraxial blur against f-number and field height per lens,
+  the region where the CoC model holds within 5 % hatched, the renders as squares;
+* ``seidel_map.png`` — the same for the geometric blur over the Seidel estimate;
+* ``singlet_ratios.png`` — the best-form singlet's blur over the thin-lens CoC, three
+  measures of the exact spot, the issue's figures and the renders;
+* ``dof_real_lens.png`` — the DOF scene through the singlet beside the thin lens;
+* ``exact_grid.csv``, ``renders.csv`` — every number.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import time
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from compare import lens_suite as ls
+from compare.parts import Check, Figure, PartResult
+from paraxial.atomic import write_text
+
+KEY = "lenses"
+TITLE = "Real lenses: where the paraxial circle of confusion holds"
+#: A render's knife-edge blur must match the exact trace's within this relative error …
+CAMERA_TOL_REL = 0.03
+#: … or this many pixels (the fit's floor at the smallest blurs).
+CAMERA_TOL_PX = 0.1
+
+
+def _csv(records: list[dict[str, Any]]) -> str:
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=list(records[0]), lineterminator="\n")
+    w.writeheader()
+    w.writerows(records)
+    return buf.getvalue()
+
+
+def _maps(grid: list[ls.ExactRow], renders: ls.RenderTable | None, attr: str
+          ) -> dict[str, dict]:
+    """Per lens, the ratio ``attr`` of the grid rows on (field, f-number), and the renders'
+    measured / paraxial CoC (``renders`` None: no squares)."""
+    out: dict[str, dict] = {}
+    for name in dict.fromkeys(r.lens for r in grid):
+        rows = [r for r in grid if r.lens == name]
+        stops = sorted({r.f_number for r in rows})
+        fields = sorted({r.field for r in rows})
+        ratio = np.full((len(fields), len(stops)), math.nan)
+        for r in rows:
+            ratio[fields.index(r.field), stops.index(r.f_number)] = getattr(r, attr)
+        pts = [(r.f_number, r.field * 1e3, r.measured / r.paraxial_coc)
+               for r in (renders.rows if renders else [])
+               if r.lens == name and r.resolvable(renders.n_pixels)]
+        out[name] = {"f_numbers": stops, "fields_mm": [f * 1e3 for f in fields],
+                     "ratio": ratio, "renders": pts}
+    return out
+
+
+def _camera_check(renders: ls.RenderTable) -> Check:
+    worst = max(abs(r.measured - r.predicted)
+                / max(CAMERA_TOL_REL * r.predicted, CAMERA_TOL_PX * r.pixel_pitch,
+                      4.0 * r.uncertainty) for r in renders.rows)
+    return Check(
+        name="camera_vs_exact_trace",
+        description=(f"knife-edge blur of {len(renders.rows)} real-lens renders (each lens, "
+                     f"on and off axis) vs the knife-edge fit of the exact trace's spot for "
+                     f"the same rows, worst |ΔR| / tolerance"),
+        value=worst, tolerance=(f"<= 1 with tolerance max({CAMERA_TOL_REL:.0%}·R, "
+                                f"{CAMERA_TOL_PX} px, 4σ)"),
+        passed=bool(worst <= 1.0))
+
+
+def _ratio_check(ratios: dict[float, dict[str, float]]) -> Check:
+    errs = {n: v["geometric"] / v["issue"] - 1.0 for n, v in ratios.items()}
+    worst = max(abs(e) for e in errs.values()) if errs else math.nan
+    return Check(
+        name="issue_singlet_ratios",
+        description=("best-form singlet, f = 0.2 m at 2 m, object at 4 m: geometric blur "
+                     "radius / thin-lens CoC vs the issue's 5.0, 1.7, 1.08, 1.01 at f/1.4, "
+                     "2.8, 8, 22 (worst relative difference: "
+                     + ", ".join(f"f/{n:g} {e:+.1%}" for n, e in errs.items()) + ")"),
+        value=worst, tolerance=f"<= {ls.ISSUE_RATIO_TOL:.0%}",
+        passed=bool(len(errs) == len(ls.ISSUE_SINGLET_RATIOS) and worst <= ls.ISSUE_RATIO_TOL))
+
+
+def _dof_checks(cmp: list[ls.DofLensComparison], grid: list[ls.ExactRow]) -> list[Check]:
+    checks = []
+    for c in cmp:
+        row = next(r for r in grid if r.lens == c.lens and r.f_number == c.f_number
+                   and r.field == 0.0)
+        needed = not row.holds
+        checks.append(Check(
+            name=f"dof_real_vs_thin_f{c.f_number:g}",
+            description=(f"DOF scene through the {c.lens.replace('_', ' ')} at f/{c.f_number:g} "
+                         f"vs Mitsuba's thin lens: r.m.s. difference over the noise of two "
+                         f"thin-lens renders (SSIM {c.ssim:.3f}, noise SSIM "
+                         f"{c.ssim_noise:.3f}); the exact trace's blur is "
+                         f"{row.edge_over_paraxial:.3f}× the paraxial CoC, so the renders "
+                         f"should {'differ' if needed else 'agree within noise'}"),
+            value=c.rms_diff / c.rms_noise,
+            tolerance=(f"> {ls.NOISE_FACTOR}" if needed else f"<= {ls.NOISE_FACTOR}"),
+            passed=bool(c.within_noise != needed)))
+    return checks
+
+
+def run(out_dir: Path, *, quick: bool, seed: int, progress: bool) -> PartResult:
+    """Run the real-lens cross-check into ``out_dir`` (module notes)."""
+    from paraxial.plotting.real_lens import plot_dof_pair, plot_error_map, plot_singlet_ratios
+
+    t0 = time.perf_counter()
+    out = Path(out_dir)
+    cfg = ls.settings(quick)
+    seeds = [int(s) for s in np.random.SeedSequence(int(seed)).generate_state(3, np.uint32)]
+    grid = ls.exact_grid(cfg, seed=seeds[0])
+    renders = ls.render_grid(cfg, seed=seeds[1], progress=progress)
+    dof = ls.dof_scene_comparison(cfg, seed=seeds[2])
+    ratios = ls.singlet_ratios(grid)
+
+    write_text(out / "exact_grid.csv", _csv([asdict(r) | {"holds": r.holds} for r in grid]))
+    write_text(out / "renders.csv", _csv([asdict(r) for r in renders.rows]))
+    plot_error_map(out / "error_map.png", _maps(grid, renders, "edge_over_paraxial"),
+                   tolerance=ls.HOLDS_TOL, label="knife-edge blur / paraxial CoC")
+    plot_error_map(out / "seidel_map.png", _maps(grid, None, "geometric_over_seidel"),
+                   tolerance=ls.HOLDS_TOL, label="geometric blur / Seidel estimate")
+    axis = [r for r in grid if r.lens == "best_form_singlet" and r.field == 0.0]
+    plot_singlet_ratios(
+        out / "singlet_ratios.png", [r.f_number for r in axis],
+        {"geometric radius (exact trace)": [r.geometric / r.thin_coc for r in axis],
+         "r.m.s. disk equivalent": [r.rms_equivalent / r.thin_coc for r in axis],
+         "knife-edge fit (exact trace)": [r.edge / r.thin_coc for r in axis],
+         "Seidel estimate (third order)": [r.seidel / r.thin_coc for r in axis],
+         "paraxial CoC, real pupils": [r.paraxial_coc / r.thin_coc for r in axis]},
+        ls.ISSUE_SINGLET_RATIOS,
+        [(r.f_number, r.measured / _thin(r.f_number)) for r in renders.rows
+         if r.lens == "best_form_singlet" and r.where == "axis"
+         and r.resolvable(renders.n_pixels)])
+    plot_dof_pair(out / "dof_real_lens.png",
+                  [(f"f/{c.f_number:g}", c.thin, c.real) for c in dof])
+    figures = [
+        Figure("error_map.png", "Knife-edge blur of the exact trace over the thick-lens "
+                                "paraxial CoC (real pupils), per lens, against f-number and "
+                                "field height (object at 4 m, focus 2 m); hatched: within "
+                                f"{ls.HOLDS_TOL:.0%}; squares: Mitsuba real-lens renders "
+                                "(where the blur fits their frame)."),
+        Figure("seidel_map.png", "The exact trace's geometric blur radius over the third-order "
+                                 "(Seidel) estimate beside the CoC, same grid; hatched: "
+                                 f"within {ls.HOLDS_TOL:.0%}."),
+        Figure("singlet_ratios.png", "Best-form singlet: blur over the thin-lens CoC by three "
+                                     "measures of the exact spot, the issue's figures (stars) "
+                                     "and the renders' knife-edge fits (squares, where the "
+                                     "blur fits their frame)."),
+        Figure("dof_real_lens.png", "DOF scene through the best-form singlet beside Mitsuba's "
+                                    "thin lens, and their difference."),
+    ]
+    checks = [_camera_check(renders), _ratio_check(ratios), *_dof_checks(dof, grid)]
+    metrics = {"settings": cfg.to_dict(), "variant": renders.variant,
+               "singlet_ratios": {f"{k:g}": v for k, v in ratios.items()},
+               "dof": [c.summary() for c in dof],
+               "holds_fraction": {name: float(np.mean([r.holds for r in grid if r.lens == name]))
+                                  for name in dict.fromkeys(r.lens for r in grid)}}
+    from compare.parts.lenses_answers import answers
+
+    return PartResult(key=KEY, title=TITLE, metrics=metrics, checks=checks, figures=figures,
+                      answers=answers(grid, renders, ratios, dof),
+                      seconds=time.perf_counter() - t0)
+
+
+def _thin(n_f: float) -> float:
+    from paraxial.dof import coc_radius
+
+    return float(coc_radius(f=ls.F, f_number=n_f, focus_distance=ls.FOCUS,
+                            object_distance=ls.DISTANCE))
