@@ -34,6 +34,8 @@ from typing import Any
 import numpy as np
 
 from paraxial._validate import positive_int
+from paraxial.dof import FULL_STOPS
+from paraxial.seeds import child_seeds
 
 from .spot_blur import spot_edge_fit
 
@@ -54,7 +56,6 @@ NOISE_FACTOR = 1.25
 EDGE_MARGIN = 4.0
 
 F, FOCUS, DISTANCE = 0.2, 2.0, 4.0
-FULL_STOPS = (1.4, 2.0, 2.8, 4.0, 5.6, 8.0, 11.0, 16.0, 22.0)
 
 
 @dataclass(frozen=True)
@@ -91,10 +92,6 @@ FULL = LensSettings("full", FULL_STOPS, (0.0, 0.002, 0.004, 0.006, 0.008, 0.010,
 def settings(quick: bool) -> LensSettings:
     """:data:`QUICK` or :data:`FULL`."""
     return QUICK if quick else FULL
-
-
-def _seeds(seed: int, n: int) -> list[int]:
-    return [int(s) for s in np.random.SeedSequence(int(seed)).generate_state(n, np.uint32)]
 
 
 def lens_at(name: str, f_number: float) -> Any:
@@ -173,7 +170,7 @@ def exact_grid(cfg: LensSettings, *, lenses: Sequence[str] | None = None, seed: 
     from paraxial import lens
 
     names = list(lens.BUILTIN_NAMES if lenses is None else lenses)
-    seeds = _seeds(seed, len(names) * len(cfg.stops) * len(cfg.fields))
+    seeds = child_seeds(seed, len(names) * len(cfg.stops) * len(cfg.fields), "lens grid")
     rows, k = [], 0
     for name in names:
         for n_f in cfg.stops:
@@ -263,7 +260,7 @@ def render_grid(cfg: LensSettings, *, lenses: Sequence[str] | None = None, seed:
     names = list(lens.BUILTIN_NAMES if lenses is None else lenses)
     choice = select_variant(variant)
     n = positive_int("edge_pixels", cfg.edge_pixels)
-    seeds = _seeds(seed, 2 * len(names) * len(cfg.render_stops))
+    seeds = child_seeds(seed, 2 * len(names) * len(cfg.render_stops), "lens renders")
     table = RenderTable([], choice.name, n, cfg.edge_spp)
     k = 0
     with tqdm(total=len(names) * len(cfg.render_stops), desc="real-lens edges",
@@ -329,7 +326,7 @@ def dof_scene_comparison(cfg: LensSettings, *, seed: int = 0, variant: str | Non
 
     from .metrics import ssim
 
-    seeds = _seeds(seed, 4 * len(cfg.dof_stops))
+    seeds = child_seeds(seed, 4 * len(cfg.dof_stops), "lens dof")
     base = dof_scene(cfg.dof_stops[0], n_pixels=cfg.dof_pixels, texture_pixels=256)
     thin_r = MitsubaRenderer(base, variant=variant, camera="thinlens", occlusion=True)
     out = []

@@ -98,6 +98,11 @@ PARTS: tuple[Part, ...] = (
          help=("cross-check against Mitsuba 3's thin lens: knife-edge blur radius vs the CoC "
                "formula over f/1.4 – f/22, SSIM and radiometric gain on the DOF scene; EXRs, "
                "previews, validation table and figures")),
+    Part("lenses", "Real lenses: where the paraxial circle of confusion holds",
+         "compare.parts.lenses",
+         help=("real lenses (built-in prescriptions, f/1.4 – f/22): exact-trace blur and "
+               "Mitsuba real-lens renders against the paraxial CoC and the Seidel estimate; "
+               "error maps, the singlet's blur ratios, CSV tables")),
     Part("cost", "Accuracy versus time", "compare.parts.cost",
          help=("accuracy versus time: error against seconds for both engines and the "
                "light-field finder")),

@@ -66,17 +66,20 @@ def _maps(grid: list[ls.ExactRow], renders: ls.RenderTable | None, attr: str
 
 
 def _camera_check(renders: ls.RenderTable) -> Check:
-    worst = max(abs(r.measured - r.predicted)
-                / max(CAMERA_TOL_REL * r.predicted, CAMERA_TOL_PX * r.pixel_pitch,
-                      4.0 * r.uncertainty) for r in renders.rows)
+    judged = [r for r in renders.rows if r.resolvable(renders.n_pixels)]
+    worst = max((abs(r.measured - r.predicted)
+                 / max(CAMERA_TOL_REL * r.predicted, CAMERA_TOL_PX * r.pixel_pitch,
+                       4.0 * r.uncertainty) for r in judged), default=math.nan)
     return Check(
         name="camera_vs_exact_trace",
-        description=(f"knife-edge blur of {len(renders.rows)} real-lens renders (each lens, "
-                     f"on and off axis) vs the knife-edge fit of the exact trace's spot for "
-                     f"the same rows, worst |ΔR| / tolerance"),
+        description=(f"knife-edge blur of {len(judged)} real-lens render fits (each lens, on "
+                     f"and off axis, where the blur fits the {renders.n_pixels}-px frame: "
+                     f"{len(renders.rows) - len(judged)} more are not judged) vs the "
+                     f"knife-edge fit of the exact trace's spot for the same rows, worst "
+                     f"|ΔR| / tolerance"),
         value=worst, tolerance=(f"<= 1 with tolerance max({CAMERA_TOL_REL:.0%}·R, "
                                 f"{CAMERA_TOL_PX} px, 4σ)"),
-        passed=bool(worst <= 1.0))
+        passed=bool(judged) and bool(worst <= 1.0))
 
 
 def _ratio_check(ratios: dict[float, dict[str, float]]) -> Check:
@@ -119,10 +122,9 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool) -> PartResult:
     t0 = time.perf_counter()
     out = Path(out_dir)
     cfg = ls.settings(quick)
-    seeds = [int(s) for s in np.random.SeedSequence(int(seed)).generate_state(3, np.uint32)]
-    grid = ls.exact_grid(cfg, seed=seeds[0])
-    renders = ls.render_grid(cfg, seed=seeds[1], progress=progress)
-    dof = ls.dof_scene_comparison(cfg, seed=seeds[2])
+    grid = ls.exact_grid(cfg, seed=seed)
+    renders = ls.render_grid(cfg, seed=seed, progress=progress)
+    dof = ls.dof_scene_comparison(cfg, seed=seed)
     ratios = ls.singlet_ratios(grid)
 
     write_text(out / "exact_grid.csv", _csv([asdict(r) | {"holds": r.holds} for r in grid]))

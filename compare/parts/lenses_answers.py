@@ -48,8 +48,8 @@ def answers(grid: list[ls.ExactRow], renders: ls.RenderTable,
           f"estimate gives {seidel}: right from f/2.8 on, short wide open where fifth-order "
           f"spherical aberration dominates. The paraxial CoC with the real pupils is within "
           f"{pupil_err:.1%} of the thin-lens one for this singlet (stop at its first surface).")
-    errs = [abs(r.rel_err) for r in renders.rows]
-    a3 = (f"{len(renders.rows)} knife-edge fits of Mitsuba real-lens renders ({renders.variant}, "
+    errs = [abs(r.rel_err) for r in renders.rows if r.resolvable(renders.n_pixels)]
+    a3 = (f"{len(errs)} knife-edge fits of Mitsuba real-lens renders ({renders.variant}, "
           f"{renders.n_pixels}² px, {renders.spp} spp) differ from the exact trace's "
           f"prediction by at most {max(errs):.1%} (median {sorted(errs)[len(errs) // 2]:.1%}). "
           + "; ".join(f"DOF scene at f/{c.f_number:g}: SSIM {c.ssim:.3f} against the thin lens "
