@@ -238,8 +238,8 @@ class RenderTable:
 
 
 def _rows_for(where: str, n: int) -> slice:
-    """Rows fitted: the central eighth (axis) or the top eighth of the frame (field)."""
-    k = max(n // 8, 2)
+    """Rows fitted: the central quarter (axis) or the top quarter of the frame (field)."""
+    k = max(n // 4, 2)
     return slice(n // 2 - k // 2, n // 2 + k // 2) if where == "axis" else slice(0, k)
 
 
@@ -299,6 +299,7 @@ class DofLensComparison:
     lens: str
     f_number: float
     ssim: float
+    ssim_paraxial: float            # SSIM of the paraxial engine's render (uniform law)
     ssim_noise: float               # SSIM of two independent thin-lens renders
     rms_diff: float                 # r.m.s. of (real − gain·thin)
     rms_noise: float                # the noise expected of rms_diff (NOISE_FACTOR)
@@ -319,28 +320,33 @@ class DofLensComparison:
 
 def dof_scene_comparison(cfg: LensSettings, *, seed: int = 0, variant: str | None = None
                          ) -> list[DofLensComparison]:
-    """The DOF scene through ``cfg.dof_lens`` at ``cfg.dof_stops`` vs two thin-lens renders."""
+    """The DOF scene through ``cfg.dof_lens`` at ``cfg.dof_stops`` vs two thin-lens renders
+    and the paraxial engine's render (``spp × pixels`` rays, the same noise)."""
     from mitsuba_scenes.real_lens import render_real_lens
     from mitsuba_scenes.render import MitsubaRenderer
+    from paraxial.render import render as paraxial_render
     from paraxial.scenes import dof_scene
 
     from .metrics import ssim
 
-    seeds = child_seeds(seed, 4 * len(cfg.dof_stops), "lens dof")
+    seeds = child_seeds(seed, 5 * len(cfg.dof_stops), "lens dof")
     base = dof_scene(cfg.dof_stops[0], n_pixels=cfg.dof_pixels, texture_pixels=256)
     thin_r = MitsubaRenderer(base, variant=variant, camera="thinlens", occlusion=True)
     out = []
     for i, n_f in enumerate(cfg.dof_stops):
         scene = base.with_f_number(n_f)
         p = lens_at(cfg.dof_lens, n_f)
-        real, _ = render_real_lens(scene, p, spp=cfg.dof_spp, seed=seeds[4 * i])
-        real_b, _ = render_real_lens(scene, p, spp=cfg.dof_spp, seed=seeds[4 * i + 3])
-        a = thin_r.render(spp=cfg.dof_spp, seed=seeds[4 * i + 1], f_number=n_f).image
-        b = thin_r.render(spp=cfg.dof_spp, seed=seeds[4 * i + 2], f_number=n_f).image
+        real, _ = render_real_lens(scene, p, spp=cfg.dof_spp, seed=seeds[5 * i])
+        real_b, _ = render_real_lens(scene, p, spp=cfg.dof_spp, seed=seeds[5 * i + 3])
+        a = thin_r.render(spp=cfg.dof_spp, seed=seeds[5 * i + 1], f_number=n_f).image
+        b = thin_r.render(spp=cfg.dof_spp, seed=seeds[5 * i + 2], f_number=n_f).image
+        par = paraxial_render(scene, cfg.dof_spp * cfg.dof_pixels ** 2, rng=seeds[5 * i + 4],
+                              law="uniform").upright
         s_real, s_noise = ssim(a, real), ssim(a, b)
         noise = math.sqrt((np.mean((real_b - real) ** 2) + np.mean((b - a) ** 2)) / 2.0)
         out.append(DofLensComparison(
-            lens=cfg.dof_lens, f_number=n_f, ssim=s_real.ssim, ssim_noise=s_noise.ssim,
+            lens=cfg.dof_lens, f_number=n_f, ssim=s_real.ssim,
+            ssim_paraxial=ssim(par, real).ssim, ssim_noise=s_noise.ssim,
             rms_diff=float(np.sqrt(np.mean((real - s_real.gain * a) ** 2))),
             rms_noise=noise, gain=s_real.gain, real=real, thin=a))
     return out

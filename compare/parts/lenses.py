@@ -33,8 +33,10 @@ KEY = "lenses"
 TITLE = "Real lenses: where the paraxial circle of confusion holds"
 #: A render's knife-edge blur must match the exact trace's within this relative error …
 CAMERA_TOL_REL = 0.03
-#: … or this many pixels (the fit's floor at the smallest blurs).
-CAMERA_TOL_PX = 0.1
+#: … or this many pixels: the seed-to-seed scatter of quarter-frame knife-edge fits at the
+#: f/22 blur (R ≈ 0.65 px), measured on thin-lens renders (64² px, 128 and 1024 spp, seeds
+#: 1-2: ±0.07 px), is larger than their reported σ there.
+CAMERA_TOL_PX = 0.15
 
 
 def _csv(records: list[dict[str, Any]]) -> str:
@@ -105,8 +107,9 @@ def _dof_checks(cmp: list[ls.DofLensComparison], grid: list[ls.ExactRow]) -> lis
             name=f"dof_real_vs_thin_f{c.f_number:g}",
             description=(f"DOF scene through the {c.lens.replace('_', ' ')} at f/{c.f_number:g} "
                          f"vs Mitsuba's thin lens: r.m.s. difference over the noise of two "
-                         f"thin-lens renders (SSIM {c.ssim:.3f}, noise SSIM "
-                         f"{c.ssim_noise:.3f}); the exact trace's blur is "
+                         f"thin-lens renders (SSIM {c.ssim:.3f}; against the paraxial engine "
+                         f"{c.ssim_paraxial:.3f}; noise SSIM {c.ssim_noise:.3f}); the exact "
+                         f"trace's blur is "
                          f"{row.edge_over_paraxial:.3f}× the paraxial CoC, so the renders "
                          f"should {'differ' if needed else 'agree within noise'}"),
             value=c.rms_diff / c.rms_noise,

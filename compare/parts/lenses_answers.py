@@ -53,6 +53,7 @@ def answers(grid: list[ls.ExactRow], renders: ls.RenderTable,
           f"{renders.n_pixels}² px, {renders.spp} spp) differ from the exact trace's "
           f"prediction by at most {max(errs):.1%} (median {sorted(errs)[len(errs) // 2]:.1%}). "
           + "; ".join(f"DOF scene at f/{c.f_number:g}: SSIM {c.ssim:.3f} against the thin lens "
+                      f"and {c.ssim_paraxial:.3f} against the paraxial engine "
                       f"(two thin-lens renders: {c.ssim_noise:.3f}), difference "
                       f"{c.rms_diff / c.rms_noise:.2f}× the noise"
                       for c in dof) + ".")
