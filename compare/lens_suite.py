@@ -304,6 +304,9 @@ class DofLensComparison:
     rms_diff: float                 # r.m.s. of (real − gain·thin)
     rms_noise: float                # the noise expected of rms_diff (NOISE_FACTOR)
     gain: float
+    planner_needed: bool            # paraxial.plan's ``aberration`` verdict for this scene
+    planner_px: float               # its magnitude: excess blur over the CoC (px)
+    planner_reason: str
     real: np.ndarray = field(repr=False)
     thin: np.ndarray = field(repr=False)
 
@@ -321,9 +324,12 @@ class DofLensComparison:
 def dof_scene_comparison(cfg: LensSettings, *, seed: int = 0, variant: str | None = None
                          ) -> list[DofLensComparison]:
     """The DOF scene through ``cfg.dof_lens`` at ``cfg.dof_stops`` vs two thin-lens renders
-    and the paraxial engine's render (``spp × pixels`` rays, the same noise)."""
+    and the paraxial engine's render (``spp × pixels`` rays, the same noise), with the
+    planner's ``aberration`` verdict (:func:`paraxial.plan.plan` with ``lens=``)."""
     from mitsuba_scenes.real_lens import render_real_lens
     from mitsuba_scenes.render import MitsubaRenderer
+    from paraxial import lens
+    from paraxial.plan import plan
     from paraxial.render import render as paraxial_render
     from paraxial.scenes import dof_scene
 
@@ -344,9 +350,12 @@ def dof_scene_comparison(cfg: LensSettings, *, seed: int = 0, variant: str | Non
                               law="uniform").upright
         s_real, s_noise = ssim(a, real), ssim(a, b)
         noise = math.sqrt((np.mean((real_b - real) ** 2) + np.mean((b - a) ** 2)) / 2.0)
+        verdict = plan(scene, lens=lens.builtin(cfg.dof_lens, F)).effects["aberration"]
         out.append(DofLensComparison(
             lens=cfg.dof_lens, f_number=n_f, ssim=s_real.ssim,
             ssim_paraxial=ssim(par, real).ssim, ssim_noise=s_noise.ssim,
             rms_diff=float(np.sqrt(np.mean((real - s_real.gain * a) ** 2))),
-            rms_noise=noise, gain=s_real.gain, real=real, thin=a))
+            rms_noise=noise, gain=s_real.gain, planner_needed=bool(verdict.needed),
+            planner_px=float(verdict.magnitude), planner_reason=verdict.reason,
+            real=real, thin=a))
     return out

@@ -9,6 +9,7 @@ import pytest
 
 from compare import lens_suite as ls
 from compare.parts import lenses as part
+from paraxial import lens
 
 pytestmark = pytest.mark.mitsuba
 
@@ -33,10 +34,13 @@ def test_writes_its_files_and_passes(result):
     out, res = result
     for f in res.figures:
         assert (out / f.path).stat().st_size > 1000
-    assert (out / "exact_grid.csv").read_text().count("\n") == 1 + 3 * 4 * 2
+    n_lenses = len(lens.BUILTIN_NAMES)
+    assert (out / "exact_grid.csv").read_text().count("\n") == 1 + n_lenses * 4 * 2
     assert res.passed, [c for c in res.checks if not c.passed]
     assert {c.name for c in res.checks} >= {"camera_vs_exact_trace", "issue_singlet_ratios",
-                                           "dof_real_vs_thin_f1.4", "dof_real_vs_thin_f22"}
+                                           "planner_aberration_f1.4", "planner_aberration_f22"}
+    verdicts = {d["f_number"]: d["planner_needed"] for d in res.metrics["dof"]}
+    assert verdicts == {1.4: True, 22.0: False}       # both ways of the planner's verdict
 
 
 def test_issue_singlet_ratios_from_the_exact_trace(result):

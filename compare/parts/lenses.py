@@ -97,24 +97,24 @@ def _ratio_check(ratios: dict[float, dict[str, float]]) -> Check:
         passed=bool(len(errs) == len(ls.ISSUE_SINGLET_RATIOS) and worst <= ls.ISSUE_RATIO_TOL))
 
 
-def _dof_checks(cmp: list[ls.DofLensComparison], grid: list[ls.ExactRow]) -> list[Check]:
+def _dof_checks(cmp: list[ls.DofLensComparison]) -> list[Check]:
+    """The planner's aberration verdict, both ways: negligible -> the real-lens and thin-lens
+    renders agree within noise; needed -> they do not."""
     checks = []
     for c in cmp:
-        row = next(r for r in grid if r.lens == c.lens and r.f_number == c.f_number
-                   and r.field == 0.0)
-        needed = not row.holds
+        say = "differ" if c.planner_needed else "agree within noise"
         checks.append(Check(
-            name=f"dof_real_vs_thin_f{c.f_number:g}",
-            description=(f"DOF scene through the {c.lens.replace('_', ' ')} at f/{c.f_number:g} "
-                         f"vs Mitsuba's thin lens: r.m.s. difference over the noise of two "
-                         f"thin-lens renders (SSIM {c.ssim:.3f}; against the paraxial engine "
-                         f"{c.ssim_paraxial:.3f}; noise SSIM {c.ssim_noise:.3f}); the exact "
-                         f"trace's blur is "
-                         f"{row.edge_over_paraxial:.3f}× the paraxial CoC, so the renders "
-                         f"should {'differ' if needed else 'agree within noise'}"),
+            name=f"planner_aberration_f{c.f_number:g}",
+            description=(f"DOF scene through the {c.lens.replace('_', ' ')} at f/{c.f_number:g}: "
+                         f"the planner calls aberration "
+                         f"{'needed' if c.planner_needed else 'negligible'} ({c.planner_px:.3g} "
+                         f"px beyond the CoC), so the real-lens and thin-lens renders should "
+                         f"{say}; value: their r.m.s. difference over the noise of two renders "
+                         f"of each (SSIM {c.ssim:.3f}; against the paraxial engine "
+                         f"{c.ssim_paraxial:.3f}; noise SSIM {c.ssim_noise:.3f})"),
             value=c.rms_diff / c.rms_noise,
-            tolerance=(f"> {ls.NOISE_FACTOR}" if needed else f"<= {ls.NOISE_FACTOR}"),
-            passed=bool(c.within_noise != needed)))
+            tolerance=(f"> {ls.NOISE_FACTOR}" if c.planner_needed else f"<= {ls.NOISE_FACTOR}"),
+            passed=bool(c.within_noise != c.planner_needed)))
     return checks
 
 
@@ -166,7 +166,7 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool) -> PartResult:
         Figure("dof_real_lens.png", "DOF scene through the best-form singlet beside Mitsuba's "
                                     "thin lens, and their difference."),
     ]
-    checks = [_camera_check(renders), _ratio_check(ratios), *_dof_checks(dof, grid)]
+    checks = [_camera_check(renders), _ratio_check(ratios), *_dof_checks(dof)]
     metrics = {"settings": cfg.to_dict(), "variant": renders.variant,
                "singlet_ratios": {f"{k:g}": v for k, v in ratios.items()},
                "dof": [c.summary() for c in dof],
