@@ -9,6 +9,7 @@ import numpy as np
 from compare import suite
 from compare.metrics import SsimResult
 from compare.parts import crosscheck
+from compare.parts.crosscheck import checks
 
 
 def _row(measured_over_tol: float, resolvable: bool = True) -> suite.CocRow:
@@ -32,16 +33,16 @@ def _table(*rows: suite.CocRow) -> suite.CocTable:
 
 def test_coc_check_fails_when_one_judged_point_is_out_of_tolerance():
     for engine in ("mitsuba", "paraxial"):
-        assert crosscheck._coc_check(_table(_row(0.5), _row(0.9)), engine).passed
-        failing = crosscheck._coc_check(_table(_row(0.5), _row(3.0)), engine)
+        assert checks.coc_check(_table(_row(0.5), _row(0.9)), engine).passed
+        failing = checks.coc_check(_table(_row(0.5), _row(3.0)), engine)
         assert not failing.passed and abs(failing.value - 3.0) < 1e-9
         # an unresolvable point is not judged, whatever its error
-        assert crosscheck._coc_check(_table(_row(0.5), _row(9.0, resolvable=False)),
+        assert checks.coc_check(_table(_row(0.5), _row(9.0, resolvable=False)),
                                      engine).passed
 
 
 def test_coc_check_fails_when_nothing_is_judged():
-    assert not crosscheck._coc_check(_table(_row(0.1, resolvable=False)), "mitsuba").passed
+    assert not checks.coc_check(_table(_row(0.1, resolvable=False)), "mitsuba").passed
 
 
 def _comparison(ssim: float, gain_err: float, brightness: float) -> suite.DofComparison:
@@ -58,13 +59,13 @@ def _comparison(ssim: float, gain_err: float, brightness: float) -> suite.DofCom
 
 
 def test_dof_checks_each_fail_on_their_own_bad_number():
-    good = crosscheck._dof_checks(_comparison(0.99, 0.001, 1.005))
+    good = checks.dof_checks(_comparison(0.99, 0.001, 1.005))
     assert [c.passed for c in good] == [True, True, True]
-    assert [c.passed for c in crosscheck._dof_checks(_comparison(0.9, 0.001, 1.005))] == [
+    assert [c.passed for c in checks.dof_checks(_comparison(0.9, 0.001, 1.005))] == [
         False, True, True]
-    assert [c.passed for c in crosscheck._dof_checks(_comparison(0.99, 0.03, 1.005))] == [
+    assert [c.passed for c in checks.dof_checks(_comparison(0.99, 0.03, 1.005))] == [
         True, False, True]
-    assert [c.passed for c in crosscheck._dof_checks(_comparison(0.99, 0.001, 0.95))] == [
+    assert [c.passed for c in checks.dof_checks(_comparison(0.99, 0.001, 0.95))] == [
         True, True, False]
 
 
@@ -77,5 +78,5 @@ def test_orientation_check_fails_for_a_symmetric_scene():
     c = suite.DofComparison(**{**c.__dict__, "paraxial": render, "mitsuba": render,
                                "ssim": SsimResult(ssim=1.0, gain=1.0, diff_map=sym[..., 0],
                                                   ssim_map=sym[..., 0])})
-    check = crosscheck._orientation_check(c)
+    check = checks.orientation_check(c, crosscheck.ssim_as_fallen(c))
     assert not check.passed and abs(check.value) < 1e-12
