@@ -13,6 +13,7 @@ import math
 from compare.cost.curves import ConvergenceFit, Curve
 from compare.parts import cost as cost_part
 from compare.parts import lens as lens_part
+from compare.parts.lens import compute as lens_compute
 
 
 def _curve(slope: float | None = -0.5, best_rmse: float = 0.01, ref_noise: float = 0.001,
@@ -43,9 +44,9 @@ def test_cost_edge_check_fails_when_the_blur_tolerance_is_never_reached():
 
 
 def test_lens_runner_checks_catch_a_wrong_eq13_and_eq15(tmp_path, monkeypatch):
-    z2_real, m_real = lens_part.image_distance, lens_part.magnification
-    monkeypatch.setattr(lens_part, "image_distance", lambda z1, f: z2_real(z1, f) * (1 + 1e-9))
-    monkeypatch.setattr(lens_part, "magnification", lambda z1, f: m_real(z1, f) * (1 - 1e-9))
+    z2_real, m_real = lens_compute.image_distance, lens_compute.magnification
+    monkeypatch.setattr(lens_compute, "image_distance", lambda z1, f: z2_real(z1, f) * (1 + 1e-9))
+    monkeypatch.setattr(lens_compute, "magnification", lambda z1, f: m_real(z1, f) * (1 - 1e-9))
     res = lens_part.run(tmp_path, quick=True, seed=0, progress=False)
     failed = {c.name for c in res.checks if not c.passed}
     assert {"eq13_vs_matrix", "eq15_vs_matrix"} <= failed and not res.passed
