@@ -4,36 +4,14 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
 from compare.cost.settings import CostSettings
+from paraxial.lightfield.truth import match_depths
 
 # --------------------------------------------------------------------------- light field
-
-
-def match_depths(found: Sequence[float], truth: Sequence[float], radius: float
-                 ) -> list[tuple[int, int, float]]:
-    """Pair found and true depths one-to-one within ``radius`` (m), least total error.
-
-    An optimal assignment (:func:`scipy.optimize.linear_sum_assignment` on ``|f − t|``);
-    pairs farther apart than ``radius`` are dropped. Returns ``(found index, truth index,
-    found − true)`` for each pair, in truth order.
-    """
-    from scipy.optimize import linear_sum_assignment
-
-    f = np.asarray(found, dtype=np.float64)
-    t = np.asarray(truth, dtype=np.float64)
-    if f.size == 0 or t.size == 0:
-        return []
-    cost = np.abs(f[:, None] - t[None, :])
-    big = 1e6 * (float(cost.max()) + radius + 1.0)
-    rows, cols = linear_sum_assignment(np.where(cost <= radius, cost, big))
-    pairs = [(int(i), int(j), float(f[i] - t[j])) for i, j in zip(rows, cols, strict=True)
-             if cost[i, j] <= radius]
-    return sorted(pairs, key=lambda p: p[1])
 
 
 def _copied(rays: Any) -> Any:
@@ -68,8 +46,8 @@ def _finder_row(res: Any, label: str, frac: float, n: int, seconds: float,
             "n_matched": len(pairs), "missed": len(true_d) - len(pairs),
             "extra": len(found) - len(pairs), "depth_error": depth_error,
             "mean_abs_error": float(np.mean(errs)) if errs else None,
-            "finest_pixels": res.plan.levels[-1].n_pixels,
-            "finest_depth_of_field": res.plan.levels[-1].depth_of_field,
+            "finest_pixels": res.plan.level("C").n_pixels,
+            "finest_depth_of_field": res.plan.level("C").depth_of_field,
             "n_refocus": res.n_refocus, "all_found": all_found,
             "meets_tolerance": bool(all_found and depth_error is not None
                                     and depth_error <= tolerance),
@@ -103,7 +81,7 @@ def lightfield_sweep(settings: CostSettings, *, seed: int, progress: bool = Fals
     gen_seconds = time.perf_counter() - t0
     true_d = sorted(float(t.distance) for t in truth)
     spacing = float(np.min(np.diff(true_d))) if len(true_d) > 1 else math.inf
-    finest_dof = float(plan_search(lf).levels[-1].depth_of_field)
+    finest_dof = float(plan_search(lf).level("C").depth_of_field)
     tolerance = min(0.5 * finest_dof, 0.25 * spacing)
     radius = 0.5 * spacing
     rows: list[dict[str, Any]] = []

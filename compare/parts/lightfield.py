@@ -44,6 +44,7 @@ from paraxial.lightfield import (
 from paraxial.lightfield.source import RaySource, as_source
 from paraxial.lightfield.stream import MEMORY_BUDGET, open_lightfield
 from paraxial.lightfield.synth import DEFAULT_N_RAYS, DEFAULT_PICTURES, skimage_picture
+from paraxial.lightfield.truth import depth_errors, holding_window, pairing_radius
 from paraxial.plotting.lightfield import (
     CurvePanel,
     ImageTile,
@@ -58,22 +59,6 @@ DEPTH_TOLERANCE = 0.25
 SPEED_TARGET = 15.0
 NOISE_RAYS = 2_000_000
 MM = 1e3
-
-
-def _match(found: list[float], truth: list[float]) -> list[float]:
-    """|error| of each true depth against the nearest found one (NaN if nothing found)."""
-    if not found:
-        return [float("nan")] * len(truth)
-    return [min(abs(f - t) for f in found) for t in truth]
-
-
-def _raw_window(lf) -> tuple[float, float, float]:
-    """Centre and side (m) of a square holding 99 % of the rays at the recording plane."""
-    rays = lf.spread(200_000) if isinstance(lf, RaySource) else lf.rays[
-        :: max(1, len(lf) // 200_000)]
-    x, y = rays.x.astype(np.float64), rays.y.astype(np.float64)
-    qx, qy = np.percentile(x, [0.5, 99.5]), np.percentile(y, [0.5, 99.5])
-    return float(qx.mean()), float(qy.mean()), 1.04 * float(max(np.ptp(qx), np.ptp(qy)))
 
 
 def run(out_dir: Path, *, quick: bool, seed: int, progress: bool,
@@ -114,14 +99,16 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool,
     # ---- 2. search, renders
     res = search(lf, render=True, progress=progress)
     plan = res.plan
-    la, lb, lc = plan.levels
+    la, lb, lc = (plan.level(n) for n in "ABC")
     win = plan.window
     found = list(res.found)
     m.update(search=res.to_dict(), n_found=len(found))
 
     # raw (unfocused) image at the recording plane
-    cx, cy, w_raw = _raw_window(lf)
     src = as_source(lf)
+    pilot = src.spread(200_000)
+    raw_win = holding_window(pilot.x, pilot.y)
+    cx, cy, w_raw = raw_win.center_x, raw_win.center_y, raw_win.width
     raw = src.refocus(0.0, w_raw, lc.n_pixels, center=(cx, cy))
     raw_grey = src.refocus(0.0, win.width, lc.n_pixels, color=False,
                            center=(win.center_x, win.center_y)).astype(np.float64)
@@ -172,14 +159,17 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool,
     # ---- 4. checks
     significance = [f.significance for f in found]
     if truth is not None:
-        err = _match([f.distance for f in found], tdist)
+        # a found depth pairs with the nearest picture only, one to one (NaN: not found)
+        radius = pairing_radius(tdist, np.inf)
+        err = depth_errors([f.distance for f in found], tdist, radius)
         dof = lc.depth_of_field
         m.update(truth=[t.to_dict() for t in truth], depth_errors=err,
                  depth_errors_over_dof=[e / dof for e in err])
         result.checks.append(Check(
             "pictures_found", "number of pictures found equals the number hidden",
             float(len(found)), f"== {len(truth)}", len(found) == len(truth)))
-        worst = max(err) if err and len(found) == len(truth) else float("inf")
+        worst = (max(err) if err and len(found) == len(truth) and not np.isnan(err).any()
+                 else float("inf"))
         result.checks.append(Check(
             "depth_error", "largest |found − true| refocus distance, in units of the "
                            "finder's depth of field (pixel/θ_rms at its finest level)",
@@ -226,17 +216,17 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool,
 
             peaks, _ = find_peaks(curve.score)
             nd = [float(curve.distance[p]) for p in peaks]
-            naive["depth_errors"] = _match(nd, tdist)
+            naive["depth_errors"] = depth_errors(nd, tdist, radius)
         m["naive"] = naive
         if truth is not None:
             result.checks.append(Check(
                 "speed_ratio", "naive 200-step 200² px sweep time / finder time, same range",
                 naive["ratio"], f">= {SPEED_TARGET:.0f}", naive["ratio"] >= SPEED_TARGET))
-            worst_naive = max(naive["depth_errors"])
+            worst_naive = float(np.nanmax(naive["depth_errors"]))
             result.checks.append(Check(
                 "accuracy_vs_naive", "finder's worst depth error / the naive sweep's",
-                max(m["depth_errors"]) / worst_naive, "<= 1",
-                max(m["depth_errors"]) <= worst_naive))
+                float(np.max(m["depth_errors"])) / worst_naive, "<= 1",
+                float(np.max(m["depth_errors"])) <= worst_naive))
 
     # ---- 5. answers, from the numbers above
     lo, hi = plan.d_range

@@ -5,6 +5,7 @@ distance ``d`` is free-space propagation ``x' = x + d·θx`` followed by binning
 sweeps ``d`` coarse to fine and reports every picture it can prove is there.
 """
 
+from .family import FamilyField, FieldSpec, draw_spec, make_field
 from .focus import (
     FOCUS_MEASURES,
     focus_measure,
@@ -15,8 +16,10 @@ from .focus import (
     split_half_laplacian,
 )
 from .io import LightField, LightFieldFileError, load, save
+from .naive import naive_curve, naive_detect
 from .refocus import Window, refocus
 from .search import (
+    DetectionLimit,
     FocusCurve,
     FoundImage,
     SearchPlan,
@@ -33,9 +36,13 @@ from .synth import (
     noise_lightfield,
     synthesize,
 )
+from .truth import depth_errors, holding_window, match_depths
 
 __all__ = [
     "FOCUS_MEASURES",
+    "DetectionLimit",
+    "FamilyField",
+    "FieldSpec",
     "FocusCurve",
     "FoundImage",
     "LightField",
@@ -46,12 +53,19 @@ __all__ = [
     "TruthImage",
     "Window",
     "default_lightfield",
+    "depth_errors",
+    "draw_spec",
     "find_images",
     "focus_measure",
     "gradient_energy",
+    "holding_window",
     "laplacian_energy",
     "laplacian_energy_std",
     "load",
+    "make_field",
+    "match_depths",
+    "naive_curve",
+    "naive_detect",
     "naive_sweep",
     "noise_lightfield",
     "normalized_variance",

@@ -1,0 +1,146 @@
+"""The naive baseline finder: every ray, full resolution, equal steps, one noise test.
+
+:func:`naive_sweep` refocuses all the rays at ``n_steps`` equal steps over a range, on
+``n_pixels``² px, and scores each with the same noise-corrected Laplacian energy as the finder,
+together with its Poisson noise σ (:func:`~paraxial.lightfield.focus.laplacian_energy_std`).
+:func:`naive_detect` reports every local maximum whose prominence above the higher of its two
+bases exceeds ``k·hypot(σ_peak, σ_base)``. The threshold ``k`` is the one-sided Gaussian
+quantile at a family-wise false-alarm rate ``α`` over the sweep's samples, times the scale
+:func:`calibrate_noise_scale` measures on pure-noise light fields (the spread of the noise
+z-scores, 1 when the Poisson model is exact).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.signal import find_peaks
+from scipy.stats import norm
+
+from .._validate import positive_int
+from ..bundle import RayBundle
+from .focus import laplacian_energy, laplacian_energy_std
+from .io import LightField, as_bundle
+from .refocus import Window, refocused_images
+
+#: Steps and pixels per side of the baseline (the issue's "plain 200-step sweep at 200² px").
+NAIVE_STEPS = 200
+NAIVE_PIXELS = 200
+
+
+@dataclass(frozen=True)
+class NaiveCurve:
+    """Focus score and its Poisson noise σ at each refocus distance of the naive sweep."""
+
+    distance: NDArray[np.float64]
+    score: NDArray[np.float64]
+    noise: NDArray[np.float64]
+    n_pixels: int
+    n_rays: int
+    depth_of_field: float
+
+
+@dataclass(frozen=True)
+class NaivePeak:
+    """One detection of the naive sweep: distance (m, parabola vertex), significance (σ)."""
+
+    distance: float
+    significance: float
+
+
+def naive_curve(lf: LightField | RayBundle, d_range: tuple[float, float], window: Window, *,
+                n_steps: int = NAIVE_STEPS, n_pixels: int = NAIVE_PIXELS,
+                progress: Callable[[int, int], None] | None = None) -> NaiveCurve:
+    """Score every ray at ``n_steps`` equal steps over ``d_range`` (m) on ``n_pixels``² px.
+
+    ``progress(done, total)`` is called after each step.
+    """
+    b = as_bundle(lf)
+    n_steps = positive_int("n_steps", n_steps)
+    n_pixels = positive_int("n_pixels", n_pixels)
+    ds = np.linspace(float(d_range[0]), float(d_range[1]), n_steps)
+    score, noise = np.empty(n_steps), np.empty(n_steps)
+    for i, d in enumerate(ds):
+        (c,) = refocused_images(b, float(d), window, n_pixels)
+        score[i], noise[i] = laplacian_energy(c), laplacian_energy_std(c)
+        if progress is not None:
+            progress(i + 1, n_steps)
+    stride = max(1, len(b) // 250_000)
+    tx, ty = (a[::stride].astype(np.float64) for a in (b.theta_x, b.theta_y))
+    q = np.percentile(np.concatenate([tx - np.median(tx), ty - np.median(ty)]), [15.87, 84.13])
+    rms = float(q[1] - q[0]) / 2
+    dof = window.pixel(n_pixels) / rms if rms > 0 else float("inf")
+    return NaiveCurve(ds, score, noise, n_pixels, len(b), dof)
+
+
+def peak_z(score: NDArray, noise: NDArray) -> tuple[NDArray, NDArray]:
+    """Local maxima of ``score`` and their prominence over ``hypot(σ_peak, σ_base)``, the base
+    being the higher of the two bases :func:`scipy.signal.find_peaks` finds."""
+    peaks, props = find_peaks(score, prominence=0.0)
+    if peaks.size == 0:
+        return peaks, np.zeros(0)
+    lb, rb = props["left_bases"], props["right_bases"]
+    base = np.where(score[lb] >= score[rb], lb, rb)
+    sd = np.hypot(noise[peaks], noise[base])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        z = np.where(sd > 0, props["prominences"] / sd, np.inf)
+    return peaks, z
+
+
+def threshold(alpha: float, n_samples: int, scale: float = 1.0) -> float:
+    """``scale·Φ⁻¹(1 − α/m)``: the one-sided Bonferroni threshold over ``m`` samples."""
+    return scale * float(norm.isf(alpha / max(int(n_samples), 1)))
+
+
+def naive_detect(curve: NaiveCurve, k: float) -> list[NaivePeak]:
+    """Peaks of ``curve`` more than ``k`` σ prominent, each placed at the vertex of the
+    parabola through it and its two neighbours."""
+    peaks, z = peak_z(curve.score, curve.noise)
+    out = []
+    d, s = curve.distance, curve.score
+    for p, zi in zip(peaks, z, strict=True):
+        if not zi > k:
+            continue
+        den = s[p - 1] - 2 * s[p] + s[p + 1]
+        shift = float(np.clip(0.5 * (s[p - 1] - s[p + 1]) / den, -0.5, 0.5)) if den < 0 else 0.0
+        out.append(NaivePeak(float(d[p] + shift * (d[p + 1] - d[p])), float(zi)))
+    return out
+
+
+def calibrate_noise_scale(curves: Iterable[NaiveCurve]) -> float:
+    """Spread of the noise z-scores on pure-noise sweeps: the robust (MAD) standard deviation
+    of ``score/σ`` over all their samples (1 when the Poisson model of σ is exact; a scale
+    above 1 widens the threshold so the false-alarm rate still holds)."""
+    z = np.concatenate([c.score / np.where(c.noise > 0, c.noise, np.inf) for c in curves])
+    if z.size == 0:
+        raise ValueError("curves must not be empty")
+    return float(1.4826 * np.median(np.abs(z - np.median(z))))
+
+
+def naive_sweep(lf: LightField | RayBundle, d_range: tuple[float, float], window: Window, *,
+                n_steps: int = NAIVE_STEPS, n_pixels: int = NAIVE_PIXELS,
+                measure: str = "laplacian", progress: bool = False):
+    """The baseline as a :class:`~paraxial.lightfield.search.FocusCurve` (level ``"naive"``):
+    every ray, ``n_pixels``² px, ``n_steps`` equal steps over ``d_range`` (m), scored with
+    ``measure`` (its noise where a Poisson model exists, else NaN)."""
+    from .focus import FOCUS_NOISE, focus_measure
+    from .search.records import FocusCurve
+
+    fm = focus_measure(measure)
+    model = FOCUS_NOISE.get(measure)
+    b = as_bundle(lf)
+    n_steps = positive_int("n_steps", n_steps)
+    ds = np.linspace(float(d_range[0]), float(d_range[1]), n_steps)
+    score, noise = np.empty(n_steps), np.full(n_steps, np.nan)
+    for i, d in enumerate(ds):
+        (c,) = refocused_images(b, float(d), window, n_pixels)
+        score[i] = fm(c)
+        if model is not None:
+            noise[i] = model(c)
+    del progress                                  # kept for compatibility: one pass is short
+    tx, ty = b.theta_x.astype(np.float64), b.theta_y.astype(np.float64)
+    dof = window.pixel(n_pixels) / float(np.sqrt((np.var(tx) + np.var(ty)) / 2))
+    return FocusCurve("naive", ds, score, noise, n_pixels, len(b), dof)

@@ -1,0 +1,193 @@
+"""Planning the search: robust geometry of the rays, then the levels.
+
+:func:`ray_geometry` is shared with the naive baseline: the most compact plane ``d*``, the
+window holding 99 % of the rays there, the robust angular spread and the searched range, all
+from quantiles of a pilot subset, so one ray at ``x = 1e6 m`` or ``θ = 1e6 rad`` moves none of
+them. :func:`plan_search` adds the levels.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..._validate import finite_scalar, positive_int
+from ...bundle import RayBundle
+from ..io import LightField
+from ..refocus import Window
+from ..source import RaySource, as_source
+from ..truth import holding_window
+from .records import Level, SearchPlan
+
+#: Rays of the pilot subset the geometry is estimated from (quantiles of 250 k rays are good
+#: to ~0.3 % of the span; the embedded field's plan moves by < 1 % between pilot seeds).
+PILOT_RAYS = 250_000
+#: Per-coordinate central quantile kept for the moments (0.5 %–99.5 %): a ray outside it on
+#: any axis is left out of d*, θ_rms (a trimmed estimate; a single wild ray cannot move it).
+TRIM = 0.5
+#: Reach of the range beyond the farthest a picture can be from d* (span / angular span):
+#: 1.25 covers the pictures' own extent past the 99 % spans (family: none outside, 0 of 100).
+REACH = 1.25
+#: Smallest half-range in survey depths of field (a field with all its pictures near d*).
+MIN_HALF_RANGE_DOF = 6.0
+#: Most survey passes a plan may ask for; beyond it the rays' spread is inconsistent (the
+#: family needs <= 150) and the search refuses rather than run for hours.
+MAX_SURVEY_PASSES = 3000
+#: Fewest rays to search.
+MIN_RAYS = 1000
+
+
+@dataclass(frozen=True)
+class LevelSpec:
+    """How a level is sized: ``n_rays`` binned, pixels from ``pixel_rays`` rays at
+    ``rays_per_pixel`` each, never fewer than ``min_pixels`` nor more than ``max_pixels`` per
+    side, steps of ``step_fraction`` of its depth of field."""
+
+    name: str
+    n_rays: int
+    pixel_rays: int
+    rays_per_pixel: int
+    min_pixels: int
+    max_pixels: int
+    step_fraction: float
+
+
+#: The levels. A: survey of the whole range (few rays, coarse). B: detection inside the
+#: active stretches. C: refinement of each peak. Z: the optional second look at a wide or
+#: lopsided peak at the finest pixels the rays support. A-C keep the budgets of the finder
+#: before the family existed (set on the embedded light field); the family benchmark
+#: (bench/bench_lightfield_family.py, seeds 0-99) measures them, it did not choose them.
+LEVELS: tuple[LevelSpec, ...] = (
+    LevelSpec("A", 200_000, 200_000, 400, 32, 200, 1 / 3),
+    LevelSpec("B", 3_000_000, 2_000_000, 800, 40, 200, 1 / 2),
+    LevelSpec("C", 2_500_000, 3_000_000, 300, 48, 200, 1 / 2),
+    LevelSpec("Z", 7_500_000, 7_500_000, 150, 64, 200, 1 / 2),
+)
+
+
+@dataclass(frozen=True)
+class RayGeometry:
+    """Robust statistics of the rays: window (m), ``d*`` (m), ``θ_rms`` (rad), range (m)."""
+
+    window: Window
+    compact_distance: float
+    theta_rms: float
+    d_range: tuple[float, float]
+    angle_span: tuple[float, float]
+
+
+def _pilot(src: RaySource) -> tuple[NDArray[np.float64], ...]:
+    p = src.spread(PILOT_RAYS)
+    return tuple(np.asarray(a, dtype=np.float64) for a in (p.x, p.y, p.theta_x, p.theta_y))
+
+
+def _spans(a: NDArray[np.float64]) -> float:
+    q = np.percentile(a, [TRIM, 100 - TRIM])
+    return float(q[1] - q[0])
+
+
+def ray_geometry(lf: LightField | RayBundle | RaySource) -> RayGeometry:
+    """Where the rays are most compact, the window there, their spread and the range.
+
+    Raises
+    ------
+    ValueError
+        Fewer than :data:`MIN_RAYS` rays, or no angular spread on an axis (named).
+    """
+    b = as_source(lf)
+    if len(b) < MIN_RAYS:
+        raise ValueError(f"lf must hold at least {MIN_RAYS} rays to search, got {len(b)}")
+    x, y, tx, ty = _pilot(b)
+    dth = (_spans(tx), _spans(ty))
+    for name, s in zip(("theta_x", "theta_y"), dth, strict=True):
+        if not s > 0:
+            raise ValueError(f"{name} has no spread (99 % of the rays share one angle on that "
+                             f"axis): a light field needs angular spread on both axes to "
+                             f"refocus")
+    keep = np.ones(x.size, dtype=bool)
+    for a in (x, y, tx, ty):
+        lo, hi = np.percentile(a, [TRIM, 100 - TRIM])
+        keep &= (a >= lo) & (a <= hi)
+    x, y, tx, ty = x[keep], y[keep], tx[keep], ty[keep]
+    vtx, vty = float(tx.var()), float(ty.var())
+    theta_rms = float(np.sqrt((vtx + vty) / 2))
+    cov = float(np.mean((x - x.mean()) * (tx - tx.mean()))
+                + np.mean((y - y.mean()) * (ty - ty.mean())))
+    d_star = -cov / (vtx + vty)
+    xs, ys = x + d_star * tx, y + d_star * ty
+    window = holding_window(xs, ys)
+    reach = REACH * max(_spans(xs) / dth[0], _spans(ys) / dth[1])
+    d_max = abs(d_star) + reach
+    return RayGeometry(window, float(d_star), theta_rms, (-d_max, d_max), dth)
+
+
+def _sizes(n_total: int, n_pixels: int | None) -> list[int]:
+    sizes = [int(np.clip(round(np.sqrt(min(s.pixel_rays, n_total) / s.rays_per_pixel)),
+                         s.min_pixels, s.max_pixels)) for s in LEVELS]
+    names = [s.name for s in LEVELS]
+    if n_pixels is not None:
+        n_c = positive_int("n_pixels", n_pixels)
+        if n_c < 16:
+            raise ValueError(f"n_pixels must be >= 16, got {n_c}")
+        sizes[names.index("C")] = n_c
+    c = sizes[names.index("C")]
+    sizes[names.index("B")] = min(sizes[names.index("B")], c)
+    sizes[names.index("A")] = min(sizes[names.index("A")], sizes[names.index("B")])
+    sizes[names.index("Z")] = max(sizes[names.index("Z")], c)
+    return sizes
+
+
+def plan_search(lf: LightField | RayBundle | RaySource, *, window: Window | None = None,
+                d_range: tuple[float, float] | None = None,
+                n_pixels: int | None = None) -> SearchPlan:
+    """Derive the window, search range, angular spread and levels from the rays.
+
+    Parameters
+    ----------
+    lf : LightField, RayBundle or RaySource
+        In memory, or a file read in chunks (:mod:`paraxial.lightfield.stream`).
+    window : Window, optional
+        Override the derived window.
+    d_range : (float, float), optional
+        Override the derived range of refocus distances (m).
+    n_pixels : int, optional
+        Pixels per side at the refinement level C (default from the ray count).
+
+    Returns
+    -------
+    SearchPlan
+
+    Raises
+    ------
+    ValueError
+        Too few rays, no angular spread on an axis, a bad override, or a survey that would
+        need more than :data:`MAX_SURVEY_PASSES` refocus passes.
+    """
+    b = as_source(lf)
+    geo = ray_geometry(b)
+    window = geo.window if window is None else window
+    n_total = len(b)
+    levels = []
+    for spec, npx in zip(LEVELS, _sizes(n_total, n_pixels), strict=True):
+        dof = window.pixel(npx) / geo.theta_rms
+        levels.append(Level(spec.name, npx, min(spec.n_rays, n_total), dof * spec.step_fraction,
+                            dof))
+    if d_range is None:
+        d_max = max(geo.d_range[1], MIN_HALF_RANGE_DOF * levels[0].depth_of_field)
+        d_range = (-d_max, d_max)
+    else:
+        lo, hi = (finite_scalar("d_range", v) for v in d_range)
+        if not hi > lo:
+            raise ValueError(f"d_range must be (low, high) with high > low, got {d_range!r}")
+        d_range = (lo, hi)
+    passes = (d_range[1] - d_range[0]) / levels[0].step
+    if passes > MAX_SURVEY_PASSES:
+        raise ValueError(
+            f"the survey would need {passes:,.0f} refocus passes (range "
+            f"{d_range[0]:.4g}..{d_range[1]:.4g} m in steps of {levels[0].step:.3g} m), more "
+            f"than the cap of {MAX_SURVEY_PASSES}: the rays' positional spread is far larger "
+            f"than their angular spread allows; pass d_range= (m) to search a narrower range")
+    return SearchPlan(window, (float(d_range[0]), float(d_range[1])), geo.compact_distance,
+                      geo.theta_rms, tuple(levels), n_total)

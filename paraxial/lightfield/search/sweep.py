@@ -1,0 +1,171 @@
+"""Sweeping: ray subsets, split-half focus curves, their noise, and region sweeps.
+
+Every subset is spread evenly over the whole source (no assumption that it is shuffled; a
+file read in chunks works too), copied once and centred on the window ("trace once, refocus
+many"). A split sweep scores two disjoint halves of a subset at every distance: their mean
+is the curve, half their difference a model-free handle on its noise (:func:`noise`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.ndimage import uniform_filter1d
+
+from ...bundle import RayBundle
+from ..refocus import Window, refocused_images
+from ..source import RaySource
+from .records import Progress
+
+#: Half-width (samples) of the running r.m.s. of the half-difference (a local noise estimate
+#: over 7 samples: long enough to average, short next to a peak's ~10-sample support).
+NOISE_HALF_WINDOW = 3
+
+
+def centred(b: RayBundle, center: tuple[float, float]) -> RayBundle:
+    """``b`` (fresh arrays) with positions shifted by ``-center`` in place."""
+    dt = b.x.dtype.type
+    if center[0]:
+        b.x[...] -= dt(center[0])
+    if center[1]:
+        b.y[...] -= dt(center[1])
+    return b
+
+
+def strided(src: RaySource, n: int, center: tuple[float, float] = (0.0, 0.0)) -> RayBundle:
+    """About ``min(n, len(src))`` rays spread evenly over the file (a file written picture by
+    picture still gives each picture its share), as contiguous centred copies."""
+    return centred(src.spread(max(n, 1)), center)
+
+
+def halves(src: RaySource, n: int,
+           center: tuple[float, float] = (0.0, 0.0)) -> tuple[RayBundle, RayBundle]:
+    """Two disjoint subsets of ``min(n, len(src)) // 2`` rays each, interleaved over the file."""
+    both = src.spread(2 * (min(n, len(src)) // 2))
+    a, b = (centred(RayBundle._unchecked(
+        *(np.ascontiguousarray(v[k::2]) for v in (both.x, both.y, both.theta_x, both.theta_y)),
+        None), center) for k in (0, 1))
+    return a, b
+
+
+class Passes:
+    """Counts refocus passes and reports them to an optional ``progress(done, total)``."""
+
+    def __init__(self, progress: Progress | None = None) -> None:
+        self.done = 0
+        self.total = 0
+        self._progress = progress
+
+    def expect(self, n: int) -> None:
+        """Announce ``n`` more passes."""
+        self.total += int(n)
+        self._report()
+
+    def add(self, n: int = 1) -> None:
+        """Count ``n`` passes made."""
+        self.done += int(n)
+        self.total = max(self.total, self.done)
+        self._report()
+
+    def _report(self) -> None:
+        if self._progress is not None:
+            self._progress(self.done, self.total)
+
+
+@dataclass(frozen=True)
+class SplitCurve:
+    """A split sweep: distances (m), score of both halves, half-difference, model σ."""
+
+    d: NDArray[np.float64]
+    score: NDArray[np.float64]
+    delta: NDArray[np.float64]
+    model_sd: NDArray[np.float64]
+
+    def join(self, other: SplitCurve) -> SplitCurve:
+        """Both sweeps as one, sorted by distance."""
+        parts = [np.concatenate([a, b]) for a, b in zip(
+            (self.d, self.score, self.delta, self.model_sd),
+            (other.d, other.score, other.delta, other.model_sd), strict=True)]
+        order = np.argsort(parts[0], kind="stable")
+        return SplitCurve(*(p[order] for p in parts))
+
+    def noise(self, floor: float | None = None) -> NDArray[np.float64]:
+        """Noise σ of the score at each sample (:func:`noise`)."""
+        return noise(self.delta, self.model_sd,
+                     robust_sigma([self.delta]) if floor is None else floor)
+
+
+Measure = Callable[[NDArray[np.float64]], float]
+
+
+class SplitSweeper:
+    """Scores two fixed disjoint halves of a subset at any distances, on one level's grid."""
+
+    def __init__(self, pair: tuple[RayBundle, RayBundle], window: Window, n_pixels: int,
+                 measure: Measure, model: Measure | None, passes: Passes) -> None:
+        self.pair, self.window, self.n_pixels = pair, window, n_pixels
+        self.measure, self.model, self.passes = measure, model, passes
+        self.n_rays = len(pair[0]) + len(pair[1])
+
+    def __call__(self, ds: NDArray[np.float64]) -> SplitCurve:
+        """The split curve at ``ds`` (m)."""
+        ds = np.asarray(ds, dtype=np.float64)
+        full, delta = np.empty(ds.size), np.empty(ds.size)
+        sd = np.full(ds.size, np.nan)
+        for i, d in enumerate(ds):
+            (ca,) = refocused_images(self.pair[0], float(d), self.window, self.n_pixels)
+            (cb,) = refocused_images(self.pair[1], float(d), self.window, self.n_pixels)
+            delta[i] = (self.measure(ca) - self.measure(cb)) / 2
+            ca += cb
+            full[i] = self.measure(ca)
+            if self.model is not None:
+                sd[i] = self.model(ca)
+            self.passes.add()
+        return SplitCurve(ds, full, delta, sd)
+
+
+class PointScorer:
+    """Scores one subset at single distances, cached on the level's grid (for refinement)."""
+
+    def __init__(self, rays: RayBundle, window: Window, n_pixels: int, step: float,
+                 measure: Measure, model: Measure | None, passes: Passes) -> None:
+        self.rays, self.window, self.n_pixels, self.step = rays, window, n_pixels, step
+        self.measure, self.model, self.passes = measure, model, passes
+        self._cache: dict[float, tuple[float, float]] = {}
+
+    def __call__(self, d: float) -> tuple[float, float]:
+        """``(score, model σ)`` at ``d`` (m); σ is NaN without a noise model."""
+        key = round(d / self.step, 4)
+        if key not in self._cache:
+            (c,) = refocused_images(self.rays, float(d), self.window, self.n_pixels)
+            self._cache[key] = (self.measure(c),
+                                self.model(c) if self.model is not None else float("nan"))
+            self.passes.add()
+        return self._cache[key]
+
+
+def noise(delta: NDArray, model_sd: NDArray, delta_floor: float,
+          half_window: int = NOISE_HALF_WINDOW) -> NDArray:
+    """Noise standard deviation of the full score at each sample.
+
+    ``delta`` is half the difference of the two half-ray scores. Its local r.m.s. (floored by
+    the robust global value) is the noise of the half-mean, between 1 and √2 times the noise
+    of the full score; divided by √2 it is a model-free lower bound. Where the measure has a
+    Poisson model (``model_sd``) the larger of the two is used, so over-dispersed data
+    (duplicated or correlated rays) cannot fool the model.
+    """
+    local = np.sqrt(uniform_filter1d(delta**2, size=2 * half_window + 1, mode="nearest"))
+    split = np.maximum(local, delta_floor)
+    if np.all(np.isnan(model_sd)):
+        return split
+    return np.maximum(split / np.sqrt(2.0), np.nan_to_num(model_sd))
+
+
+def robust_sigma(deltas: list[NDArray]) -> float:
+    """MAD-based σ of the pooled half-differences (r.m.s. if the MAD is 0)."""
+    allv = np.concatenate(deltas) if deltas else np.zeros(1)
+    s = 1.4826 * float(np.median(np.abs(allv)))
+    return s if s > 0 else float(np.sqrt(np.mean(allv**2)))

@@ -1,0 +1,107 @@
+"""The light-field family: seeded, within the issue's ranges, truth consistent with the rays;
+the one depth-matching rule and the 99 % window."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from paraxial.lightfield import draw_spec, make_field, noise_lightfield
+from paraxial.lightfield.family import HALF_ANGLE, NEAREST_DEPTH, SEPARATION_DOF, WIDTH
+from paraxial.lightfield.naive import calibrate_noise_scale, naive_curve, naive_detect, threshold
+from paraxial.lightfield.search import ray_geometry
+from paraxial.lightfield.truth import (
+    WINDOW_FRACTION,
+    depth_errors,
+    holding_window,
+    match_depths,
+    pairing_radius,
+)
+
+SPECS = [draw_spec(s) for s in range(300)]
+
+
+def test_same_seed_same_field():
+    a, b = make_field(draw_spec(5, n_rays_range=(20_000, 40_000))), make_field(
+        draw_spec(5, n_rays_range=(20_000, 40_000)))
+    np.testing.assert_array_equal(a.lightfield.rays.x, b.lightfield.rays.x)
+    assert a.truth == b.truth
+
+
+def test_specs_cover_the_ranges():
+    n = [len(s.pictures) for s in SPECS]
+    assert set(n) == set(range(9))
+    angles = np.concatenate([s.half_angles for s in SPECS])
+    assert HALF_ANGLE[0] <= angles.min() < 0.012 and 0.25 < angles.max() <= HALF_ANGLE[1]
+    widths = np.concatenate([s.widths for s in SPECS])
+    assert WIDTH[0] <= widths.min() < 0.0025 and 0.017 < widths.max() <= WIDTH[1]
+    d = np.concatenate([s.distances for s in SPECS])
+    assert (d < 0).any() and (d > 0).any()
+    assert np.abs(d).min() >= NEAREST_DEPTH[0] * 0.999
+    assert np.abs(d).max() <= NEAREST_DEPTH[1] + 1e-12
+    seps = np.concatenate([s.separations_dof for s in SPECS])
+    assert seps.min() >= SEPARATION_DOF[0] * 0.999 and seps.max() > 20
+    shares = np.concatenate([s.shares for s in SPECS])
+    assert shares.min() >= 0.05 - 1e-12 and shares.max() == pytest.approx(1.0)
+    assert {s.layout for s in SPECS} == {"noise", "concentric", "offset", "side by side"}
+    assert {law for s in SPECS for law in s.laws} == {"reference", "uniform"}
+    assert all(500_000 <= s.n_rays <= 10_000_000 for s in SPECS)
+
+
+def test_side_by_side_pictures_do_not_overlap():
+    for s in SPECS:
+        if s.layout != "side by side" or len(s.pictures) < 2:
+            continue
+        order = np.argsort([o[0] for o in s.offsets])
+        x = np.array([s.offsets[i][0] for i in order])
+        w = np.array([s.widths[i] for i in order])
+        assert np.all(x[1:] - w[1:] / 2 > x[:-1] + w[:-1] / 2)
+
+
+def test_truth_matches_the_rays():
+    f = make_field(draw_spec(3, n_rays_range=(60_000, 60_000)))
+    assert sum(t.n_rays for t in f.truth) == len(f.lightfield) == 60_000
+    assert sorted(t.distance for t in f.truth) == sorted(f.spec.distances)
+    assert f.lightfield.rays.x.dtype == np.float32
+
+
+def test_match_depths_one_to_one_within_each_radius():
+    pairs = match_depths([0.0, 0.011, 0.5], [0.01, 0.012, 0.3], radius=0.05)
+    assert sorted((i, j) for i, j, _ in pairs) == [(0, 0), (1, 1)]
+    assert match_depths([1.0], [0.0], radius=0.5) == []
+    # one found depth between two pictures pairs with one of them only
+    assert len(match_depths([0.5], [0.0, 1.0], radius=[0.6, 0.6])) == 1
+    r = pairing_radius([0.0, 1.0, 5.0], 10.0)
+    assert r == [0.5, 0.5, 2.0]
+    err = depth_errors([0.02, 0.98], [0.0, 1.0, 5.0], r)
+    assert err[0] == pytest.approx(0.02) and err[1] == pytest.approx(0.02)
+    assert np.isnan(err[2])
+    with pytest.raises(ValueError, match="radius"):
+        match_depths([0.0], [0.0], radius=-1.0)
+
+
+def test_holding_window_ignores_one_wild_ray():
+    gen = np.random.default_rng(0)
+    x, y = gen.normal(0, 1e-3, 10_000), gen.normal(0, 1e-3, 10_000)
+    w0 = holding_window(x, y)
+    x[5] = 1e6
+    w1 = holding_window(x, y)
+    assert w1.width == pytest.approx(w0.width, rel=0.01)
+    inside = (np.abs(x - w0.center_x) < w0.width / 2) & (np.abs(y - w0.center_y) < w0.width / 2)
+    assert inside.mean() >= WINDOW_FRACTION - 0.01
+    with pytest.raises(ValueError, match="no positional spread"):
+        holding_window(np.zeros(10), np.zeros(10))
+
+
+def test_naive_threshold_holds_on_pure_noise():
+    """The Poisson z-scores of pure noise have unit spread, so the Bonferroni threshold over the
+    sweep keeps the false alarms rare (independent check: none on these four fields)."""
+    curves = []
+    for s in range(4):
+        lf = noise_lightfield(150_000, rng=s)
+        geo = ray_geometry(lf)
+        curves.append(naive_curve(lf, geo.d_range, geo.window, n_steps=40, n_pixels=64))
+    scale = calibrate_noise_scale(curves)
+    assert 0.7 < scale < 1.3
+    k = threshold(0.01, 40, max(scale, 1.0))
+    assert not any(naive_detect(c, k) for c in curves)
