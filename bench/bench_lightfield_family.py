@@ -43,8 +43,11 @@ from paraxial.lightfield.search import ray_geometry
 HERE = Path(__file__).resolve().parent
 
 
-def speed_ratio() -> dict[str, float]:
-    """Naive 200-step sweep / finder (best of three) on the embedded 7.5 M-ray field."""
+def speed_ratio(timed_steps: int = 200) -> dict[str, float]:
+    """Naive 200-step sweep / finder (best of three) on the embedded 7.5 M-ray field.
+
+    ``timed_steps < 200`` times only that many of the naive sweep's steps (every ray, 200² px,
+    equally spaced over its range) and scales to 200: a projection, reported as such."""
     lf, _ = default_lightfield()
     times = []
     for _ in range(3):
@@ -53,10 +56,10 @@ def speed_ratio() -> dict[str, float]:
         times.append(time.perf_counter() - t0)
     geo = ray_geometry(lf)
     t0 = time.perf_counter()
-    naive_curve(lf, geo.d_range, geo.window)
-    t_naive = time.perf_counter() - t0
+    naive_curve(lf, geo.d_range, geo.window, n_steps=timed_steps)
+    t_naive = (time.perf_counter() - t0) * 200 / timed_steps
     return {"n_rays": len(lf), "finder_seconds": min(times), "naive_seconds": t_naive,
-            "ratio": t_naive / min(times)}
+            "ratio": t_naive / min(times), "naive_steps_timed": timed_steps}
 
 
 def _line(name: str, s: dict) -> str:
@@ -95,6 +98,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--first-seed", type=int, default=0)
     ap.add_argument("--max-rays", type=float, default=2e6)
     ap.add_argument("--no-speed", action="store_true", help="skip the 7.5 M-ray timing")
+    ap.add_argument("--naive-steps-timed", type=int, default=200,
+                    help="time this many of the naive sweep's 200 steps on 7.5 M rays and "
+                         "project (the whole sweep takes minutes on a busy machine)")
     ap.add_argument("--cache", type=Path, default=HERE / ".cache" / "lightfield_family")
     ap.add_argument("--out", type=Path, default=HERE / "results" / "lightfield_family.json")
     args = ap.parse_args(argv)
@@ -106,7 +112,7 @@ def main(argv: list[str] | None = None) -> int:
 
     data = run_family(seeds, cache=args.cache, n_rays_range=(500_000, int(args.max_rays)),
                       progress=tick)
-    speed = None if args.no_speed else speed_ratio()
+    speed = None if args.no_speed else speed_ratio(args.naive_steps_timed)
     data["speed"] = speed
     s = data["summary"]
     cal = data["calibration"]
@@ -117,9 +123,11 @@ def main(argv: list[str] | None = None) -> int:
     print(_line("finder", s["finder"]))
     print(_line("naive", s["naive"]))
     if speed is not None:
+        steps = speed["naive_steps_timed"]
+        note = f" (projected from {steps} of its 200 steps)" if steps < 200 else ""
         print(f"speed on {speed['n_rays']:,} rays: finder {speed['finder_seconds']:.2f} s, "
-              f"naive {speed['naive_seconds']:.1f} s, ratio {speed['ratio']:.1f}x (same run, "
-              f"shared machine)")
+              f"naive {speed['naive_seconds']:.1f} s{note}, ratio {speed['ratio']:.1f}x "
+              f"(same run, shared machine)")
     checks = verdicts(s, speed)
     data["verdicts"] = [{"target": n, "passed": ok, "value": v} for n, ok, v in checks]
     for name, ok, value in checks:

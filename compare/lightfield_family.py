@@ -38,7 +38,7 @@ from paraxial.lightfield.truth import match_depths, pairing_radius
 ALPHA = 0.01
 #: Seeds of the pure-noise fields the naive threshold is calibrated on (disjoint from the
 #: family seeds the benchmark judges).
-CALIBRATION_SEEDS: tuple[int, ...] = tuple(range(10_000, 10_004))
+CALIBRATION_SEEDS: tuple[int, ...] = (10_000, 10_001)
 #: Targets of the issue.
 TARGET_RECALL_OF_NAIVE = 0.99
 TARGET_SPURIOUS = 0.01
@@ -108,7 +108,7 @@ def run_field(seed: int, *, cache: Path | None, k_naive: float,
     dof_f = [float("nan")] * len(truth)
     for i, j, _ in match_depths(fd, truth, pairing_radius(truth, reach)):
         dof_f[j] = res.found[i].depth_of_field
-    sep = [float(g) for g in _neighbour_gaps(truth)]
+    sep = [float(g) for g in neighbour_gaps(truth)]
     return {"seed": seed, "n_rays": field.spec.n_rays, "n_pictures": len(truth),
             "spec": field.spec.to_dict(), "truth": truth,
             "shares": [t.n_rays / field.spec.n_rays for t in field.truth],
@@ -120,7 +120,7 @@ def run_field(seed: int, *, cache: Path | None, k_naive: float,
             "limit": None if res.limit is None else res.limit.to_dict()}
 
 
-def _neighbour_gaps(truth: Sequence[float]) -> list[float]:
+def neighbour_gaps(truth: Sequence[float]) -> list[float]:
     t = np.asarray(truth, dtype=np.float64)
     out = []
     for i, v in enumerate(t):

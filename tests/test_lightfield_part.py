@@ -82,6 +82,7 @@ def test_embedded_light_field_part(tmp_path):
     assert np.allclose(found, truth, atol=0.25 * result.metrics["search"]["plan"]["levels"][2]
                        ["depth_of_field"])
     assert {f.path for f in result.figures} == {"focus_curve.png", "found.png", "raw.png",
-                                                "separated.png"}
+                                                "separated.png", "family_recall.png"}
+    assert (tmp_path / "family_table.json").exists()
     assert checks["separation_gain"].passed, checks["separation_gain"].value
     assert (tmp_path / result.metrics["movie"]).is_file()

@@ -32,6 +32,7 @@ import numpy as np
 
 from compare.lightfield_views import add_views
 from compare.parts import Check, Figure, PartResult, _jsonable
+from compare.parts.lightfield_family import family_section
 from compare.registry import part
 from paraxial.atomic import write_text
 from paraxial.lightfield import (
@@ -259,6 +260,10 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool,
         prom_txt = ", ".join(f"{f.distance * MM:.2f} mm: {f.significance:.1f}σ" for f in found)
     else:
         weakest, noise_level, prom_txt = float("nan"), float("nan"), "none"
+    family = family_section(out_dir) if path is None else None   # beside the embedded field
+    if family is not None:
+        result.figures.extend(family.figures)
+        m["family"] = family.metrics
     far = slice(0, min(5, curves_a[0].score.size))        # the far end of the survey range
     raw_far = float(np.median(curves_a[0].score[far]))
     far_sd = float(np.median(curves_a[0].noise[far]))
@@ -281,7 +286,8 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool,
         f"{NOISE_RAYS:,} rays gave {len(noise_res.found)}. Far from every picture the "
         f"survey score is {raw_far:.2e} ({far_z:+.1f}σ), {far_txt}"
         + (f"; depth errors {', '.join(f'{e * MM:.3f}' for e in m['depth_errors'])} mm "
-           f"against a depth of field of {lc.depth_of_field * MM:.2f} mm." if truth else ".")))
+           f"against a depth of field of {lc.depth_of_field * MM:.2f} mm." if truth else ".")
+        + (family.sentence if family is not None else "")))
     gaps = np.diff([f.distance for f in found]) if len(found) > 1 else np.array([])
     best = max((f.score for f in found), default=float("nan"))
     result.answers.append((

@@ -140,27 +140,34 @@ def sweep_regions(regions: list[tuple[float, float]], sweep: Callable[[NDArray],
     stretch's edge.
     """
     lo, hi = d_range
-    grid = {round(v / step) for a, b in regions
-            for v in np.arange(a, b + step / 2, step)}
+    if not regions:
+        return []
+    origin = regions[0][0]                      # the grid: origin + i·step
+
+    def at(i: int) -> float:
+        return origin + i * step
+
+    def index(v: float) -> int:
+        return round((v - origin) / step)
+
+    todo = sorted({index(v) for a, b in regions for v in np.arange(a, b + step / 2, step)})
     done: set[int] = set()
     curves: list[SplitCurve] = []
-    todo = sorted(grid)
     while todo:
         new = np.array([i for i in todo if i not in done], dtype=np.int64)
         if new.size == 0:
             break
-        curves.append(sweep(new * step))
+        curves.append(sweep(np.array([at(int(i)) for i in new])))
         done.update(int(i) for i in new)
-        whole = _joined(curves)
         todo = []
-        for run in _runs(whole, step):
+        for run in _runs(_joined(curves), step, origin):
             sig = run.noise(robust_sigma([run.delta]))
             for edge, side in ((0, -1), (-1, 1)):
                 if run.score[edge] > k * sig[edge]:
-                    first = round(run.d[edge] / step)
+                    first = index(run.d[edge])
                     todo.extend(first + side * j for j in range(1, n_ext + 1)
-                                if lo <= (first + side * j) * step <= hi)
-    return _runs(_joined(curves), step) if curves else []
+                                if lo <= at(first + side * j) <= hi)
+    return _runs(_joined(curves), step, origin)
 
 
 def _joined(curves: list[SplitCurve]) -> SplitCurve:
@@ -170,9 +177,9 @@ def _joined(curves: list[SplitCurve]) -> SplitCurve:
     return out
 
 
-def _runs(c: SplitCurve, step: float) -> list[SplitCurve]:
+def _runs(c: SplitCurve, step: float, origin: float) -> list[SplitCurve]:
     """Split a sorted curve into runs of consecutive grid samples."""
-    idx = np.round(c.d / step).astype(np.int64)
+    idx = np.round((c.d - origin) / step).astype(np.int64)
     cuts = np.flatnonzero(np.diff(idx) > 1) + 1
     bounds = [0, *cuts.tolist(), idx.size]
     return [SplitCurve(c.d[a:b], c.score[a:b], c.delta[a:b], c.model_sd[a:b])

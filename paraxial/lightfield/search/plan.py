@@ -24,9 +24,13 @@ from .records import Level, SearchPlan
 #: Rays of the pilot subset the geometry is estimated from (quantiles of 250 k rays are good
 #: to ~0.3 % of the span; the embedded field's plan moves by < 1 % between pilot seeds).
 PILOT_RAYS = 250_000
-#: Per-coordinate central quantile kept for the moments (0.5 %–99.5 %): a ray outside it on
-#: any axis is left out of d*, θ_rms (a trimmed estimate; a single wild ray cannot move it).
+#: Central quantile (0.5 %–99.5 %) whose span measures the window, the angular span and the
+#: range.
 TRIM = 0.5
+#: A ray farther than this many interquartile ranges from the median on any axis is left out
+#: of the moments (d*, θ_rms): a bounded cone or picture never reaches it (its moments are the
+#: plain ones), a wild ray always does.
+OUTLIER_IQR = 10.0
 #: Reach of the range beyond the farthest a picture can be from d* (span / angular span):
 #: 1.25 covers the pictures' own extent past the 99 % spans (family: none outside, 0 of 100).
 REACH = 1.25
@@ -108,8 +112,8 @@ def ray_geometry(lf: LightField | RayBundle | RaySource) -> RayGeometry:
                              f"refocus")
     keep = np.ones(x.size, dtype=bool)
     for a in (x, y, tx, ty):
-        lo, hi = np.percentile(a, [TRIM, 100 - TRIM])
-        keep &= (a >= lo) & (a <= hi)
+        q1, med, q3 = np.percentile(a, [25, 50, 75])
+        keep &= np.abs(a - med) <= OUTLIER_IQR * (q3 - q1)
     x, y, tx, ty = x[keep], y[keep], tx[keep], ty[keep]
     vtx, vty = float(tx.var()), float(ty.var())
     theta_rms = float(np.sqrt((vtx + vty) / 2))

@@ -1,0 +1,68 @@
+"""A slice of the light-field family and the issue's two hard cases, judged against the truth.
+
+The family members (:func:`paraxial.lightfield.family.make_field`, few rays) check what the
+finder claims: every picture it reports pairs one-to-one with a true picture (no spurious
+ones) within a quarter of its own depth of field, and pure noise gives nothing. The two hard
+cases are the issue's: two pictures 1.85 depths of field apart (at the full 200² px
+resolution) under a 0.03 rad cone, and a picture holding 10 % of the rays far from the others.
+Both fail on the finder before and after its restructuring (it merges the pair into one
+picture between them; the 10 % picture lies outside the range its plan derives), so they are
+marked as expected failures that must start passing when the finder learns them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import skimage.data
+
+from paraxial.lightfield import draw_spec, find_images, make_field, synthesize
+from paraxial.lightfield.truth import match_depths
+
+#: Family members with pictures (and one pure-noise member, seed 19), 150-300 k rays each.
+#: Seed 6 (one picture, 0.027 rad cone) is found 0.35 of the finder's depth of field off.
+SLICE = (3, pytest.param(6, marks=pytest.mark.xfail(
+    strict=True, reason="depth error 0.35 of the finder's depth of field (narrow cone)")),
+    10, 11, 13, 19)
+
+
+@pytest.mark.parametrize("seed", SLICE)
+def test_family_member_claims_only_true_pictures(seed):
+    f = make_field(draw_spec(seed, n_rays_range=(150_000, 300_000)))
+    found = find_images(f.lightfield, render=False)
+    truth = [t.distance for t in f.truth]
+    if not truth:
+        assert found == []
+        return
+    # each found depth pairs with a true one within its own depth of field (no spurious
+    # picture), and lies within a quarter of it (the issue's depth-error target)
+    pairs = match_depths([x.distance for x in found], truth,
+                         [max(x.depth_of_field for x in found)] * len(truth) if found else 0.0)
+    assert len(pairs) == len(found), ([x.distance for x in found], truth)
+    for i, _, err in pairs:
+        assert abs(err) <= 0.25 * found[i].depth_of_field, (found[i].distance, err)
+
+
+def _pic(name: str) -> np.ndarray:
+    return np.asarray(getattr(skimage.data, name)())
+
+
+@pytest.mark.xfail(strict=True, reason="the detection level's depth of field (21 mm) is 5x "
+                   "the full-resolution one: the pair is found as one picture between them")
+def test_two_pictures_two_depths_of_field_apart_under_a_narrow_cone():
+    lf, truth = synthesize([_pic("coffee"), _pic("astronaut")], [-0.0400, -0.0475],
+                           n_rays=1_000_000, rng=31, widths=0.010, max_angle=0.03)
+    found = find_images(lf, render=False)
+    assert len(match_depths([f.distance for f in found], [t.distance for t in truth],
+                            0.002)) == 2
+
+
+@pytest.mark.xfail(strict=True, reason="the 10 % picture lies outside the range the plan "
+                   "derives from the 99 % spans, which the other two dominate")
+def test_a_picture_with_ten_percent_of_the_rays():
+    lf, truth = synthesize([_pic("coffee"), _pic("astronaut"), _pic("camera")],
+                           [-0.030, -0.036, -0.080], n_rays=1_000_000, rng=33, widths=0.008,
+                           max_angle=0.15, shares=[0.45, 0.45, 0.10])
+    found = find_images(lf, render=False)
+    assert len(match_depths([f.distance for f in found], [t.distance for t in truth],
+                            0.002)) == 3
