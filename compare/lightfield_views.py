@@ -210,7 +210,7 @@ def add_views(result: PartResult, out_dir: Path, lf: Any, search_result: Any,
         result.metrics["separation"] = {"applied": False, "reason": "no picture found"}
         return
     win = search_result.plan.window
-    n_sep = search_result.plan.levels[-1].n_pixels
+    n_sep = search_result.plan.level("C").n_pixels
     sep = separate(lf, found, win, n_sep)
     rows = score_separation(sep, truth, pictures) if truth and pictures else []
     result.metrics["separation"] = _separation_metrics(sep, rows)
