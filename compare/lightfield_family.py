@@ -25,13 +25,12 @@ import numpy as np
 from paraxial.atomic import write_text
 from paraxial.lightfield.family import FamilyField, draw_spec, make_field
 from paraxial.lightfield.naive import (
-    NaiveCurve,
     calibrate_noise_scale,
     naive_curve,
     naive_detect,
     threshold,
 )
-from paraxial.lightfield.search import ray_geometry, search
+from paraxial.lightfield.search import FocusCurve, ray_geometry, search
 from paraxial.lightfield.truth import match_depths, pairing_radius
 
 #: Family-wise false-alarm rate both finders are held to.
@@ -46,7 +45,7 @@ TARGET_DEPTH_ERROR_DOF = 0.25
 TARGET_SPEED = 15.0
 
 
-def cached_naive(field: FamilyField, cache: Path | None) -> tuple[NaiveCurve, float]:
+def cached_naive(field: FamilyField, cache: Path | None) -> tuple[FocusCurve, float]:
     """The naive curve of ``field`` and the seconds it took (from the cache when there; the
     cache key is the seed and a hash of the drawn spec, so a changed family is recomputed)."""
     spec = field.spec
@@ -54,7 +53,7 @@ def cached_naive(field: FamilyField, cache: Path | None) -> tuple[NaiveCurve, fl
     path = None if cache is None else cache / f"naive_{spec.seed}_{key}.npz"
     if path is not None and path.exists():
         z = np.load(path)
-        return NaiveCurve(z["distance"], z["score"], z["noise"], int(z["n_pixels"]),
+        return FocusCurve("naive", z["distance"], z["score"], z["noise"], int(z["n_pixels"]),
                           int(z["n_rays"]), float(z["dof"])), float(z["seconds"])
     geo = ray_geometry(field.lightfield)
     t0 = time.perf_counter()

@@ -6,8 +6,8 @@ ones) within a quarter of its own depth of field, and pure noise gives nothing. 
 cases are the issue's: two pictures 1.85 depths of field apart (at the full 200² px
 resolution) under a 0.03 rad cone, and a picture holding 10 % of the rays far from the others.
 Both fail on the finder before and after its restructuring (it merges the pair into one
-picture between them; the 10 % picture lies outside the range its plan derives), so they are
-marked as expected failures that must start passing when the finder learns them.
+picture between them; it misses the 10 % picture), so they are marked as expected failures
+that must start passing when the finder learns them.
 """
 
 from __future__ import annotations
@@ -57,8 +57,8 @@ def test_two_pictures_two_depths_of_field_apart_under_a_narrow_cone():
                             0.002)) == 2
 
 
-@pytest.mark.xfail(strict=True, reason="the 10 % picture lies outside the range the plan "
-                   "derives from the 99 % spans, which the other two dominate")
+@pytest.mark.xfail(strict=True, reason="the 10 % picture is not found: the survey holds "
+                   "20 k of its rays, too few to lift it above the survey's noise")
 def test_a_picture_with_ten_percent_of_the_rays():
     lf, truth = synthesize([_pic("coffee"), _pic("astronaut"), _pic("camera")],
                            [-0.030, -0.036, -0.080], n_rays=1_000_000, rng=33, widths=0.008,

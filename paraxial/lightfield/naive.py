@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
@@ -22,25 +23,15 @@ from scipy.stats import norm
 
 from .._validate import positive_int
 from ..bundle import RayBundle
-from .focus import laplacian_energy, laplacian_energy_std
 from .io import LightField, as_bundle
 from .refocus import Window, refocused_images
+
+if TYPE_CHECKING:                               # records import this module's package
+    from .search.records import FocusCurve
 
 #: Steps and pixels per side of the baseline (the issue's "plain 200-step sweep at 200² px").
 NAIVE_STEPS = 200
 NAIVE_PIXELS = 200
-
-
-@dataclass(frozen=True)
-class NaiveCurve:
-    """Focus score and its Poisson noise σ at each refocus distance of the naive sweep."""
-
-    distance: NDArray[np.float64]
-    score: NDArray[np.float64]
-    noise: NDArray[np.float64]
-    n_pixels: int
-    n_rays: int
-    depth_of_field: float
 
 
 @dataclass(frozen=True)
@@ -53,19 +44,29 @@ class NaivePeak:
 
 def naive_curve(lf: LightField | RayBundle, d_range: tuple[float, float], window: Window, *,
                 n_steps: int = NAIVE_STEPS, n_pixels: int = NAIVE_PIXELS,
-                progress: Callable[[int, int], None] | None = None) -> NaiveCurve:
+                measure: str = "laplacian",
+                progress: Callable[[int, int], None] | None = None) -> FocusCurve:
     """Score every ray at ``n_steps`` equal steps over ``d_range`` (m) on ``n_pixels``² px.
 
-    ``progress(done, total)`` is called after each step.
+    Returns a :class:`~paraxial.lightfield.search.FocusCurve` of level ``"naive"``: the score
+    and its Poisson σ (NaN for a measure without a noise model); its depth of field is the
+    pixel over the robust r.m.s. angle (half the 15.9-84.1 % quantile span, pooled over both
+    axes). ``progress(done, total)`` is called after each step.
     """
+    from .focus import FOCUS_NOISE, focus_measure
+    from .search.records import FocusCurve
+
+    fm, model = focus_measure(measure), FOCUS_NOISE.get(measure)
     b = as_bundle(lf)
     n_steps = positive_int("n_steps", n_steps)
     n_pixels = positive_int("n_pixels", n_pixels)
     ds = np.linspace(float(d_range[0]), float(d_range[1]), n_steps)
-    score, noise = np.empty(n_steps), np.empty(n_steps)
+    score, noise = np.empty(n_steps), np.full(n_steps, np.nan)
     for i, d in enumerate(ds):
         (c,) = refocused_images(b, float(d), window, n_pixels)
-        score[i], noise[i] = laplacian_energy(c), laplacian_energy_std(c)
+        score[i] = fm(c)
+        if model is not None:
+            noise[i] = model(c)
         if progress is not None:
             progress(i + 1, n_steps)
     stride = max(1, len(b) // 250_000)
@@ -73,7 +74,7 @@ def naive_curve(lf: LightField | RayBundle, d_range: tuple[float, float], window
     q = np.percentile(np.concatenate([tx - np.median(tx), ty - np.median(ty)]), [15.87, 84.13])
     rms = float(q[1] - q[0]) / 2
     dof = window.pixel(n_pixels) / rms if rms > 0 else float("inf")
-    return NaiveCurve(ds, score, noise, n_pixels, len(b), dof)
+    return FocusCurve("naive", ds, score, noise, n_pixels, len(b), dof)
 
 
 def peak_z(score: NDArray, noise: NDArray) -> tuple[NDArray, NDArray]:
@@ -95,7 +96,7 @@ def threshold(alpha: float, n_samples: int, scale: float = 1.0) -> float:
     return scale * float(norm.isf(alpha / max(int(n_samples), 1)))
 
 
-def naive_detect(curve: NaiveCurve, k: float) -> list[NaivePeak]:
+def naive_detect(curve: FocusCurve, k: float) -> list[NaivePeak]:
     """Peaks of ``curve`` more than ``k`` σ prominent, each placed at the vertex of the
     parabola through it and its two neighbours."""
     peaks, z = peak_z(curve.score, curve.noise)
@@ -110,7 +111,7 @@ def naive_detect(curve: NaiveCurve, k: float) -> list[NaivePeak]:
     return out
 
 
-def calibrate_noise_scale(curves: Iterable[NaiveCurve]) -> float:
+def calibrate_noise_scale(curves: Iterable[FocusCurve]) -> float:
     """Spread of the noise z-scores on pure-noise sweeps: the robust (MAD) standard deviation
     of ``score/σ`` over all their samples (1 when the Poisson model of σ is exact; a scale
     above 1 widens the threshold so the false-alarm rate still holds)."""
@@ -120,27 +121,11 @@ def calibrate_noise_scale(curves: Iterable[NaiveCurve]) -> float:
     return float(1.4826 * np.median(np.abs(z - np.median(z))))
 
 
+
 def naive_sweep(lf: LightField | RayBundle, d_range: tuple[float, float], window: Window, *,
                 n_steps: int = NAIVE_STEPS, n_pixels: int = NAIVE_PIXELS,
-                measure: str = "laplacian", progress: bool = False):
-    """The baseline as a :class:`~paraxial.lightfield.search.FocusCurve` (level ``"naive"``):
-    every ray, ``n_pixels``² px, ``n_steps`` equal steps over ``d_range`` (m), scored with
-    ``measure`` (its noise where a Poisson model exists, else NaN)."""
-    from .focus import FOCUS_NOISE, focus_measure
-    from .search.records import FocusCurve
-
-    fm = focus_measure(measure)
-    model = FOCUS_NOISE.get(measure)
-    b = as_bundle(lf)
-    n_steps = positive_int("n_steps", n_steps)
-    ds = np.linspace(float(d_range[0]), float(d_range[1]), n_steps)
-    score, noise = np.empty(n_steps), np.full(n_steps, np.nan)
-    for i, d in enumerate(ds):
-        (c,) = refocused_images(b, float(d), window, n_pixels)
-        score[i] = fm(c)
-        if model is not None:
-            noise[i] = model(c)
-    del progress                                  # kept for compatibility: one pass is short
-    tx, ty = b.theta_x.astype(np.float64), b.theta_y.astype(np.float64)
-    dof = window.pixel(n_pixels) / float(np.sqrt((np.var(tx) + np.var(ty)) / 2))
-    return FocusCurve("naive", ds, score, noise, n_pixels, len(b), dof)
+                measure: str = "laplacian", progress: bool = False) -> FocusCurve:
+    """:func:`naive_curve` under the finder's older name (``progress`` accepted, unused)."""
+    del progress
+    return naive_curve(lf, d_range, window, n_steps=n_steps, n_pixels=n_pixels,
+                       measure=measure)

@@ -31,7 +31,8 @@ from .sweep import Passes, PointScorer, SplitSweeper, halves, robust_sigma, stri
 #: Default family-wise false-alarm probability of the final test.
 ALPHA = 0.01
 #: Screening false-alarm probability of the surveys and of detection (a missed stretch is
-#: costly, an extra one cheap; 0.2 on family seeds 0-59 added no spurious picture).
+#: costly, an extra one cheap). Kept from the finder's earlier version (set on the embedded
+#: light field); the family benchmark measures its spurious rate, it did not choose it.
 ALPHA_SURVEY = 0.2
 #: Padding of each survey stretch handed to detection, in survey depths of field.
 PAD = 0.5
@@ -201,8 +202,9 @@ def search(lf: LightField | RayBundle | RaySource, *, measure: str = "laplacian"
         Re-sweep each detection peak wider than
         :data:`~paraxial.lightfield.search.refine.WIDE_DOF` depths of field, or lopsided, at
         level Z (the finest pixels, all the rays up to 7.5 M) and split it where Z shows two
-        peaks. Off by default: on the family it cost several times the whole search and
-        split no true pair (see ``docs/lightfield_search.md``).
+        peaks. Off by default: on the embedded 7.5 M-ray field its sweeps took 25 s where the
+        whole default search took 4 s (same busy machine), and its thresholds are first
+        guesses, not yet measured on the family (see ``docs/lightfield_search.md``).
 
     Returns
     -------

@@ -21,8 +21,8 @@ from ..source import RaySource, as_source
 from ..truth import holding_window
 from .records import Level, SearchPlan
 
-#: Rays of the pilot subset the geometry is estimated from (quantiles of 250 k rays are good
-#: to ~0.3 % of the span; the embedded field's plan moves by < 1 % between pilot seeds).
+#: Rays of the pilot subset the geometry is estimated from (the finder's earlier value; the
+#: 0.5 % quantile of 250 k rays has a standard error of ~0.03 % in probability).
 PILOT_RAYS = 250_000
 #: Central quantile (0.5 %–99.5 %) whose span measures the window, the angular span and the
 #: range.
@@ -31,13 +31,15 @@ TRIM = 0.5
 #: of the moments (d*, θ_rms): a bounded cone or picture never reaches it (its moments are the
 #: plain ones), a wild ray always does.
 OUTLIER_IQR = 10.0
-#: Reach of the range beyond the farthest a picture can be from d* (span / angular span):
-#: 1.25 covers the pictures' own extent past the 99 % spans (family: none outside, 0 of 100).
+#: Reach of the range beyond the farthest a picture can be from d* (span / angular span): a
+#: single picture at distance L spreads over about its width + L·Δθ, so L <= span/Δθ; 1.25
+#: adds a margin for the picture's own width (the finder's earlier value).
 REACH = 1.25
 #: Smallest half-range in survey depths of field (a field with all its pictures near d*).
 MIN_HALF_RANGE_DOF = 6.0
-#: Most survey passes a plan may ask for; beyond it the rays' spread is inconsistent (the
-#: family needs <= 150) and the search refuses rather than run for hours.
+#: Most survey passes a plan may ask for. A derived plan needs about 2·REACH·32·θ_rms/Δθ
+#: + 2|d*|/DoF_A (~100 on the embedded field) whatever the spread; only an explicit range can
+#: exceed it, and the search refuses rather than run for hours.
 MAX_SURVEY_PASSES = 3000
 #: Fewest rays to search.
 MIN_RAYS = 1000

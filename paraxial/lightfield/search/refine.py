@@ -13,12 +13,13 @@ from .sweep import SplitSweeper
 
 Scorer = Callable[[float], tuple[float, float]]
 
-#: Uphill steps a parabola refinement may walk before it stops (3 steps of half a depth of
-#: field each way covers a detection estimate off by its grid step; family: never reached 6).
+#: Uphill steps a parabola refinement may walk before it stops: a detection estimate is
+#: within one detection step (<= 2 refinement steps) of its peak, 6 leaves a margin.
 MAX_WALK = 6
-#: A detection peak wider at half prominence than this many detection depths of field, or
-#: lopsided beyond :data:`LOPSIDED`, is re-examined at level Z (single pictures on family
-#: seeds 0-59: 95th percentile of the width 1.5 DoF, of the asymmetry 1.8).
+#: With ``second_look``: a detection peak wider at half prominence than this many detection
+#: depths of field, or lopsided beyond :data:`LOPSIDED`, is re-examined at level Z. A first
+#: guess (a single picture's peak is about one depth of field wide), not yet measured on the
+#: family; the option is off by default.
 WIDE_DOF = 1.6
 #: Larger over smaller half-width at half prominence beyond which a peak counts as lopsided.
 LOPSIDED = 2.0
