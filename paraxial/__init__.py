@@ -15,6 +15,7 @@ Examples
 'real, inverted'
 """
 
+from . import lens
 from .bundle import RayBundle
 from .dof import (
     DofLimits,
@@ -80,6 +81,7 @@ __all__ = [
     "is_real",
     "is_upright",
     "knife_edge",
+    "lens",
     "magnification",
     "matrix_product",
     "mirror",
