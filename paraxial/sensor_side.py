@@ -53,7 +53,7 @@ from tqdm import tqdm
 from ._random import RandomLike, as_generator
 from ._validate import positive_int
 from .elements import free_space
-from .limits import RENDER_BYTES_PER_PIXEL, check_image, check_rays
+from .limits import RENDER_BYTES_PER_PIXEL, Limits, check_image, check_rays
 from .plan import EffectPlan, plan
 from .render import UNITS, RenderResult
 from .scene import Scene
@@ -234,7 +234,8 @@ def _workers(workers: int | None) -> int:
 
 def render_sensor_side(scene: Scene, spp: int, *, rng: RandomLike,
                        effects: EffectPlan | None = None, progress: bool = False,
-                       workers: int | None = None) -> SensorSideResult:
+                       workers: int | None = None, limits: Limits | None = None
+                       ) -> SensorSideResult:
     """Render ``scene`` with ``spp`` stratified samples per pixel (see the module notes).
 
     Parameters
@@ -253,6 +254,9 @@ def render_sensor_side(scene: Scene, spp: int, *, rng: RandomLike,
     workers : int, optional
         Threads tracing tiles at once (NumPy releases the GIL in its loops); default
         ``min(DEFAULT_WORKERS, CPU count)``. The image does not depend on it.
+    limits : paraxial.limits.Limits, optional
+        Budgets (default: those in force): ``spp·n_pixels²`` samples past the ray budget,
+        or a sensor too large for the memory budget, is refused before anything is traced.
 
     Returns
     -------
@@ -273,9 +277,9 @@ def render_sensor_side(scene: Scene, spp: int, *, rng: RandomLike,
     if not isinstance(scene, Scene):
         raise TypeError(f"scene must be a Scene, got {type(scene).__name__}")
     spp = positive_int("spp", spp)
-    n_px = scene.sensor.n_pixels
-    check_rays(f"spp={spp} on {n_px}² pixels: rays", spp * n_px * n_px)
-    check_image("scene.sensor.n_pixels", n_px, RENDER_BYTES_PER_PIXEL)
+    n = scene.sensor.n_pixels
+    check_rays(f"spp={spp} on {n}² pixels: rays", spp * n * n, limits)
+    check_image("scene.sensor.n_pixels", n, RENDER_BYTES_PER_PIXEL, limits)
     if effects is None:
         effects = plan(scene)
     elif not isinstance(effects, EffectPlan):
@@ -288,7 +292,6 @@ def render_sensor_side(scene: Scene, spp: int, *, rng: RandomLike,
     geo = geometry(scene, defocus, effects.needed("occlusion"))
     setup = _Setup(scene, stratified_points(spp, gen), geo.back, geo.tables, geo.near_of,
                    defocus, effects.needed("color"), geo.emit_boxes, geo.occlude_boxes)
-    n = scene.sensor.n_pixels
     acc, hits = _trace_tiles(setup, gen.random((n, n, 4), dtype=np.float32),
                              _workers(workers), progress)
     if not setup.colour:

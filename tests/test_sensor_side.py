@@ -126,6 +126,10 @@ def test_bad_input_is_refused_with_its_name():
         render_sensor_side("scene", 4, rng=0)
     with pytest.raises(ValueError, match="law"):
         render_sensor_side(sc, 4, rng=0, effects=plan(sc, law="reference"))
+    from paraxial.limits import Limits, ResourceLimitError
+
+    with pytest.raises(ResourceLimitError, match="spp=4 on 16² pixels"):
+        render_sensor_side(sc, 4, rng=0, limits=Limits(max_rays=4 * 16 * 16 - 1))
 
 
 def test_image_does_not_depend_on_the_number_of_threads():
