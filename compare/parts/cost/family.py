@@ -136,10 +136,27 @@ def answers(study: FamilyStudy, *, quick: bool) -> list[tuple[str, str]]:
             f"forward on {picks['forward']}. Mitsuba's seconds ÷ the planner's: "
             + "; ".join(bits) + f". The median at SSIM {TARGETS[-1]} {verdict} the "
             f"{MEDIAN_SPEEDUP_TARGET:g}× target. Each engine is timed interleaved with the "
-            f"others in the same run; Mitsuba's load and kernel compilation "
-            f"(median {_median_startup(rows):.2g} s per scene) are not counted.")]
+            f"others in the same run on this shared machine; Mitsuba ({_variant(rows)}) "
+            f"load and kernel compilation (median {_median_startup(rows):.2g} s per scene) "
+            f"are not counted. Where Mitsuba did not reach a target within its ladder, the "
+            f"ratio is at least its slowest render over the choice's seconds: the median "
+            f"over all scenes, counting those at their lower bounds, is at least "
+            f"{_x(study.summary[TARGETS[-1]]['median_ratio_at_least'])} at SSIM "
+            f"{TARGETS[-1]}.")]
     ans.append(("How do the samplers converge across the family?", _slopes_text(study)))
     return ans
+
+
+def _variant(rows: list[dict[str, Any]]) -> str:
+    names = {r["engines"]["mitsuba"]["curve"]["reference"].get("variant", "?")
+             for r in rows if "mitsuba" in r["engines"]}
+    if not names:
+        return "not run"
+    text = "variant " + ", ".join(sorted(names))
+    if any("scalar" in n for n in names):
+        text += (", the scalar fallback: llvm_ad_rgb is about 3× faster, so these ratios "
+                 "overstate the paraxial lead")
+    return text
 
 
 def _x(v: float | None) -> str:
