@@ -205,9 +205,14 @@ def plot_family(rows: Sequence[dict[str, Any]], targets: Sequence[str], path: st
     ax_t.set_title(f"seconds to SSIM {top}, per scene")
     for j, t in enumerate(targets):
         ratios = [r["ratio"].get(str(t)) for r in rows]
+        bounds = [r.get("ratio_at_least", {}).get(str(t)) for r in rows]
         ok = [i for i, v in enumerate(ratios) if v is not None]
-        ax_r.plot(x[ok] + (j - 1) * 0.15, [ratios[i] for i in ok], "o", ms=6,
-                  label=f"SSIM {t}")
+        lo = [i for i, v in enumerate(bounds) if v is not None]
+        (line,) = ax_r.plot(x[ok] + (j - 1) * 0.15, [ratios[i] for i in ok], "o", ms=6,
+                            label=f"SSIM {t}")
+        ax_r.plot(x[lo] + (j - 1) * 0.15, [bounds[i] for i in lo], "^", mfc="none", ms=8,
+                  color=line.get_color())
+    ax_r.plot([], [], "^", mfc="none", color="gray", label="at least (Mitsuba not reached)")
     ax_r.axhline(1.0, color="k", lw=1)
     ax_r.axhline(3.0, color="k", ls=":", lw=1, label="3× (median target)")
     ax_r.set_yscale("log")

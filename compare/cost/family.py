@@ -6,9 +6,10 @@ engines climb a ladder of budgets — paraxial forward (rays), paraxial sensor-s
 per pixel) and Mitsuba (samples per pixel, its CPU variant) — *interleaved*: rung ``i`` of
 every engine is rendered before rung ``i + 1`` of any, so the machine's load falls on all
 engines alike. Each rung is two renders with independent seeds; its quality is the
-*self-SSIM* between them (convergence, needing no reference) and its cost the mean seconds
-of one render. A ladder stops once it has reached the highest target, or after a render
-slower than ``max_seconds``. The seconds to reach a target are interpolated in log
+*self-SSIM* between them (convergence, needing no reference) and its cost the seconds of
+the faster of the two (a stall from other work on a shared machine rarely hits both; every
+engine is timed the same way). A ladder stops once it has reached the highest target, or
+after a rung slower than ``max_seconds``. The seconds to reach a target are interpolated in log
 seconds (:func:`compare.cost.curves.seconds_to_reach`); the Monte-Carlo slope is fitted to
 the relative RMS difference between the two renders (``/√2``: one render's noise) against
 samples traced.
@@ -101,7 +102,7 @@ def _self_point(a: _Timed, b: _Timed, data_range: float, knob_value: int) -> dic
     scale = float(np.mean(np.abs(mean)))
     noise = float(np.sqrt(np.mean((a.image - b.image) ** 2) / 2.0)) / scale if scale else 0.0
     return {"setting": int(knob_value), "samples": a.samples,
-            "seconds": 0.5 * (a.seconds + b.seconds),
+            "seconds": min(a.seconds, b.seconds),
             "ssim": float(ssim(a.image, b.image, gain=None, data_range=data_range).ssim),
             "rmse": noise}
 
