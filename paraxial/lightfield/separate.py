@@ -44,6 +44,7 @@ from ..bundle import RayBundle
 from .io import LightField
 from .refocus import Window
 from .source import RaySource, as_source
+from .stack import sorted_distances
 
 #: Smallest singular value of the layer transfer matrix that counts as recoverable: noise
 #: at most doubled. The embedded field's band edge moves from 0.60 to 0.84 cycles/mm
@@ -286,9 +287,7 @@ def separate(lf: LightField | RayBundle | RaySource, distances: Sequence[float],
     Separation
     """
     src = as_source(lf)
-    ds = np.sort(np.array([finite_scalar("distances", d) for d in distances], dtype=float))
-    if ds.size == 0:
-        raise ValueError("distances must not be empty")
+    ds = sorted_distances(distances)
     n = positive_int("n_pixels", n_pixels)
     positive_scalar("window.width", window.width)
     n_full = n + 2 * int(np.ceil(n * (MARGIN - 1) / 2))

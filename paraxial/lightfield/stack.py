@@ -54,6 +54,14 @@ class FocalStack:
         return int(np.argmin(np.abs(self.distances - distance)))
 
 
+def sorted_distances(distances: Sequence[float]) -> NDArray[np.float64]:
+    """Refocus distances (m) checked finite and non-empty, ascending."""
+    ds = np.sort(np.array([finite_scalar("distances", d) for d in distances], dtype=float))
+    if ds.size == 0:
+        raise ValueError("distances must not be empty")
+    return ds
+
+
 def _range(name: str, r: tuple[float, float]) -> tuple[float, float]:
     lo, hi = finite_scalar(f"{name}[0]", r[0]), finite_scalar(f"{name}[1]", r[1])
     if not hi >= lo:
@@ -93,9 +101,7 @@ def focal_stack(lf: LightField | RayBundle | RaySource, distances: Sequence[floa
     FocalStack
     """
     src = as_source(lf)
-    ds = np.sort(np.array([finite_scalar("distances", d) for d in distances], dtype=float))
-    if ds.size == 0:
-        raise ValueError("distances must not be empty")
+    ds = sorted_distances(distances)
     n = positive_int("n_pixels", n_pixels)
     images = np.stack(src.refocus_many(ds, window.width, n, color=True,
                                        center=(window.center_x, window.center_y)))
