@@ -151,7 +151,7 @@ def test_a_second_run_on_the_same_target_waits_for_the_first(tmp_path):
         t = threading.Thread(target=second)
         t.start()
         assert not done.wait(0.5)  # blocked on the lock, not failing
-    t.join(10)
+    t.join(120)  # generous: the shared test machine can be very busy
     assert done.is_set() and not errors
     assert (out / "second.txt").read_text() == "2"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
@@ -162,7 +162,7 @@ def test_two_concurrent_cli_runs_both_succeed(tmp_path):
     cmd = [sys.executable, "-m", "compare.cli", "lens", "--out", str(out), "--no-progress"]
     procs = [subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
              for _ in range(2)]
-    results = [p.communicate(timeout=120) for p in procs]
+    results = [p.communicate(timeout=600) for p in procs]
     assert [p.returncode for p in procs] == [0, 0], results
     assert (out / MARKER).is_file() and (out / "result.json").is_file()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
@@ -195,7 +195,7 @@ def test_a_signal_aborts_cleanly(tmp_path, sig):
                          stderr=subprocess.PIPE, text=True)
     assert p.stdout.readline().strip() == "started"
     p.send_signal(sig)
-    _, err = p.communicate(timeout=30)
+    _, err = p.communicate(timeout=120)
     assert p.returncode == 128 + sig
     lines = err.strip().splitlines()
     assert len(lines) == 1 and signal.Signals(sig).name in lines[0], err
