@@ -130,6 +130,18 @@ def test_corrupt_and_mismatched_files_are_refused(tmp_path):
     assert zipfile.is_zipfile(p)
 
 
+def test_float64_beyond_float32_is_refused_by_name(tmp_path):
+    b = _rays(30_000, color=False)
+    y = b.y.astype(np.float64)
+    y[25_000] = 1e39                                      # finite, but not in float32
+    p = tmp_path / "wide.npz"
+    np.savez(p, ray_x=b.x, ray_y=y, ray_theta_x=b.theta_x, ray_theta_y=b.theta_y)
+    with pytest.raises(LightFieldFileError, match=r"ray_y .*beyond float32"):
+        load(p)
+    with pytest.raises(LightFieldFileError, match=r"ray_y .*beyond float32"):
+        ChunkedSource(p, chunk_rays=SMALL)
+
+
 def test_spread_subset_reaches_every_part_of_an_ordered_file(tmp_path):
     """A file written one part after another: each quarter gets its share of the subset."""
     n = 400_000

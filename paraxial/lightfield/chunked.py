@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .file_checks import as_float32
 from .io import COLOR_NAME, COURSE_NAMES, RAYS_NAME, LightFieldFileError, _wanted
 
 #: Raw reader of one array: ``(start, stop) -> (k, stop - start)`` values along the ray axis.
@@ -37,10 +38,17 @@ class Column:
     n: int
     reader: Reader
     row: int
+    path: Path
 
     def read(self, start: int, stop: int) -> NDArray[np.float32]:
-        """Rays ``[start, stop)`` of this column, float32."""
-        return np.asarray(self.reader(start, stop)[self.row], dtype=np.float32)
+        """Rays ``[start, stop)`` of this column as float32 (finite float64 values beyond
+        float32's range are refused by name, as ``load`` refuses them)."""
+        try:
+            return as_float32(self.name, np.asarray(self.reader(start, stop)[self.row]),
+                              self.path)
+        except LightFieldFileError as exc:
+            raise LightFieldFileError(f"{exc} (index counted from ray {start}, where this "
+                                      f"chunk starts)") from None
 
 
 @dataclass(frozen=True)
@@ -92,7 +100,7 @@ def columns(arrays: dict[str, ArrayInfo], p: Path) -> tuple[str, list[Column], l
             _numeric(name, info, p)
             axis = _ray_axis(name, info.shape, p)
             cols.append(Column(name, info.shape[axis] if info.shape else 0,
-                               info.reader_for_axis(axis), 0))
+                               info.reader_for_axis(axis), 0, p))
         lengths = {c.name: c.n for c in cols}
         if len(set(lengths.values())) != 1:
             raise LightFieldFileError(f"{p}: mismatched lengths {lengths}")
@@ -111,7 +119,7 @@ def columns(arrays: dict[str, ArrayInfo], p: Path) -> tuple[str, list[Column], l
                     f"{shape}")
             _numeric(COLOR_NAME, info, p)
             reader = _last_read(info.reader_for_axis(axis))
-            color = [Column(f"{COLOR_NAME}[{k}]", n, reader, k) for k in range(3)]
+            color = [Column(COLOR_NAME, n, reader, k, p) for k in range(3)]
         return "course", cols, color
     if RAYS_NAME in arrays:
         info = arrays[RAYS_NAME]
@@ -125,7 +133,8 @@ def columns(arrays: dict[str, ArrayInfo], p: Path) -> tuple[str, list[Column], l
         reader = _last_read(info.reader_for_axis(axis))
         n = shape[axis]
         rows = {"ray_x": 0, "ray_theta_x": 1, "ray_y": 2, "ray_theta_y": 3}
-        return "rays", [Column(name, n, reader, rows[name]) for name in COURSE_NAMES], []
+        return "rays", [Column(RAYS_NAME, n, reader, rows[name], p)
+                        for name in COURSE_NAMES], []
     found = ", ".join(sorted(arrays)) or "nothing"
     raise LightFieldFileError(
         f"{p}: no light field: expected {', '.join(COURSE_NAMES)} (+ optional {COLOR_NAME}) "
