@@ -138,6 +138,9 @@ def main(argv: list[str] | None = None) -> int:
     write_text(args.out / "outofcore.json", json.dumps(rows, indent=2) + "\n")
     plot_rays_scaling(args.out / "outofcore.png", [r["n_rays"] for r in rows],
                       [r["total_seconds"] for r in rows], [r["peak_rss_bytes"] for r in rows],
+                      parts={"open (NaN/inf pass)": [r["open_seconds"] for r in rows],
+                             "search (subsets)": [r["search_seconds"] for r in rows],
+                             "colour renders (one pass)": [r["render_seconds"] for r in rows]},
                       title=f"streamed light-field search ({os.cpu_count()} CPUs, shared)")
     print(f"wrote {args.out}/outofcore.json and outofcore.png "
           f"(machine shared with other jobs: compare ratios, not seconds)")

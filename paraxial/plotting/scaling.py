@@ -43,13 +43,16 @@ def plot_worker_scaling(path: str | os.PathLike[str], workers: Sequence[int],
 
 def plot_rays_scaling(path: str | os.PathLike[str], n_rays: Sequence[int],
                       seconds: Sequence[float], peak_bytes: Sequence[float], *,
+                      parts: Mapping[str, Sequence[float]] | None = None,
                       title: str = "") -> Path:
-    """Two log-log panels against rays: wall time (with the linear trend through the first
-    point) and peak resident memory."""
+    """Two panels against rays: wall time on log-log axes (total, its ``parts`` and the
+    linear trend through the last point) and peak resident memory."""
     fig = new_figure(figsize=(9.0, 3.8))
     ax_t, ax_m = fig.subplots(1, 2)
-    ax_t.loglog(n_rays, seconds, "o-", label="measured")
-    ax_t.loglog(n_rays, [seconds[0] * n / n_rays[0] for n in n_rays], "--", color="grey",
+    ax_t.loglog(n_rays, seconds, "o-", color="k", label="total")
+    for name, values in (parts or {}).items():
+        ax_t.loglog(n_rays, values, ".-", lw=1, label=name)
+    ax_t.loglog(n_rays, [seconds[-1] * n / n_rays[-1] for n in n_rays], "--", color="grey",
                 label="linear in rays")
     ax_t.set_xlabel("rays")
     ax_t.set_ylabel("wall time (s)")
