@@ -1,9 +1,11 @@
 """Benchmark: the cross-check suite's tasks in-process against a LocalCluster of 2 workers.
 
 Runs :func:`compare.suite.coc_validation` and :func:`compare.suite.dof_comparison` at the
-``--quick`` settings twice in one process — first in-process, then on a ``dask.distributed``
-LocalCluster of ``--workers`` single-threaded worker processes (started before the clock
-starts) — checks that both give the same numbers, and prints the wall-time ratio, the
+``--quick`` settings in one process, alternately in-process and on a ``dask.distributed``
+LocalCluster of ``--workers`` single-threaded worker processes (started and warmed up before
+any clock starts), ``--repeat`` times each so that drifts in the load of a shared machine hit
+both alike; checks that all runs give the same numbers, and prints the ratio of the best
+wall times, the
 modelled time for N workers from the in-process task durations (longest task first to the
 least-loaded worker) and how far the measured 2-worker time is from that model. Mitsuba's
 LLVM variant already uses every core for one render, so on a 2-core machine the speed-up
@@ -36,20 +38,26 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--repeat", type=int, default=2)
     args = ap.parse_args(argv)
 
-    here = tasks.InProcess()
-    with tasks.using(here):
-        t0 = time.perf_counter()
-        a = run_suite(args.seed)
-        t_in = time.perf_counter() - t0
-    with tasks.runner_for(workers=args.workers) as runner, tasks.using(runner):
+    t_in, t_w, results = [], [], []
+    with tasks.runner_for(workers=args.workers) as runner:
         runner.map(abs, [0] * args.workers, group="warm-up")     # workers up before timing
-        t0 = time.perf_counter()
-        b = run_suite(args.seed)
-        t_w = time.perf_counter() - t0
-        variants = runner.summary()["mitsuba_variant_per_worker"]
-    same = a == b
+        for _ in range(args.repeat):
+            for where, times in ((tasks.InProcess(), t_in), (runner.fresh(), t_w)):
+                with tasks.using(where):
+                    t0 = time.perf_counter()
+                    results.append(run_suite(args.seed))
+                    times.append(time.perf_counter() - t0)
+                if not where.distributed:
+                    here = where
+                else:
+                    variants = where.summary()["mitsuba_variant_per_worker"]
+    same = all(r == results[0] for r in results)
+    print("in-process runs (s): " + ", ".join(f"{t:.1f}" for t in t_in)
+          + f"; {args.workers}-worker runs (s): " + ", ".join(f"{t:.1f}" for t in t_w))
+    t_in, t_w = min(t_in), min(t_w)
     durations = [r.seconds for r in here.records]
     print(f"in-process: {t_in:.1f} s for {len(durations)} tasks "
           f"(longest {max(durations):.1f} s)")
