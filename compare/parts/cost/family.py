@@ -86,13 +86,15 @@ def _ratio_check(study: FamilyStudy, t: str) -> Check:
 def checks(study: FamilyStudy) -> list[Check]:
     """The issue's targets and the Monte-Carlo slopes of each engine over the family."""
     out = [_ratio_check(study, t) for t in TARGETS]
-    med = study.summary[TARGETS[-1]]["median_ratio"]
-    out.append(Check(name=f"family_median_speedup_{TARGETS[-1]}",
-                     description=f"median over the family of Mitsuba's seconds ÷ the planner's "
-                                 f"seconds to self-SSIM {TARGETS[-1]}",
-                     value=math.nan if med is None else float(med),
-                     tolerance=f">= {MEDIAN_SPEEDUP_TARGET:g}",
-                     passed=bool(med is not None and med >= MEDIAN_SPEEDUP_TARGET)))
+    for t in TARGETS:
+        med = study.summary[t]["median_ratio"]
+        out.append(Check(name=f"family_median_speedup_{t}",
+                         description=f"median over the family (scenes where both reached it) "
+                                     f"of Mitsuba's seconds ÷ the planner's seconds to "
+                                     f"self-SSIM {t}",
+                         value=math.nan if med is None else float(med),
+                         tolerance=f">= {MEDIAN_SPEEDUP_TARGET:g}",
+                         passed=bool(med is not None and med >= MEDIAN_SPEEDUP_TARGET)))
     lo, hi = SLOPE_BAND
     for e in ENGINES:
         slopes = [r["engines"][e]["slope"] for r in study.rows
@@ -127,15 +129,18 @@ def answers(study: FamilyStudy, *, quick: bool) -> list[tuple[str, str]]:
         bits.append(f"SSIM {t}: median {_x(med)}, worst {_x(worst)} over {s['n_compared']} "
                     f"scenes" + (f"; not first on {', '.join(s['not_first'])}"
                                  if s["not_first"] else "; first on every scene"))
-    med = study.summary[TARGETS[-1]]["median_ratio"]
-    verdict = ("meets" if med is not None and med >= MEDIAN_SPEEDUP_TARGET else
-               "does not meet")
+    meets = [t for t in TARGETS if (study.summary[t]["median_ratio"] or 0.0)
+             >= MEDIAN_SPEEDUP_TARGET]
+    misses = [t for t in TARGETS if t not in meets]
+    goal = f"the {MEDIAN_SPEEDUP_TARGET:g}× target"
+    verdict = (f"meets {goal} at every SSIM target" if not misses else
+               f"meets {goal} at SSIM {', '.join(meets)}, not at {', '.join(misses)}"
+               if meets else f"does not meet {goal} at any SSIM target")
     ans = [("How much sooner than Mitsuba does the planner's sampler reach a given SSIM, "
             "over a family of scenes?",
             f"On {which}, the planner chose sensor-side sampling on {picks['sensor-side']} and "
             f"forward on {picks['forward']}. Mitsuba's seconds ÷ the planner's: "
-            + "; ".join(bits) + f". The median at SSIM {TARGETS[-1]} {verdict} the "
-            f"{MEDIAN_SPEEDUP_TARGET:g}× target. Each engine is timed interleaved with the "
+            + "; ".join(bits) + f". The median {verdict}. Each engine is timed interleaved with the "
             f"others in the same run on this shared machine; Mitsuba ({_variant(rows)}) "
             f"load and kernel compilation (median {_median_startup(rows):.2g} s per scene) "
             f"are not counted. Where Mitsuba did not reach a target within its ladder, the "
