@@ -143,7 +143,8 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool,
     fam_part.write_table(fam, out_dir)
     write_text(out_dir / "cost_family.json", json.dumps(_round_free(fam.to_dict())) + "\n")
     metrics: dict[str, Any] = study.to_dict()
-    metrics["family"] = {"summary": fam.summary, "settings": asdict(fam.settings),
+    metrics["family"] = {"summary": fam.summary, "targets": fam_part.targets(fam),
+                         "settings": asdict(fam.settings),
                          "seed": fam.seed, "seconds": fam.seconds,
                          "record": "cost_family.json (every ladder point)"}
     metrics["tolerances"] = {"rmse": RMSE_TOLERANCE, "blur": BLUR_TOLERANCE,
