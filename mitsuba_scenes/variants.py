@@ -1,7 +1,8 @@
 """Choosing a Mitsuba variant that actually works on this machine.
 
 Mitsuba lists every variant it was compiled with, but listing is not working: the CUDA
-variants fail to set without a GPU, and the LLVM ones need libLLVM >= 16 (DESIGN.md).
+variants fail to set without a GPU, and the LLVM ones need libLLVM >= 16 (docs/design.md,
+"Mitsuba facts").
 :func:`select_variant` tries them in order — CUDA, then LLVM, then scalar RGB — sets the
 first one that works and reports why each earlier one was skipped.
 

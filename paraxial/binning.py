@@ -1,11 +1,12 @@
 """Fast binning of ray positions onto a square pixel grid: one index pass, one bincount a channel.
 
-Image orientation (DESIGN.md): row 0 is +y (top), column 0 is −x (left), as seen from the
-+z side. The grid covers ``|x| <= width/2`` and ``|y| <= width/2``; both edges are inclusive,
-and a ray at exactly ``+width/2`` in x (or ``-width/2`` in y) falls into the last
-column (row), so every ray on the sensor lands in exactly one pixel. Inside the grid a
-column holds its left edge and a row its top edge (index = floor of the distance from the
-top-left corner in pixels), i.e. a ray exactly on an interior edge goes right / down.
+Image orientation (docs/design.md, "Orientation"): row 0 is +y (top), column 0 is −x (left),
+as seen from the +z side. The grid covers ``|x| <= width/2`` and ``|y| <= width/2``; both
+edges are inclusive, and a ray at exactly ``+width/2`` in x (or ``-width/2`` in y) falls
+into the last column (row), so every ray on the sensor lands in exactly one pixel. Inside
+the grid a column holds its left edge and a row its top edge (index = floor of the distance
+from the top-left corner in pixels), i.e. a ray exactly on an interior edge goes right /
+down.
 
 Two forms of the same index:
 

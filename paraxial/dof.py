@@ -5,7 +5,7 @@ focused at ``s``: the sensor sits at ``z2 = f·s / (s − f)`` (Eq. 13, from
 :func:`paraxial.imaging.image_distance`). A point on the axis at distance ``d`` images to
 ``z2'``; its rays, filling the aperture uniformly, meet the sensor in a disk of radius
 
-    R = a·|z2 − z2'| / z2' = a·z2·|1/s − 1/d|          (the thin-lens blur, see DESIGN.md)
+    R = a·|z2 − z2'| / z2' = a·z2·|1/s − 1/d|          (docs/design.md, "Units and signs")
 
 which holds on both sides of focus and for objects inside the focal length as well. ``R``
 is a *radius* on the sensor (m), and so is the acceptable blur ``c`` everywhere in this
@@ -17,7 +17,7 @@ Distances ``s`` and ``d`` may be ``inf`` (an object at infinity, focus at infini
 
 Examples
 --------
->>> round(coc_radius(0.2, 1.0, 2.0, 4.0) * 1e3, 3)      # DESIGN.md: 5.556 mm / N
+>>> round(coc_radius(0.2, 1.0, 2.0, 4.0) * 1e3, 3)      # docs/design.md: 5.556 mm / N
 5.556
 >>> lim = dof_limits(0.2, 8.0, 2.0, 50e-6)
 >>> round(lim.near, 4), round(lim.far, 4), round(lim.hyperfocal, 3)

@@ -1,8 +1,9 @@
 """Thin-lens conjugates: image distance, magnification and classification (Eq. 13, Eq. 15).
 
-Sign conventions (see DESIGN.md): the object distance ``z1 > 0`` lies in front of the lens,
-``z1 < 0`` is a virtual object; the image distance ``z2 > 0`` is a real image behind the
-lens, ``z2 < 0`` a virtual one in front of it. ``m = y2 / y1``; ``m < 0`` is inverted.
+Sign conventions (docs/design.md, "Units and signs"): the object distance ``z1 > 0`` lies in
+front of the lens, ``z1 < 0`` is a virtual object; the image distance ``z2 > 0`` is a real
+image behind the lens, ``z2 < 0`` a virtual one in front of it. ``m = y2 / y1``; ``m < 0``
+is inverted.
 
 Singular case, handled on purpose: for ``z1 == f`` exactly the rays leave the lens
 parallel and the image is at infinity. Every function here then returns the limit from

@@ -4,9 +4,9 @@
 plane; :func:`rays2img` bins rays arriving at a plane into a linear image;
 :func:`to_display_uint8` is the course helper's max-scaled display (never for metrics).
 
-Picture geometry (DESIGN.md): row 0 is +y (top), column 0 is −x (left), as seen from the
-+z side; the picture is ``width`` metres wide, its height follows the aspect ratio, and
-its centre sits at ``offset`` (default: on the axis).
+Picture geometry (docs/design.md, "Orientation"): row 0 is +y (top), column 0 is −x (left),
+as seen from the +z side; the picture is ``width`` metres wide, its height follows the
+aspect ratio, and its centre sits at ``offset`` (default: on the axis).
 
 Ray budget. A texel's emitted power is taken proportional to its premultiplied brightness
 ``w = (R + G + B)·α`` (alpha is opacity: a transparent texel emits nothing). Exactly

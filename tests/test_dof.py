@@ -18,7 +18,7 @@ from paraxial.dof import (
     traced_coc_radius,
 )
 
-# Independent oracle: the thin-lens blur from DESIGN.md, R = a·|z2 − z2'|/z2', evaluated in
+# Independent oracle: the thin-lens blur of docs/design.md, R = a·|z2 − z2'|/z2', evaluated in
 # exact rational arithmetic from the two image distances (a different form of the formula).
 
 
@@ -45,7 +45,7 @@ def lens_and_distances(draw):
 
 
 def test_design_example():
-    # f = 0.2 m, s = 2 m, d = 4 m -> R = 5.556 mm / N (DESIGN.md)
+    # f = 0.2 m, s = 2 m, d = 4 m -> R = 5.556 mm / N (docs/design.md)
     z2 = 0.2 * 2 / (2 - 0.2)
     expected = 0.2 / 2 * z2 * (1 / 2 - 1 / 4)  # a·z2·|1/s − 1/d| at N = 1
     assert expected == pytest.approx(5.5556e-3, rel=1e-4)

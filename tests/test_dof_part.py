@@ -54,7 +54,7 @@ def test_outputs_exist_and_pass(part):
 def test_blur_radius_numbers(part):
     m = part[2]["metrics"]
     assert m["sensor_distance_m"] == pytest.approx(Z2, rel=1e-14)
-    assert m["R_at_f22_m"] == pytest.approx(5.5556e-3 / 22, rel=1e-4)  # DESIGN.md: 5.556 mm/N
+    assert m["R_at_f22_m"] == pytest.approx(5.5556e-3 / 22, rel=1e-4)  # docs/design.md: 5.556 mm/N
     assert m["R_at_f22_m"] == pytest.approx(r_blur(22.0), rel=1e-13)
     assert m["R_times_N_m"] == pytest.approx(F / 2 * Z2 * 0.25, rel=1e-13)
     stops = np.array(m["stops"])

@@ -5,7 +5,7 @@ pass and one ``bincount`` per channel (:mod:`paraxial.binning`). A positive ``d`
 beyond the recording plane, a negative ``d`` back toward the source: a picture that lay a
 distance ``D`` *before* the recording plane comes into focus at ``d = −D``.
 
-Image orientation as everywhere (DESIGN.md): row 0 is +y, column 0 is −x.
+Image orientation as everywhere (docs/design.md, "Orientation"): row 0 is +y, column 0 is −x.
 """
 
 from __future__ import annotations
