@@ -25,7 +25,7 @@ import time
 import numpy as np
 
 from paraxial.elements import free_space, thin_lens
-from paraxial.render import render
+from paraxial.rendering import render
 from paraxial.scenes import dof_scene
 from paraxial.system import propagate
 

@@ -330,7 +330,7 @@ def dof_scene_comparison(cfg: LensSettings, *, seed: int = 0, variant: str | Non
     from mitsuba_scenes.render import MitsubaRenderer
     from paraxial import lens
     from paraxial.plan import plan
-    from paraxial.render import render as paraxial_render
+    from paraxial.rendering import render as paraxial_render
     from paraxial.scenes import dof_scene
 
     from .metrics import ssim

@@ -60,7 +60,7 @@ def coc_row_task(t: CocTask) -> dict[str, Any]:
     from mitsuba_scenes.render import MitsubaRenderer
     from paraxial.dof import coc_radius
     from paraxial.plan import plan
-    from paraxial.render import render as paraxial_render
+    from paraxial.rendering import render as paraxial_render
     from paraxial.scenes import knife_edge
 
     d, n_f, n_pixels = t.distance, t.f_number, t.n_pixels
@@ -121,7 +121,7 @@ class DofTask:
 def dof_task(t: DofTask) -> DofComparison:
     """Both laws and Mitsuba at one f-number, compared (a task of :func:`dof_comparison`)."""
     from mitsuba_scenes.render import MitsubaRenderer, irradiance_gain
-    from paraxial.render import render as paraxial_render
+    from paraxial.rendering import render as paraxial_render
     from paraxial.scenes import dof_scene
 
     def build() -> Any:

@@ -2,8 +2,10 @@
 
 SI units throughout (metres, radians, seconds). This package never imports Mitsuba.
 
-``paraxial.render`` and ``paraxial.plan`` are the functions; their modules stay importable as
-``from paraxial.render import RenderResult`` and ``from paraxial.plan import footprint_overlaps``.
+``paraxial.render`` is the forward renderer, a function; its module is
+:mod:`paraxial.rendering` (``from paraxial.rendering import RenderResult``), so the function
+shadows no module. ``paraxial.plan`` is the planner function; its module stays importable as
+``from paraxial.plan import footprint_overlaps``.
 
 Examples
 --------
@@ -39,8 +41,8 @@ from .imaging import (
 from .plan import Effect, EffectPlan
 from .plan import plan as plan
 from .rays import img2rays, rays2img, to_display_uint8
-from .render import RenderResult
-from .render import render as render
+from .rendering import RenderResult
+from .rendering import render as render
 from .sampling import SamplerChoice, choose_sampler
 from .scene import Picture, Scene, Sensor, ThinLens
 from .scenes import dof_scene, footprint, glyph_scene, knife_edge, point_source

@@ -243,7 +243,7 @@ def footprint_overlaps(scene: Scene) -> list[Overlap]:
     ``t = d_j/d_k``: the far object's emitting box scaled by ``t``, grown by a disk of
     radius ``(1 − t)·a``. The pair overlaps when that region meets the near object's box of
     texels with alpha > 0. Objects at equal distances never occlude each other. This is the
-    one footprint test: :func:`plan` reports it and :func:`paraxial.render.render` skips the
+    one footprint test: :func:`plan` reports it and :func:`paraxial.rendering.render` skips the
     occlusion pass for pairs it does not list.
     """
     a = scene.lens.aperture_radius

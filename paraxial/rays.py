@@ -35,7 +35,7 @@ Angle laws (``law``):
     ``aperture_radius`` centred on the axis in the lens plane, which lies ``distance``
     metres after the picture: ``θx = (u − x)/distance``. No ray misses the lens, and an
     off-axis point gets the oblique cone it really sends into the aperture (the cone laws
-    centre their cones on +z). This is the default of :func:`paraxial.render.render`.
+    centre their cones on +z). This is the default of :func:`paraxial.rendering.render`.
 
 Examples
 --------

@@ -6,7 +6,7 @@ numbers behind it in one sentence.
 
 The two samplers
 ----------------
-``"forward"`` (:func:`paraxial.render.render`)
+``"forward"`` (:func:`paraxial.rendering.render`)
     Rays are drawn from the pictures in proportion to their power and binned where they
     land. Every texel gets the floor or ceiling of its expected ray count, so a texel imaged
     sharply inside one pixel adds almost no noise; a ray whose landing point is spread over

@@ -1,6 +1,6 @@
 """Sensor-side (backward) paraxial rendering: every pixel gets its own stratified samples.
 
-The forward renderer (:func:`paraxial.render.render`) draws rays from the pictures, so the
+The forward renderer (:func:`paraxial.rendering.render`) draws rays from the pictures, so the
 rays land on the sensor at random and every pixel carries Poisson count noise, in focus or
 not. This module samples the other way round, as a camera does: for each pixel, ``spp``
 points over the pixel and the aperture, each a ray traced *back* through the inverse of
@@ -55,7 +55,7 @@ from ._validate import positive_int
 from .elements import free_space
 from .limits import RENDER_BYTES_PER_PIXEL, Limits, check_image, check_rays
 from .plan import EffectPlan, plan
-from .render import UNITS, RenderResult
+from .rendering import UNITS, RenderResult
 from .scene import Scene
 from .sensor_geometry import (
     Box,
@@ -80,7 +80,7 @@ SAMPLER = "sensor-side"
 
 @dataclass(frozen=True, eq=False)
 class SensorSideResult(RenderResult):
-    """A :class:`~paraxial.render.RenderResult` made by the sensor-side sampler.
+    """A :class:`~paraxial.rendering.RenderResult` made by the sensor-side sampler.
 
     ``n_rays`` is ``spp · n_pixels²`` (samples traced), ``n_on_sensor`` the samples that
     brought light (non-zero radiance after occlusion); ``rays_per_object`` counts, per
@@ -248,7 +248,7 @@ def render_sensor_side(scene: Scene, spp: int, *, rng: RandomLike,
     effects : EffectPlan, optional
         The plan to honour (made for the ``"aperture"`` law, the only one this sampler
         has); default ``plan(scene)``. ``defocus``, ``occlusion`` and ``color`` are
-        honoured as in :func:`paraxial.render.render`.
+        honoured as in :func:`paraxial.rendering.render`.
     progress : bool
         Show a tqdm bar over pixel tiles.
     workers : int, optional

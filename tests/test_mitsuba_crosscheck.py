@@ -11,7 +11,7 @@ from compare.metrics import fit_gain, ssim
 from compare.suite import TOL_PX, TOL_REL
 from mitsuba_scenes.render import MitsubaRenderer, render
 from paraxial.dof import coc_radius
-from paraxial.render import render as paraxial_render
+from paraxial.rendering import render as paraxial_render
 from paraxial.scenes import dof_scene, glyph_scene, knife_edge
 
 pytestmark = pytest.mark.mitsuba

@@ -12,7 +12,7 @@ import pytest
 from paraxial.elements import free_space
 from paraxial.plan import EFFECT_NAMES, footprint_overlaps, opaque_bounds, plan
 from paraxial.rays import img2rays
-from paraxial.render import render
+from paraxial.rendering import render
 from paraxial.scene import Picture, Scene, Sensor, ThinLens, uniform_picture
 
 F, S = 0.2, 2.0

@@ -1,4 +1,4 @@
-"""paraxial.render: orientation, radiometry, occlusion, blur against the thin-lens CoC, laws."""
+"""paraxial.rendering (px.render): orientation, radiometry, occlusion, CoC blur, laws."""
 
 import math
 
@@ -9,7 +9,7 @@ from paraxial.dof import coc_radius
 from paraxial.elements import free_space, thin_lens
 from paraxial.plan import cone_half_angle, plan
 from paraxial.rays import img2rays, rays2img
-from paraxial.render import render
+from paraxial.rendering import render
 from paraxial.scene import Picture, Scene, Sensor, ThinLens, uniform_picture
 
 F = 0.2
@@ -285,3 +285,12 @@ def test_bad_inputs():
     dark = _scene([Picture(np.zeros((2, 2, 4), dtype=np.float32), 0.1, 2.0)])
     with pytest.raises(ValueError, match="emitting"):
         render(dark, 10, rng=0)
+
+
+def test_render_function_and_its_module_have_different_names():
+    import paraxial
+    import paraxial.rendering as module
+
+    assert paraxial.render is module.render and callable(paraxial.render)
+    assert paraxial.RenderResult is module.RenderResult
+    assert not hasattr(paraxial.render, "RenderResult")  # the name is the function only

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from paraxial.render import render
+from paraxial.rendering import render
 from paraxial.sampling import POINT_LIKE_MAX, choose_sampler, footprint_ratios
 from paraxial.scene import Scene, Sensor, ThinLens, uniform_picture
 from paraxial.scenes import dof_scene, knife_edge, point_source

@@ -150,7 +150,7 @@ def test_bad_inputs(call, match):
 
 def test_glyph_scene_renders_upright_as_drawn():
     """Rendered and turned upright, the in-focus "F" reads as drawn (stem left, arm on top)."""
-    from paraxial.render import render
+    from paraxial.rendering import render
 
     sc = glyph_scene(n_pixels=64, fill=0.75, texture_pixels=64)
     out = render(sc, 200_000, rng=5)

@@ -11,7 +11,7 @@ from scipy import stats
 from compare.blur import fit_edge_radius
 from paraxial.dof import coc_radius
 from paraxial.plan import plan
-from paraxial.render import render
+from paraxial.rendering import render
 from paraxial.scene import Scene, Sensor, ThinLens, uniform_picture
 from paraxial.scenes import dof_scene, knife_edge
 from paraxial.sensor_side import concentric_disk, render_sensor_side, stratified_points

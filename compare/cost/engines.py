@@ -38,7 +38,7 @@ class _Timed:
 
 
 def _paraxial_render(scene: Any, n_rays: int, seed: int, effects: Any = None) -> _Timed:
-    from paraxial.render import render
+    from paraxial.rendering import render
 
     t0 = time.perf_counter()
     res = render(scene, n_rays, rng=np.random.default_rng(seed), effects=effects)

@@ -82,7 +82,7 @@ def _reference_edge(cfg: suite.SuiteSettings, seed: int) -> dict[str, Any]:
     """
     from compare.blur import fit_edge_radius
     from paraxial.dof import coc_radius
-    from paraxial.render import render as paraxial_render
+    from paraxial.rendering import render as paraxial_render
     from paraxial.scenes import knife_edge
 
     n_f, d = 2.8, 4.0

@@ -25,7 +25,7 @@ from paraxial.dof import (
     f_number_for,
     traced_coc_radius,
 )
-from paraxial.render import RenderResult, render
+from paraxial.rendering import RenderResult, render
 from paraxial.scene import Scene
 from paraxial.scenes import (
     DOF_FOCAL_LENGTH,
@@ -86,7 +86,7 @@ class Settings:
 
 def render_one(scene: Scene, n_rays: int, rng: np.random.Generator, *, law: str = "aperture",
             progress: bool = False) -> RenderResult:
-    """:func:`paraxial.render.render` with this part's defaults."""
+    """:func:`paraxial.rendering.render` with this part's defaults."""
     return render(scene, n_rays, rng=rng, law=law, progress=progress)
 
 

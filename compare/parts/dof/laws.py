@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from paraxial.dof import coc_radius
-from paraxial.render import RenderResult
+from paraxial.rendering import RenderResult
 from paraxial.scenes import point_source
 
 from .compute import (
