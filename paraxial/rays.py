@@ -11,8 +11,10 @@ aspect ratio, and its centre sits at ``offset`` (default: on the axis).
 Ray budget. A texel's emitted power is taken proportional to its premultiplied brightness
 ``w = (R + G + B)·α`` (alpha is opacity: a transparent texel emits nothing). Exactly
 ``n_rays`` rays are shared among the texels by counts: each texel gets the integer part of
-its expected number ``n_rays·w/Σw``, and the few rays left over are spread by one multinomial
-draw over the fractional parts (unbiased, and never a per-ray ``rng.choice``). Every ray
+its expected number ``n_rays·w/Σw``, and the few rays left over go one each to texels chosen
+by systematic sampling of the fractional parts with a single uniform offset
+(:func:`allocate_counts`: unbiased, each texel gets the floor or the ceiling of its
+expectation, and never a per-ray ``rng.choice``). Every ray
 therefore carries the same power; its colour is the texel's chromaticity
 ``RGB / (R + G + B)`` (so the three components of a ray sum to 1, as in the course helper).
 Positions are jittered uniformly inside the texel.
