@@ -75,6 +75,7 @@ from .rays import (
     sample_disk,
 )
 from .scene import Picture, Scene
+from .system import affine_row
 
 UNITS = ("sr: sensor irradiance per unit scene radiance (E/L), paraxial, no cos⁴; a uniform "
          "opaque in-focus object of radiance 1 reads π·a²/z2²")
@@ -424,16 +425,16 @@ def render(scene: Scene, n_rays: int, *, rng: RandomLike, law: str = "aperture",
         for oc in occ:
             tr = _transmission(oc, x0, y0, u, v)
             weight = tr if weight is None else weight * tr
-        # sensor position: x_s = A·u + B·p (pinhole: B·p)
+        # sensor position x_s = (A + B/d)·u − (B/d)·p of (u, θ = (u − p)/d) through the
+        # engine's one ray-transfer kernel (pinhole: −(B/d)·p); u, v are not needed after
         bb = np.float32(-m01 / d)
-        x0 *= bb
-        y0 *= bb
         if defocus:
             aa = np.float32(m00 + m01 / d)
-            u *= aa
-            v *= aa
-            x0 += u
-            y0 += v
+            affine_row(bb, x0, aa, u, x0, u)
+            affine_row(bb, y0, aa, v, y0, v)
+        else:
+            affine_row(bb, x0, 0.0, None, x0, None)
+            affine_row(bb, y0, 0.0, None, y0, None)
         if lost is not None:
             x0[lost] = np.nan            # NaN falls off the grid in the index pass
         flat = _flat_index(x0, y0, width, n_px)

@@ -127,19 +127,19 @@ def propagate(
                 _check_block("y", ys, y)
                 _check_block("theta", ts, theta)
             if in_place:  # read the whole block before writing any of it
-                _affine(coef[0], ys, coef[1], ts, new_y[: j - i], tmp[: j - i])
-                _affine(coef[2], ys, coef[3], ts, new_t[: j - i], tmp[: j - i])
+                affine_row(coef[0], ys, coef[1], ts, new_y[: j - i], tmp[: j - i])
+                affine_row(coef[2], ys, coef[3], ts, new_t[: j - i], tmp[: j - i])
                 yo[i:j] = new_y[: j - i]
                 to[i:j] = new_t[: j - i]
             else:
-                _affine(coef[0], ys, coef[1], ts, yo[i:j], tmp[: j - i])
-                _affine(coef[2], ys, coef[3], ts, to[i:j], tmp[: j - i])
+                affine_row(coef[0], ys, coef[1], ts, yo[i:j], tmp[: j - i])
+                affine_row(coef[2], ys, coef[3], ts, to[i:j], tmp[: j - i])
     else:  # strided views: one pass each, NumPy handles the layout
         if check_finite:
             real_array("y", y)
             real_array("theta", theta)
-        _affine(coef[0], y, coef[1], theta, y_out, np.empty(y.shape, dtype))
-        _affine(coef[2], y, coef[3], theta, t_out, np.empty(y.shape, dtype))
+        affine_row(coef[0], y, coef[1], theta, y_out, np.empty(y.shape, dtype))
+        affine_row(coef[2], y, coef[3], theta, t_out, np.empty(y.shape, dtype))
     return y_out, t_out
 
 
@@ -147,9 +147,19 @@ def _data_ptr(a: NDArray) -> int:
     return int(a.__array_interface__["data"][0])
 
 
-def _affine(p: np.floating, u: NDArray, q: np.floating, v: NDArray, out: NDArray,
-            tmp: NDArray) -> None:
-    """``out = p·u + q·v`` in place, skipping zero and unit coefficients."""
+def affine_row(p: np.floating | float, u: NDArray, q: np.floating | float, v: NDArray | None,
+               out: NDArray, tmp: NDArray | None) -> None:
+    """One row of a ray-transfer matrix applied to rays: ``out = p·u + q·v``, in place.
+
+    The one kernel of ray transfer: every output of :func:`propagate`, the light-field
+    refocus (``x' = d·θ + x``) and the forward render's sensor positions
+    (:func:`paraxial.rendering.render`) are computed by it, so it is the one place to test
+    and to speed up. Zero and unit coefficients are skipped (``q = 0`` never reads ``v``).
+    Operations, in order: ``out = p·u`` (a copy for ``p = 1``), then ``out += v`` for
+    ``q = 1`` or ``tmp = q·v; out += tmp``. ``out`` may be ``u`` itself, and ``tmp`` may be
+    ``v`` itself when ``v`` is not needed afterwards; ``tmp`` is unused for ``q`` in
+    ``{0, 1}``.
+    """
     if p == 0.0:
         out[...] = 0.0
     elif p == 1.0:

@@ -375,3 +375,21 @@ def test_propagate_in_place_refusal_leaves_rays_unchanged():
         propagate(M_TEST, y, th, out=(y, th))
     np.testing.assert_array_equal(y, y0)
     np.testing.assert_array_equal(th, th0)
+
+
+@pytest.mark.parametrize("p", [0.0, 1.0, -0.75])
+@pytest.mark.parametrize("q", [0.0, 1.0, 2.5])
+@pytest.mark.parametrize("alias", [False, True])
+def test_affine_row_is_p_u_plus_q_v_for_every_coefficient_case(p, q, alias):
+    from paraxial.system import affine_row
+
+    rng = np.random.default_rng(11)
+    u, v = rng.normal(size=257).astype(np.float32), rng.normal(size=257).astype(np.float32)
+    expected = (np.float64(p) * u + np.float64(q) * v).astype(np.float32)
+    if alias:  # out is u, tmp is v (the render's in-place use)
+        out, tmp = u.copy(), v.copy()
+        affine_row(np.float32(p), out, np.float32(q), tmp, out, tmp)
+    else:
+        out, tmp = np.empty_like(u), np.empty_like(u)
+        affine_row(np.float32(p), u, np.float32(q), v, out, tmp)
+    np.testing.assert_allclose(out, expected, rtol=2e-7, atol=1e-7)

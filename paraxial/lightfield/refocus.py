@@ -20,6 +20,7 @@ from .._validate import finite_scalar, positive_int, positive_scalar
 from ..binning import accumulate, flat_index
 from ..bundle import RayBundle
 from ..limits import REFOCUS_BYTES_PER_PIXEL, Limits, check_image
+from ..system import affine_row
 from .io import LightField, as_bundle
 
 
@@ -79,10 +80,11 @@ def refocused_images(rays: RayBundle, d: float, window: Window, n_pixels: int,
     out = [np.zeros((n, n)) for _ in weights]
     for i in range(0, len(rays), CHUNK_RAYS):
         sl = slice(i, i + CHUNK_RAYS)
-        xd = rays.theta_x[sl] * dd
-        xd += rays.x[sl]
-        yd = rays.theta_y[sl] * dd
-        yd += rays.y[sl]
+        xs, ys = rays.x[sl], rays.y[sl]
+        xd, yd = np.empty_like(xs), np.empty_like(ys)
+        # free space [[1, d], [0, 1]]: x' = d·θx + x, through the engine's one kernel
+        affine_row(dd, rays.theta_x[sl], 1.0, xs, xd, None)
+        affine_row(dd, rays.theta_y[sl], 1.0, ys, yd, None)
         if cx:
             xd -= cx
         if cy:
