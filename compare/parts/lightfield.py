@@ -52,6 +52,7 @@ from paraxial.plotting.lightfield import (
     plot_focus_curves,
     plot_images,
 )
+from paraxial.seeds import child_seeds
 
 KEY = "lightfield"
 TITLE = part(KEY).title
@@ -176,7 +177,8 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool,
                            "finder's depth of field (pixel/θ_rms at its finest level)",
             worst / dof, f"< {DEPTH_TOLERANCE}", worst / dof < DEPTH_TOLERANCE))
     t0 = time.perf_counter()
-    noise_res = search(noise_lightfield(NOISE_RAYS, rng=seed + 1), render=False)
+    noise_seed = child_seeds(seed, 1, "noise")[0]
+    noise_res = search(noise_lightfield(NOISE_RAYS, rng=noise_seed), render=False)
     m["noise_test"] = {"n_rays": NOISE_RAYS, "n_found": len(noise_res.found),
                        "seconds": time.perf_counter() - t0}
     result.checks.append(Check(

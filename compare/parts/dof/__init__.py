@@ -34,6 +34,7 @@ import numpy as np
 
 from compare.parts import Check, PartResult
 from compare.registry import part
+from paraxial.seeds import child_seeds
 
 from . import checks, present
 from .answers import answers
@@ -56,7 +57,7 @@ TITLE = part(KEY).title
 def compute(*, quick: bool, seed: int, progress: bool) -> DofResult:
     """Every number of Part 3 (renders drawn from ``seed`` in a fixed order)."""
     cfg = Settings.for_mode(quick)
-    next_seed = iter(np.random.SeedSequence(seed).spawn(64))
+    next_seed = iter(child_seeds(seed, 64, KEY))
 
     def rng() -> np.random.Generator:
         return np.random.default_rng(next(next_seed))
