@@ -17,14 +17,12 @@ MAX_MODULE = 400
 #: Functions over the limit, by "path:name", with who is splitting them.
 ALLOWED_FUNCTIONS = {
     "compare/parts/lightfield.py:run": "h9/h11 (issues 9, 11) keep the light-field part",
-    "paraxial/lightfield/search.py:search": "h9 (issue 9) splits search.py into a package",
     "paraxial/rendering.py:render": "issue 14: the forward render, not split yet",
     "paraxial/plan.py:plan": "h15 (issue 15) owns the planner's sampler choice",
     "paraxial/artwork.py:_snow_globe": "drawing code of the test picture, not yet split",
 }
 #: Modules over the limit, with who is splitting them.
 ALLOWED_MODULES = {
-    "paraxial/lightfield/search.py": "h9 (issue 9)",
     "paraxial/plan.py": "h15 (issue 15) and h10a (the aberration effect)",
     "compare/suite.py": "h12 (issue 12: the suite as tasks)",
     "paraxial/rendering.py": "issue 14: the forward render, not split yet",
