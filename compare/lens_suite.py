@@ -83,10 +83,11 @@ class LensSettings:
 #: four stops on 64² px / 128 spp, the DOF scene at f/1.4 and f/22 on 64² px / 256 spp.
 QUICK = LensSettings("quick", FULL_STOPS, (0.0, 0.006, 0.012), 20_000,
                      (1.4, 2.8, 8.0, 22.0), 64, 128, "best_form_singlet", (1.4, 22.0), 64, 256)
-#: ``--full``: 200 k rays per spot, seven field heights, knife edges at every stop on 128² px.
-FULL = LensSettings("full", FULL_STOPS, (0.0, 0.002, 0.004, 0.006, 0.008, 0.010, 0.012),
-                    200_000, FULL_STOPS, 128, 1024, "best_form_singlet", (1.4, 2.8, 8.0, 22.0),
-                    128, 1024)
+#: ``--full``: 100 k rays per spot on five field heights, knife edges at every stop on
+#: 128² px / 512 spp, the DOF scene at four stops on 128² px / 512 spp (about half the
+#: 200 k-ray / 1024-spp run, which took 832 s on the shared 2 cores and passed the same).
+FULL = LensSettings("full", FULL_STOPS, (0.0, 0.003, 0.006, 0.009, 0.012), 100_000,
+                    FULL_STOPS, 128, 512, "best_form_singlet", (1.4, 2.8, 8.0, 22.0), 128, 512)
 
 
 def settings(quick: bool) -> LensSettings:
