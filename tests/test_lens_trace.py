@@ -165,15 +165,19 @@ def test_reversed_trace_returns_to_the_start(seed, which):
     g = geometry(p)
     rays = _skew_rays(p, 50, seed)
     out = to_plane(trace(g, rays), g.last_vertex + 0.05)
-    assert out.valid.all()
-    norm = out.L ** 2 + out.M ** 2 + out.N ** 2
+    # Rays aimed inside the first aperture can still be clipped by a later one (the Petzval's
+    # rear group clips ~0.1 % of them); reversal must hold for every ray that got through.
+    ok = out.valid
+    assert ok.mean() >= 0.9
+    norm = out.L[ok] ** 2 + out.M[ok] ** 2 + out.N[ok] ** 2
     np.testing.assert_allclose(norm, 1.0, atol=1e-14)
-    zr = g.last_vertex - out.z                           # reversed frame
-    back = make_rays(out.x, out.y, zr, -out.L, -out.M, out.N)
+    zr = g.last_vertex - out.z[ok]                       # reversed frame
+    back = make_rays(out.x[ok], out.y[ok], zr, -out.L[ok], -out.M[ok], out.N[ok])
     res = to_plane(trace(reverse(g), back), g.last_vertex - rays.z[0])
-    np.testing.assert_allclose(res.x, rays.x, atol=1e-12)
-    np.testing.assert_allclose(res.y, rays.y, atol=1e-12)
-    np.testing.assert_allclose(-res.L, rays.L, atol=1e-12)
+    assert res.valid.all()                               # what passed forward passes back
+    np.testing.assert_allclose(res.x, rays.x[ok], atol=1e-12)
+    np.testing.assert_allclose(res.y, rays.y[ok], atol=1e-12)
+    np.testing.assert_allclose(-res.L, rays.L[ok], atol=1e-12)
 
 
 def test_numpy_and_drjit_agree():
