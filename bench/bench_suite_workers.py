@@ -50,9 +50,9 @@ def main(argv: list[str] | None = None) -> int:
                     t0 = time.perf_counter()
                     results.append(run_suite(args.seed))
                     times.append(time.perf_counter() - t0)
-                if not where.distributed:
-                    here = where
-                else:
+                if not where.distributed and times[-1] == min(times):
+                    here = where                  # the durations of the best in-process run
+                elif where.distributed:
                     variants = where.summary()["mitsuba_variant_per_worker"]
     same = all(r == results[0] for r in results)
     print("in-process runs (s): " + ", ".join(f"{t:.1f}" for t in t_in)
