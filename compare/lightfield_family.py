@@ -45,7 +45,8 @@ TARGET_DEPTH_ERROR_DOF = 0.25
 TARGET_SPEED = 15.0
 
 
-def cached_naive(field: FamilyField, cache: Path | None) -> tuple[FocusCurve, float]:
+def cached_naive(field: FamilyField, cache: Path | None, *,
+                 full_noise: bool = False) -> tuple[FocusCurve, float]:
     """The naive curve of ``field`` and the seconds it took (from the cache when there; the
     cache key is the seed and a hash of the drawn spec, so a changed family is recomputed)."""
     spec = field.spec
@@ -57,7 +58,7 @@ def cached_naive(field: FamilyField, cache: Path | None) -> tuple[FocusCurve, fl
                           int(z["n_rays"]), float(z["dof"])), float(z["seconds"])
     geo = ray_geometry(field.lightfield)
     t0 = time.perf_counter()
-    curve = naive_curve(field.lightfield, geo.d_range, geo.window)
+    curve = naive_curve(field.lightfield, geo.d_range, geo.window, full_noise=full_noise)
     seconds = time.perf_counter() - t0
     if path is not None:
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -73,7 +74,7 @@ def calibrate(cache: Path | None, seeds: Sequence[int] = CALIBRATION_SEEDS,
               n_rays_range: tuple[int, int] = (500_000, 2_000_000)) -> dict[str, Any]:
     """Noise scale of the naive z-scores on pure-noise fields and the threshold it gives."""
     curves = [cached_naive(make_field(draw_spec(s, n_pictures=0, n_rays_range=n_rays_range)),
-                           cache)[0] for s in seeds]
+                           cache, full_noise=True)[0] for s in seeds]
     scale = calibrate_noise_scale(curves)
     k = threshold(ALPHA, curves[0].distance.size, max(scale, 1.0))
     false = sum(bool(naive_detect(c, k)) for c in curves)

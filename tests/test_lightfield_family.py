@@ -100,8 +100,29 @@ def test_naive_threshold_holds_on_pure_noise():
     for s in range(4):
         lf = noise_lightfield(150_000, rng=s)
         geo = ray_geometry(lf)
-        curves.append(naive_curve(lf, geo.d_range, geo.window, n_steps=40, n_pixels=64))
+        curves.append(naive_curve(lf, geo.d_range, geo.window, n_steps=40, n_pixels=64,
+                                  full_noise=True))
     scale = calibrate_noise_scale(curves)
     assert 0.7 < scale < 1.3
     k = threshold(0.01, 40, max(scale, 1.0))
     assert not any(naive_detect(c, k) for c in curves)
+
+
+def test_naive_noise_at_peaks_only_detects_the_same():
+    """The naive sweep computes σ only at peaks and bases; the detections equal those with σ
+    at every step."""
+    import skimage.data
+
+    from paraxial.lightfield import synthesize
+
+    lf, truth = synthesize([np.asarray(skimage.data.coffee())[::4, ::4]], [-0.0289],
+                           n_rays=200_000, rng=11, widths=0.008, max_angle=0.2)
+    geo = ray_geometry(lf)
+    kw = dict(n_steps=41, n_pixels=64)
+    lazy = naive_curve(lf, (-0.04, -0.02), geo.window, **kw)
+    full = naive_curve(lf, (-0.04, -0.02), geo.window, full_noise=True, **kw)
+    np.testing.assert_array_equal(lazy.score, full.score)
+    k = threshold(0.01, 41)
+    found = naive_detect(full, k)
+    assert naive_detect(lazy, k) == found
+    assert len(found) == 1 and abs(found[0].distance - truth[0].distance) < 5e-4

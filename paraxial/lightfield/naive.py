@@ -44,14 +44,16 @@ class NaivePeak:
 
 def naive_curve(lf: LightField | RayBundle, d_range: tuple[float, float], window: Window, *,
                 n_steps: int = NAIVE_STEPS, n_pixels: int = NAIVE_PIXELS,
-                measure: str = "laplacian",
+                measure: str = "laplacian", full_noise: bool = False,
                 progress: Callable[[int, int], None] | None = None) -> FocusCurve:
     """Score every ray at ``n_steps`` equal steps over ``d_range`` (m) on ``n_pixels``² px.
 
     Returns a :class:`~paraxial.lightfield.search.FocusCurve` of level ``"naive"``: the score
-    and its Poisson σ (NaN for a measure without a noise model); its depth of field is the
-    pixel over the robust r.m.s. angle (half the 15.9-84.1 % quantile span, pooled over both
-    axes). ``progress(done, total)`` is called after each step.
+    and its Poisson σ. The σ (which costs several binning passes at 200² px) is computed only
+    at the local maxima and their bases — all that :func:`naive_detect` reads — by refocusing
+    those steps again, NaN elsewhere; ``full_noise`` computes it at every step. Its depth of
+    field is the pixel over the robust r.m.s. angle (half the 15.9-84.1 % quantile span,
+    pooled over both axes). ``progress(done, total)`` is called after each step.
     """
     from .focus import FOCUS_NOISE, focus_measure
     from .search.records import FocusCurve
@@ -65,16 +67,27 @@ def naive_curve(lf: LightField | RayBundle, d_range: tuple[float, float], window
     for i, d in enumerate(ds):
         (c,) = refocused_images(b, float(d), window, n_pixels)
         score[i] = fm(c)
-        if model is not None:
+        if model is not None and full_noise:
             noise[i] = model(c)
         if progress is not None:
             progress(i + 1, n_steps)
+    if model is not None and not full_noise:
+        for i in _peaks_and_bases(score):
+            (c,) = refocused_images(b, float(ds[i]), window, n_pixels)
+            noise[i] = model(c)
     stride = max(1, len(b) // 250_000)
     tx, ty = (a[::stride].astype(np.float64) for a in (b.theta_x, b.theta_y))
     q = np.percentile(np.concatenate([tx - np.median(tx), ty - np.median(ty)]), [15.87, 84.13])
     rms = float(q[1] - q[0]) / 2
     dof = window.pixel(n_pixels) / rms if rms > 0 else float("inf")
     return FocusCurve("naive", ds, score, noise, n_pixels, len(b), dof)
+
+
+def _peaks_and_bases(score: NDArray) -> list[int]:
+    """Indices of the local maxima of ``score`` and of their two bases."""
+    peaks, props = find_peaks(score, prominence=0.0)
+    return sorted({int(i) for i in np.concatenate([peaks, props["left_bases"],
+                                                   props["right_bases"]])})
 
 
 def peak_z(score: NDArray, noise: NDArray) -> tuple[NDArray, NDArray]:
@@ -112,10 +125,12 @@ def naive_detect(curve: FocusCurve, k: float) -> list[NaivePeak]:
 
 
 def calibrate_noise_scale(curves: Iterable[FocusCurve]) -> float:
-    """Spread of the noise z-scores on pure-noise sweeps: the robust (MAD) standard deviation
-    of ``score/σ`` over all their samples (1 when the Poisson model of σ is exact; a scale
-    above 1 widens the threshold so the false-alarm rate still holds)."""
+    """Spread of the noise z-scores on pure-noise sweeps (made with ``full_noise``): the
+    robust (MAD) standard deviation of ``score/σ`` over all their samples (1 when the Poisson
+    model of σ is exact; a scale above 1 widens the threshold so the false-alarm rate still
+    holds)."""
     z = np.concatenate([c.score / np.where(c.noise > 0, c.noise, np.inf) for c in curves])
+    z = z[np.isfinite(z)]
     if z.size == 0:
         raise ValueError("curves must not be empty")
     return float(1.4826 * np.median(np.abs(z - np.median(z))))
