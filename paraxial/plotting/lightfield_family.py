@@ -46,15 +46,28 @@ def plot_recall(path: str | os.PathLike[str], panels: Sequence[RecallPanel], *,
         mid = np.sqrt(e[:-1] * e[1:]) if p.log_x else (e[:-1] + e[1:]) / 2
         ax.plot(mid, p.naive, "s--", color="0.4", label="naive full sweep")
         ax.plot(mid, p.finder, "o-", color="tab:blue", label="finder")
+        ax.set_xlim(e[0], e[-1])
         for x, n in zip(mid, p.counts, strict=True):
             ax.annotate(f"{int(n)}", (x, 0.02), ha="center", fontsize=7, color="0.4")
         if p.log_x:
+            from matplotlib.ticker import (
+                FixedFormatter,
+                FixedLocator,
+                NullFormatter,
+                NullLocator,
+            )
+
             ax.set_xscale("log")
+            ax.xaxis.set_major_locator(FixedLocator(e))
+            ax.xaxis.set_major_formatter(
+                FixedFormatter([f"{v:.3g}" for v in e]))
+            ax.xaxis.set_minor_locator(NullLocator())
+            ax.xaxis.set_minor_formatter(NullFormatter())
         ax.set_ylim(0.0, 1.05)
         ax.set_xlabel(p.xlabel)
         ax.set_ylabel("recall (fraction of true pictures found)")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8, loc="lower right")
+        ax.legend(fontsize=8, loc="best")
     if title:
         fig.suptitle(title)
     return save_figure(fig, path)
