@@ -11,9 +11,9 @@ finder's own finest depth of field; >= 15x faster on 7.5 M rays). Writes the row
 summary as JSON and the two recall plots.
 
 The naive curves are cached per seed in ``bench/.cache/`` (about 200 full passes each; the
-finder is always run afresh). On the shared 2-core machine the default (100 fields of
-0.5-2 M rays) takes about an hour without a cache; ``--max-rays 1e7`` draws the issue's full
-0.5-10 M range.
+finder is always run afresh). On the busy shared 2-core machine a 1 M-ray field's naive
+sweep took about 50 s, so the default (100 fields of 0.5-2 M rays) takes about two hours
+without a cache; ``--max-rays 1e7`` draws the issue's full 0.5-10 M range.
 
 Usage: python bench/bench_lightfield_family.py [--fields 100] [--max-rays 2e6]
        [--out bench/results/lightfield_family.json]
