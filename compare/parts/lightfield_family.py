@@ -79,7 +79,8 @@ def _table(data: dict[str, Any]) -> list[dict[str, Any]]:
             {"measure": "pure-noise fields with a detection",
              "finder": str(f["noise_fields_with_detection"]),
              "naive": str(n["noise_fields_with_detection"]), "target": "0"},
-            {"measure": "seconds (all fields)", "finder": f"{f['seconds']:.0f}",
+            {"measure": "seconds, all fields (naive: its cached runs; busy shared machine)",
+             "finder": f"{f['seconds']:.0f}",
              "naive": f"{n['seconds']:.0f}", "target": ""}]
     if not data.get("slice"):
         rows.insert(1, {"measure": "recall of the pictures naive finds",
