@@ -1,7 +1,7 @@
-"""Geometry of the sensor-side sampler (:mod:`paraxial.sensor_side`): nearest-texel look-up
-tables, the stratified sample points, the inverse ABCD matrices and, per object, the sensor
-region whose rays can reach it. All of it is cached per scene and per picture (weakly
-keyed), so repeated renders of one scene pay for it once."""
+"""Geometry of the sensor-side sampler (:mod:`paraxial.sensor_side`): the stratified sample
+points, the inverse ABCD matrices and, per object, the sensor region whose rays can reach it
+(the pictures' look-up tables are :mod:`paraxial.texel_lookup`). All of it is cached per
+scene (weakly keyed), so repeated renders of one scene pay for it once."""
 
 from __future__ import annotations
 
@@ -15,66 +15,11 @@ from numpy.typing import NDArray
 from .dof import coc_radius
 from .elements import free_space, thin_lens
 from .plan import emitting_table, footprint_overlaps, opaque_bounds
-from .scene import Picture, Scene
+from .scene import Scene
 from .system import System
+from .texel_lookup import Lookup, lookup_table
 
-
-@dataclass(frozen=True, eq=False)
-class Lookup:
-    """A picture flattened for nearest-texel look-up; index ``h·w`` is 'outside' (zeros)."""
-
-    emitted: NDArray[np.float32]      # (h*w + 1, 3): RGB·α
-    alpha: NDArray[np.float32]        # (h*w + 1,)
-    x_min: float
-    y_max: float
-    inv_pitch: float
-    h: int
-    w: int
-
-
-_LOOKUPS: weakref.WeakKeyDictionary[Picture, Lookup] = weakref.WeakKeyDictionary()
 _GEOMETRY: weakref.WeakKeyDictionary[Scene, dict] = weakref.WeakKeyDictionary()
-
-
-def lookup_table(pic: Picture) -> Lookup:
-    """The picture's :class:`Lookup`, computed once per picture."""
-    table = _LOOKUPS.get(pic)
-    if table is None:
-        table = _LOOKUPS[pic] = _new_lookup(pic)
-    return table
-
-
-def _new_lookup(pic: Picture) -> Lookup:
-    h, w = pic.shape
-    rgba = pic.rgba.reshape(-1, 4)
-    emitted = np.zeros((h * w + 1, 3), dtype=np.float32)
-    emitted[:-1] = rgba[:, :3] * rgba[:, 3:4]
-    alpha = np.zeros(h * w + 1, dtype=np.float32)
-    alpha[:-1] = rgba[:, 3]
-    x0, _, _, y1 = pic.bounds
-    return Lookup(emitted, alpha, x0, y1, 1.0 / pic.texel_pitch, h, w)
-
-
-def texel_index(tab: Lookup, x: NDArray[np.float32], y: NDArray[np.float32]
-                 ) -> NDArray[np.intp]:
-    """Flat texel index of each point ``(x, y)`` (m, picture plane); ``h·w`` outside."""
-    col = x - np.float32(tab.x_min)
-    col *= np.float32(tab.inv_pitch)
-    row = np.float32(tab.y_max) - y
-    row *= np.float32(tab.inv_pitch)
-    outside = col < 0
-    outside |= col >= tab.w
-    outside |= row < 0
-    outside |= row >= tab.h
-    np.floor(col, out=col)
-    np.floor(row, out=row)
-    np.clip(col, 0, tab.w - 1, out=col)
-    np.clip(row, 0, tab.h - 1, out=row)
-    row *= tab.w
-    row += col
-    idx = row.astype(np.intp)
-    idx[outside] = tab.h * tab.w
-    return idx
 
 
 def concentric_disk(s: NDArray[np.floating], t: NDArray[np.floating], radius: float

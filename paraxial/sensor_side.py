@@ -57,16 +57,9 @@ from .limits import RENDER_BYTES_PER_PIXEL, Limits, check_image, check_rays
 from .plan import EffectPlan, plan
 from .rendering import UNITS, RenderResult
 from .scene import Scene
-from .sensor_geometry import (
-    Box,
-    Lookup,
-    concentric_disk,
-    geometry,
-    meets,
-    stratified_points,
-    texel_index,
-)
+from .sensor_geometry import Box, concentric_disk, geometry, meets, stratified_points
 from .system import propagate
+from .texel_lookup import Lookup, texel_index, transmission
 
 #: Samples per tile of pixels traced in one vectorised pass (temporaries of a few MB, in
 #: cache-friendly passes), and the bounds of the tile side (pixels).
@@ -139,8 +132,7 @@ def _transmission(setup: _Setup, k: int, j: int, ray: tuple[NDArray[np.float32],
     gap = free_space(objs[k].distance - objs[j].distance)
     xj, _ = propagate(gap, x, tx, check_finite=False)
     yj, _ = propagate(gap, y, ty, check_finite=False)
-    tab = setup.tables[j]
-    return np.float32(1.0) - np.take(tab.alpha, texel_index(tab, xj, yj))
+    return transmission(setup.tables[j], xj, yj)
 
 
 def _tile_radiance(setup: _Setup, xs: NDArray[np.float32], ys: NDArray[np.float32],
