@@ -53,9 +53,9 @@ from tqdm import tqdm
 from ._random import RandomLike, as_generator
 from ._validate import positive_int
 from .elements import free_space
-from .limits import RENDER_BYTES_PER_PIXEL, Limits, check_image, check_rays
-from .plan import EffectPlan, plan
-from .rendering import UNITS, RenderResult
+from .limits import Limits
+from .plan import EffectPlan
+from .rendering import UNITS, RenderResult, check_request, given_or_planned
 from .scene import Scene
 from .sensor_geometry import Box, concentric_disk, geometry, meets, stratified_points
 from .system import propagate
@@ -266,17 +266,10 @@ def render_sensor_side(scene: Scene, spp: int, *, rng: RandomLike,
     1.0
     """
     t_start = time.perf_counter()
-    if not isinstance(scene, Scene):
-        raise TypeError(f"scene must be a Scene, got {type(scene).__name__}")
-    spp = positive_int("spp", spp)
+    spp = check_request(scene, "spp", spp, limits, per_pixel=True)
     n = scene.sensor.n_pixels
-    check_rays(f"spp={spp} on {n}² pixels: rays", spp * n * n, limits)
-    check_image("scene.sensor.n_pixels", n, RENDER_BYTES_PER_PIXEL, limits)
-    if effects is None:
-        effects = plan(scene)
-    elif not isinstance(effects, EffectPlan):
-        raise TypeError(f"effects must be an EffectPlan, got {type(effects).__name__}")
-    elif effects.law != "aperture" or "max_angle" in effects.settings:
+    effects, given = given_or_planned(effects, scene, "aperture", None)
+    if given and (effects.law != "aperture" or "max_angle" in effects.settings):
         raise ValueError(f"effects was planned for law={effects.law!r}; the sensor-side "
                          f"sampler samples the aperture: plan with law='aperture'")
     gen = as_generator(rng)

@@ -17,7 +17,6 @@ MAX_MODULE = 400
 #: Functions over the limit, by "path:name", with who is splitting them.
 ALLOWED_FUNCTIONS = {
     "compare/parts/lightfield.py:run": "h9/h11 (issues 9, 11) keep the light-field part",
-    "paraxial/rendering.py:render": "issue 14: the forward render, not split yet",
     "paraxial/plan.py:plan": "h15 (issue 15) owns the planner's sampler choice",
     "paraxial/artwork.py:_snow_globe": "drawing code of the test picture, not yet split",
 }
@@ -25,7 +24,6 @@ ALLOWED_FUNCTIONS = {
 ALLOWED_MODULES = {
     "paraxial/plan.py": "h15 (issue 15) and h10a (the aberration effect)",
     "compare/suite.py": "h12 (issue 12: the suite as tasks)",
-    "paraxial/rendering.py": "issue 14: the forward render, not split yet",
     "paraxial/system.py": "issue 14: propagate and its kernel, mostly docstrings; not split",
     "paraxial/rays.py": "issue 14: img2rays and its laws, not split yet",
     "paraxial/artwork.py": "drawing code of the test pictures, not yet split",
