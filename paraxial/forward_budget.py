@@ -15,7 +15,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .plan import cone_half_angle, emitting_table
-from .rays import CHUNK_RAYS, TexelTable, allocate_counts
+from .ray_sampling import TexelTable, allocate_counts
+from .rays import CHUNK_RAYS
 from .scene import Scene
 
 

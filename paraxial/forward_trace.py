@@ -17,7 +17,7 @@ from numpy.typing import NDArray
 
 from .binning import _flat_index
 from .forward_budget import RayBudget, ReferenceBox
-from .rays import TexelTable, jittered_positions, sample_disk
+from .ray_sampling import TexelTable, jittered_positions, sample_disk
 from .system import affine_row
 from .texel_lookup import Lookup, transmission
 
