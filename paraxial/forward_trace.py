@@ -18,8 +18,8 @@ from numpy.typing import NDArray
 from .binning import _flat_index
 from .forward_budget import RayBudget, ReferenceBox
 from .ray_sampling import TexelTable, jittered_positions, sample_disk
-from .system import affine_row
 from .texel_lookup import Lookup, transmission
+from .transfer import affine_row
 
 F32 = NDArray[np.float32]
 

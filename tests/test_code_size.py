@@ -24,7 +24,6 @@ ALLOWED_FUNCTIONS = {
 ALLOWED_MODULES = {
     "paraxial/plan.py": "h15 (issue 15) and h10a (the aberration effect)",
     "compare/suite.py": "h12 (issue 12: the suite as tasks)",
-    "paraxial/system.py": "issue 14: propagate and its kernel, mostly docstrings; not split",
     "paraxial/artwork.py": "drawing code of the test pictures, not yet split",
 }
 

@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import paraxial.system as system_mod
+import paraxial.transfer as transfer_mod
 from paraxial.bundle import RayBundle
 from paraxial.elements import Aperture, free_space, interface, thin_lens
 from paraxial.system import System, matrix_product, propagate
@@ -276,7 +276,7 @@ def test_propagate_float32_makes_no_float64_copies():
         tracemalloc.stop()
     outputs = 2 * n * 4
     # outputs plus one small block buffer; a single float64 copy of y would add 8 MB
-    assert peak < outputs + 64 * system_mod._BLOCK + 100_000, peak
+    assert peak < outputs + 64 * transfer_mod._BLOCK + 100_000, peak
     assert yo.dtype == to.dtype == np.float32
 
 
@@ -319,7 +319,7 @@ def test_propagate_out_argument_and_dtypes():
 
 
 def test_propagate_rejects_bad_input():
-    n = system_mod._BLOCK + 10
+    n = transfer_mod._BLOCK + 10
     y = np.zeros(n, np.float32)
     th = np.zeros(n, np.float32)
     th[n - 3] = np.inf  # in the second block
@@ -344,7 +344,7 @@ def test_propagate_rejects_bad_input():
 
 def test_propagate_in_place():
     rng = np.random.default_rng(4)
-    n = 3 * system_mod._BLOCK + 17
+    n = 3 * transfer_mod._BLOCK + 17
     base = rng.normal(size=(2, n)).astype(np.float32)
     y, th = base[0], base[1]  # rows of one array: adjacent, not overlapping
     ref = propagate(M_TEST, y.copy(), th.copy())
@@ -366,7 +366,7 @@ def test_propagate_in_place():
 
 def test_propagate_in_place_refusal_leaves_rays_unchanged():
     # a NaN in the last block must be refused before the first blocks are overwritten
-    n = 2 * system_mod._BLOCK + 5
+    n = 2 * transfer_mod._BLOCK + 5
     y = np.linspace(-1.0, 1.0, n, dtype=np.float32)
     th = np.ones(n, np.float32)
     th[-1] = np.nan
