@@ -305,7 +305,7 @@ class DofLensComparison:
     rms_diff: float                 # r.m.s. of (real − gain·thin)
     rms_noise: float                # the noise expected of rms_diff (NOISE_FACTOR)
     gain: float
-    planner_needed: bool            # paraxial.plan's ``aberration`` verdict for this scene
+    planner_needed: bool            # paraxial.planning.plan's ``aberration`` verdict for this scene
     planner_px: float               # its magnitude: excess blur over the CoC (px)
     planner_reason: str
     real: np.ndarray = field(repr=False)
@@ -326,11 +326,11 @@ def dof_scene_comparison(cfg: LensSettings, *, seed: int = 0, variant: str | Non
                          ) -> list[DofLensComparison]:
     """The DOF scene through ``cfg.dof_lens`` at ``cfg.dof_stops`` vs two thin-lens renders
     and the paraxial engine's render (``spp × pixels`` rays, the same noise), with the
-    planner's ``aberration`` verdict (:func:`paraxial.plan.plan` with ``lens=``)."""
+    planner's ``aberration`` verdict (:func:`paraxial.planning.plan` with ``lens=``)."""
     from mitsuba_scenes.real_lens import render_real_lens
     from mitsuba_scenes.render import MitsubaRenderer
     from paraxial import lens
-    from paraxial.plan import plan
+    from paraxial.planning import plan
     from paraxial.rendering import render as paraxial_render
     from paraxial.scenes import dof_scene
 

@@ -59,7 +59,7 @@ def coc_row_task(t: CocTask) -> dict[str, Any]:
     """Render and fit one knife edge in both engines (a task of :func:`coc_validation`)."""
     from mitsuba_scenes.render import MitsubaRenderer
     from paraxial.dof import coc_radius
-    from paraxial.plan import plan
+    from paraxial.planning import plan
     from paraxial.rendering import render as paraxial_render
     from paraxial.scenes import knife_edge
 

@@ -35,7 +35,7 @@ handled here, once (docs/design.md, "Mitsuba facts"):
   beyond that.
 * **The effect plan.** Without ``defocus`` the camera is a pinhole. Without ``occlusion``
   (no farther object's rays can meet a nearer object's box of texels with alpha > 0,
-  :func:`paraxial.plan.footprint_overlaps`) each picture is cropped to that box and built
+  :func:`paraxial.planning.footprint_overlaps`) each picture is cropped to that box and built
   *opaque*: a ray through a transparent texel inside it would only have reached the black
   backdrop, so premultiplied radiance on an opaque black surface gives the same image with
   no mask pass-through (and ``max_depth = 2``). The crop matters: a fully transparent
@@ -214,7 +214,7 @@ def picture_dict(picture: Picture, *, masked: bool = True) -> dict[str, Any]:
 def opaque_crop(picture: Picture) -> Picture | None:
     """The picture cut down to its :meth:`~paraxial.scene.Picture.opaque_box` (``None`` if empty).
 
-    The box :func:`paraxial.plan.opaque_bounds` measures, so an unmasked build covers
+    The box :func:`paraxial.planning.opaque_bounds` measures, so an unmasked build covers
     exactly the region the plan's overlap test looked at.
     """
     rgba = picture.rgba
@@ -267,7 +267,7 @@ def build(scene: Scene, *, spp: int, seed: int = 0, effects: Any | None = None,
         Samples per pixel of the sampler (``mi.render`` may override it).
     seed : int
         Sampler seed.
-    effects : paraxial.plan.EffectPlan or None
+    effects : paraxial.planning.EffectPlan or None
         ``effects.needed("defocus")`` False selects a pinhole; ``effects.needed("occlusion")``
         False builds the pictures opaque (module notes).
     camera : {"thinlens", "perspective"} or None

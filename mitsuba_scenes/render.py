@@ -130,8 +130,8 @@ class MitsubaResult:
 
 
 def _default_effects(scene: Scene) -> Any:
-    """The effect plan of ``scene`` (:func:`paraxial.plan.plan`)."""
-    from paraxial.plan import plan
+    """The effect plan of ``scene`` (:func:`paraxial.planning.plan`)."""
+    from paraxial.planning import plan
 
     return plan(scene)
 
@@ -145,7 +145,7 @@ class MitsubaRenderer:
     variant : str or None
         Mitsuba variant; ``None`` lets :func:`select_variant` choose (cuda → llvm → scalar).
     effects : EffectPlan or None
-        ``None`` computes ``paraxial.plan.plan(scene)`` (and again for every f-number or
+        ``None`` computes ``paraxial.planning.plan(scene)`` (and again for every f-number or
         focus set later, so each result carries the plan of the scene it shows).
     camera : {"thinlens", "perspective"} or None
         Force the camera; ``None`` chooses from ``effects``. Sweeps need ``"thinlens"``.
@@ -274,7 +274,7 @@ def render(scene: Scene, *, spp: int, seed: int = 0, variant: str | None = None,
     variant : str or None
         Mitsuba variant; ``None`` picks cuda → llvm → scalar (:func:`select_variant`).
     effects : EffectPlan or None
-        ``None`` computes ``paraxial.plan.plan(scene)``; the result records it.
+        ``None`` computes ``paraxial.planning.plan(scene)``; the result records it.
     progress : bool
         tqdm bar over the render passes.
     camera : {"thinlens", "perspective"} or None

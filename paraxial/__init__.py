@@ -4,8 +4,8 @@ SI units throughout (metres, radians, seconds). This package never imports Mitsu
 
 ``paraxial.render`` is the forward renderer, a function; its module is
 :mod:`paraxial.rendering` (``from paraxial.rendering import RenderResult``), so the function
-shadows no module. ``paraxial.plan`` is the planner function; its module stays importable as
-``from paraxial.plan import footprint_overlaps``.
+shadows no module. Likewise ``paraxial.plan`` is the planner function and its module is
+:mod:`paraxial.planning` (``from paraxial.planning import footprint_overlaps``).
 
 Examples
 --------
@@ -38,8 +38,8 @@ from .imaging import (
     magnification,
     solve_conjugates,
 )
-from .plan import Effect, EffectPlan
-from .plan import plan as plan
+from .planning import Effect, EffectPlan
+from .planning import plan as plan
 from .rays import img2rays, rays2img, to_display_uint8
 from .rendering import RenderResult
 from .rendering import render as render

@@ -38,11 +38,11 @@ is drawn is the angle law (see :mod:`paraxial.rays`):
     (the law's own fall-off, reported under the plan's ``vignetting``).
 
 Occlusion (deterministic): a ray of a farther object is traced to the plane of every nearer
-object whose footprint overlaps it (:func:`paraxial.plan.footprint_overlaps`) and its power
+object whose footprint overlaps it (:func:`paraxial.planning.footprint_overlaps`) and its power
 multiplied by ``1 − α`` of the texel it crosses there. Objects at the same distance do not
 occlude each other.
 
-Effects honoured (:class:`paraxial.plan.EffectPlan`): without ``defocus`` every ray goes to
+Effects honoured (:class:`paraxial.planning.EffectPlan`): without ``defocus`` every ray goes to
 its ideal image point ``−(z2/d)·p`` (pinhole imaging; aperture points are still drawn when
 occlusion or cone clipping need them); without ``occlusion`` no occlusion pass; without
 ``color`` one channel (the chromaticities replaced by grey, total preserved); without
@@ -66,7 +66,7 @@ from .elements import free_space, thin_lens
 from .forward_budget import chunk_plan, ray_budget, rays_per_object
 from .forward_trace import Occluder, TraceSetup, trace_chunk
 from .limits import RENDER_BYTES_PER_PIXEL, Limits, check_image, check_rays
-from .plan import EffectPlan, footprint_overlaps, plan
+from .planning import EffectPlan, footprint_overlaps, plan
 from .rays import check_law
 from .scene import Scene
 from .texel_lookup import lookup_table

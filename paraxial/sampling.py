@@ -1,7 +1,7 @@
 """How to sample a scene: forward (pictures → rays → sensor) or sensor-side (per pixel).
 
 :func:`choose_sampler` is the planner's sampler verdict, made like its effect verdicts
-(:mod:`paraxial.plan`): from the scene's geometry and the requested accuracy, with the
+(:mod:`paraxial.planning`): from the scene's geometry and the requested accuracy, with the
 numbers behind it in one sentence.
 
 The two samplers
@@ -43,7 +43,7 @@ from typing import Any
 
 from ._validate import finite_scalar
 from .dof import coc_radius
-from .plan import emitting_table
+from .planning import emitting_table
 from .scene import Scene
 
 SAMPLERS: tuple[str, ...] = ("forward", "sensor-side")

@@ -130,7 +130,7 @@ class Picture:
 
         Returns ``(row0, row1, col0, col1)``, half-open texel indices, or ``None`` when no
         texel has alpha > 0. This is the one definition of the box: the planner's overlap
-        test (:func:`paraxial.plan.opaque_bounds`) and Mitsuba's unmasked build
+        test (:func:`paraxial.planning.opaque_bounds`) and Mitsuba's unmasked build
         (:func:`mitsuba_scenes.build.opaque_crop`) both use it.
         """
         alpha = self.rgba[..., 3]

@@ -14,7 +14,7 @@ from numpy.typing import NDArray
 
 from .dof import coc_radius
 from .elements import free_space, thin_lens
-from .plan import emitting_table, footprint_overlaps, opaque_bounds
+from .planning import emitting_table, footprint_overlaps, opaque_bounds
 from .scene import Scene
 from .system import System
 from .texel_lookup import Lookup, lookup_table

@@ -28,7 +28,7 @@ Look-up and compositing. The texel a ray meets is looked up by nearest texel (te
 constant, as in the forward renderer); outside a picture it emits nothing and is clear.
 A picture's emitted radiance is ``RGB·α``; a farther picture's contribution is multiplied
 by ``1 − α`` of each nearer picture the ray crosses (for the pairs
-:func:`paraxial.plan.footprint_overlaps` lists, the forward renderer's one footprint test;
+:func:`paraxial.planning.footprint_overlaps` lists, the forward renderer's one footprint test;
 objects at the same distance do not occlude each other).
 
 Units. A pixel reads the mean of ``(π·a²/z2²)·L`` over its samples: sensor irradiance per
@@ -54,7 +54,7 @@ from ._random import RandomLike, as_generator
 from ._validate import positive_int
 from .elements import free_space
 from .limits import Limits
-from .plan import EffectPlan
+from .planning import EffectPlan
 from .rendering import UNITS, RenderResult, check_request, given_or_planned
 from .scene import Scene
 from .sensor_geometry import Box, concentric_disk, geometry, meets, stratified_points

@@ -7,7 +7,7 @@ import pytest
 from paraxial import lens
 from paraxial.lens.first_order import first_order
 from paraxial.lens.seidel import predicted_blur
-from paraxial.plan import EFFECT_NAMES, plan
+from paraxial.planning import EFFECT_NAMES, plan
 from paraxial.scene import Scene, Sensor, ThinLens, uniform_picture
 from paraxial.scenes import dof_scene
 

@@ -177,7 +177,7 @@ def _side_by_side(f_number=22.0, gap_far_x=0.02):
 
 
 def test_no_overlap_drops_the_masks_and_changes_nothing():
-    from paraxial.plan import plan
+    from paraxial.planning import plan
 
     scene = _side_by_side()
     p = plan(scene)
@@ -206,7 +206,7 @@ def test_unmasked_build_keeps_what_shows_through_a_transparent_margin():
     # its transparent left part, beside (not behind) the opaque box: no overlap, masks
     # dropped, and the far picture must still show through the margin.
     from mitsuba_scenes.build import opaque_crop
-    from paraxial.plan import opaque_bounds, plan
+    from paraxial.planning import opaque_bounds, plan
 
     near = np.zeros((8, 8, 4), np.float32)
     near[:, 6:] = (1.0, 1.0, 1.0, 1.0)
@@ -279,7 +279,7 @@ def test_result_records_what_ran_and_the_unmodelled_warnings():
 
 @pytest.mark.parametrize("distance", [2.2, 4.0])
 def test_pinhole_changes_the_blur_by_less_than_the_threshold_only_where_negligible(distance):
-    from paraxial.plan import plan
+    from paraxial.planning import plan
 
     scene = knife_edge(distance, f_number=8.0, n_pixels=64, texture_pixels=2)
     p = plan(scene)

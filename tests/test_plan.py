@@ -1,6 +1,6 @@
-"""paraxial.plan: magnitudes against closed forms, honest footprints, and A/B tests both ways
-(switching off a negligible effect changes the image by less than its threshold; switching
-off a needed one changes it by more)."""
+"""paraxial.planning.plan: magnitudes against closed forms, honest footprints, and A/B
+tests both ways (switching off a negligible effect changes the image by less than its
+threshold; switching off a needed one changes it by more)."""
 
 import dataclasses
 import json
@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from paraxial.elements import free_space
-from paraxial.plan import EFFECT_NAMES, footprint_overlaps, opaque_bounds, plan
+from paraxial.planning import EFFECT_NAMES, footprint_overlaps, opaque_bounds, plan
 from paraxial.rays import img2rays
 from paraxial.rendering import render
 from paraxial.scene import Picture, Scene, Sensor, ThinLens, uniform_picture

@@ -7,7 +7,7 @@ import pytest
 
 from paraxial.dof import coc_radius
 from paraxial.elements import free_space, thin_lens
-from paraxial.plan import cone_half_angle, plan
+from paraxial.planning import cone_half_angle, plan
 from paraxial.rays import img2rays, rays2img
 from paraxial.rendering import render
 from paraxial.scene import Picture, Scene, Sensor, ThinLens, uniform_picture

@@ -10,7 +10,7 @@ from scipy import stats
 
 from compare.blur import fit_edge_radius
 from paraxial.dof import coc_radius
-from paraxial.plan import plan
+from paraxial.planning import plan
 from paraxial.rendering import render
 from paraxial.scene import Scene, Sensor, ThinLens, uniform_picture
 from paraxial.scenes import dof_scene, knife_edge

@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from paraxial.plan import emitting_table, opaque_bounds
+from paraxial.planning import emitting_table, opaque_bounds
 from paraxial.scene import Picture
 from paraxial.seeds import child_seeds
 

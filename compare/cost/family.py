@@ -119,7 +119,7 @@ class _Ladder:
 
 def _ladders(scene: Any, label: str, settings: FamilySettings) -> tuple[list[_Ladder], float]:
     """The three engines' ladders for ``scene`` (Mitsuba loaded and compiled: its seconds)."""
-    from paraxial.plan import plan
+    from paraxial.planning import plan
 
     a, z2 = scene.lens.aperture_radius, scene.sensor_distance
     peak = _peak_radiance(scene)
@@ -160,7 +160,7 @@ def _climb(ladders: list[_Ladder], settings: FamilySettings, seeds: list[int]) -
 
 def _scene_row(fs: Any, settings: FamilySettings, seed: int) -> dict[str, Any]:
     """Every engine's ladder on one scene, the planner's choice and the seconds to each target."""
-    from paraxial.plan import plan
+    from paraxial.planning import plan
     from paraxial.sampling import choose_sampler
 
     scene = fs.scene

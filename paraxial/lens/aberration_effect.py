@@ -17,7 +17,8 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING
 
-from ..plan import Effect, emitting_table
+from ..planning.geometry import emitting_table
+from ..planning.records import Effect
 from .first_order import first_order
 from .prescription import Prescription
 from .seidel import predicted_blur
@@ -51,7 +52,7 @@ def _clipping_surfaces(p: Prescription, distance: float) -> list[int]:
 
 def aberration_effect(scene: Scene, lens: Prescription | None, *, threshold_px: float,
                       relative_threshold: float) -> Effect:
-    """The ``aberration`` :class:`~paraxial.plan.Effect` of ``scene`` with ``lens`` (see notes).
+    """The ``aberration`` :class:`~paraxial.planning.Effect` of ``scene`` with ``lens`` (see notes).
 
     Magnitude: the largest excess blur radius over the objects, in sensor pixels. ``lens``
     ``None`` (the scene's ideal thin lens) gives magnitude 0. Not modelled by the paraxial
