@@ -17,12 +17,10 @@ MAX_MODULE = 400
 #: Functions over the limit, by "path:name", with who is splitting them.
 ALLOWED_FUNCTIONS = {
     "compare/parts/lightfield.py:run": "h9/h11 (issues 9, 11) keep the light-field part",
-    "paraxial/artwork.py:_snow_globe": "drawing code of the test picture, not yet split",
 }
 #: Modules over the limit, with who is splitting them.
 ALLOWED_MODULES = {
     "compare/suite.py": "h12 (issue 12: the suite as tasks)",
-    "paraxial/artwork.py": "drawing code of the test pictures, not yet split",
 }
 
 
