@@ -15,15 +15,8 @@ import numpy as np
 
 from .blur import fit_edge_radius
 from .metrics import ssim
-from .suite import (
-    RESOLVABLE_MIN_PX,
-    TOL_PX,
-    TOL_REL,
-    CocRow,
-    DofComparison,
-    _judge,
-    brightness_ratios,
-)
+from .suite import RESOLVABLE_MIN_PX, TOL_PX, TOL_REL, CocRow, _judge
+from .suite_dof import DofComparison, brightness_ratios
 
 
 @dataclass(frozen=True)

@@ -19,9 +19,7 @@ ALLOWED_FUNCTIONS = {
     "compare/parts/lightfield.py:run": "h9/h11 (issues 9, 11) keep the light-field part",
 }
 #: Modules over the limit, with who is splitting them.
-ALLOWED_MODULES = {
-    "compare/suite.py": "h12 (issue 12: the suite as tasks)",
-}
+ALLOWED_MODULES: dict[str, str] = {}
 
 
 def _modules() -> list[Path]:
