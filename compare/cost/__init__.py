@@ -50,7 +50,6 @@ from compare.cost.curves import (
     image_errors,
     reference_from_halves,
     seconds_to_reach,
-    seed_ints,
 )
 from compare.cost.engines import _MitsubaEngine, _paraxial_render, _ssim, _Timed
 from compare.cost.lightfield import _copied, lightfield_sweep, match_depths
@@ -63,5 +62,4 @@ __all__ = ["BLUR_TOLERANCE", "REF_CHUNK_RAYS", "RMSE_TOLERANCE", "SSIM_TARGETS",
            "SweepOutput", "_MitsubaEngine", "_Timed", "_copied", "_paraxial_render", "_ssim",
            "cheapest_meeting", "cross_ssim", "edge_sweep", "fit_slope", "head_to_head",
            "image_errors", "image_sweep", "lightfield_sweep", "match_depths",
-           "reference_from_halves", "resolution_sweep", "run_cost_study", "seconds_to_reach",
-           "seed_ints"]
+           "reference_from_halves", "resolution_sweep", "run_cost_study", "seconds_to_reach"]

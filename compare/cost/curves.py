@@ -102,12 +102,6 @@ class Curve:
 # --------------------------------------------------------------------------- numerics
 
 
-def seed_ints(seed: int | np.random.SeedSequence, n: int) -> list[int]:
-    """``n`` independent 31-bit integer seeds derived from ``seed`` (reproducible)."""
-    ss = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(seed)
-    return [int(s) for s in ss.generate_state(n, dtype=np.uint32) >> np.uint32(1)]
-
-
 def reference_from_halves(a: NDArray[np.floating], b: NDArray[np.floating]
                           ) -> tuple[NDArray[np.float64], float]:
     """Combine two independent equal-effort renders into a reference and its noise.

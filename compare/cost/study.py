@@ -6,19 +6,17 @@ import time
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
-import numpy as np
-
 from compare.cost.curves import (
     REF_CHUNK_RAYS,
     Curve,
     image_errors,
     reference_from_halves,
-    seed_ints,
 )
 from compare.cost.engines import _effects_of, _MitsubaEngine, _paraxial_render, _ssim
 from compare.cost.lightfield import lightfield_sweep
 from compare.cost.settings import CostSettings
 from compare.cost.sweeps import SweepOutput, cross_ssim, edge_sweep, head_to_head, image_sweep
+from paraxial.seeds import child_seeds
 
 # --------------------------------------------------------------------------- study
 
@@ -91,8 +89,7 @@ def run_cost_study(settings: CostSettings, *, seed: int, progress: bool = False)
     from paraxial.scenes import dof_scene
 
     t_start = time.perf_counter()
-    ss = np.random.SeedSequence(seed)
-    s_img_p, s_img_m, s_edge_p, s_edge_m, s_res, s_lf = (int(x) for x in seed_ints(ss, 6))
+    s_img_p, s_img_m, s_edge_p, s_edge_m, s_res, s_lf = child_seeds(seed, 6, "cost study")
     study = CostStudy(settings=settings, seed=seed)
 
     phase_t = [time.perf_counter()]
@@ -174,7 +171,7 @@ def resolution_sweep(settings: CostSettings, *, seed: int, progress: bool = Fals
                   metric="rmse_corrected",
                   reference={"spp": settings.resolution_ref_spp, "judged_spp":
                              settings.resolution_spp})
-    seeds = seed_ints(seed, 3 * len(settings.resolutions))
+    seeds = child_seeds(seed, 3 * len(settings.resolutions))
     for i, n in enumerate(tqdm(settings.resolutions, desc="cost mitsuba resolution",
                                disable=not progress, leave=False)):
         eng = _MitsubaEngine(dof_scene(settings.f_number, n_pixels=int(n)))

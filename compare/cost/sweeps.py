@@ -18,9 +18,9 @@ from compare.cost.curves import (
     image_errors,
     reference_from_halves,
     seconds_to_reach,
-    seed_ints,
 )
 from compare.cost.engines import _effects_of, _ssim, _Timed
+from paraxial.seeds import child_seeds
 
 # --------------------------------------------------------------------------- sweeps
 
@@ -74,7 +74,7 @@ def image_sweep(render: Renderer, settings: Sequence[int], *, ref_setting: int, 
     half = max(ref_setting // 2, 1)
     n_chunks = 1 if ref_chunk is None else max(1, -(-half // int(ref_chunk)))
     per = max(half // n_chunks, 1)
-    seeds = seed_ints(seed, len(settings) + 2 * n_chunks)
+    seeds = child_seeds(seed, len(settings) + 2 * n_chunks)
     ref_seeds = seeds[len(settings):]
     halves, ref_seconds, ref_samples = [], 0.0, 0.0
     first = None
@@ -130,7 +130,7 @@ def edge_sweep(render: Callable[[int, int], _Timed], settings: Sequence[int], *,
 
     from compare.blur import fit_edge_radius
 
-    seeds = seed_ints(seed, len(settings) * repeats)
+    seeds = child_seeds(seed, len(settings) * repeats)
     curve = Curve(engine=engine, scene=scene, knob=knob, metric="blur_error",
                   reference={"predicted_radius_m": predicted_radius,
                              "source": "closed-form coc_radius (exact, noise-free)",
