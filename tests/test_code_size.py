@@ -15,9 +15,7 @@ MAX_FUNCTION = 80
 MAX_MODULE = 400
 
 #: Functions over the limit, by "path:name", with who is splitting them.
-ALLOWED_FUNCTIONS = {
-    "compare/parts/lightfield.py:run": "h9/h11 (issues 9, 11) keep the light-field part",
-}
+ALLOWED_FUNCTIONS: dict[str, str] = {}
 #: Modules over the limit, with who is splitting them.
 ALLOWED_MODULES: dict[str, str] = {}
 

@@ -58,6 +58,7 @@ def test_lightfield_runner_pure_noise_check_fails_when_noise_hides_a_picture(tmp
     import skimage.data
 
     from compare.parts import lightfield as lf_part
+    from compare.parts.lightfield import compute as lf_compute
     from paraxial.lightfield import save, synthesize
 
     def picture_field(seed: int) -> object:
@@ -67,7 +68,7 @@ def test_lightfield_runner_pure_noise_check_fails_when_noise_hides_a_picture(tmp
 
     path = save(tmp_path / "lf.npz", picture_field(1))
     # the "pure noise" field handed to the check holds a picture: the check must say FAIL
-    monkeypatch.setattr(lf_part, "noise_lightfield", lambda n, rng: picture_field(2))
+    monkeypatch.setattr(lf_compute, "noise_lightfield", lambda n, rng: picture_field(2))
     res = lf_part.run(tmp_path / "o", quick=True, seed=0, progress=False, path=path,
                       movie=False)
     noise = next(c for c in res.checks if c.name == "pure_noise")
