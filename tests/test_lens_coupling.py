@@ -103,3 +103,19 @@ def test_bad_input_is_named():
         measure_coupling(_layout(), -1.0, 0.0, 0.0)
     with pytest.raises(ValueError, match="no ray"):
         measure_coupling(_layout("petzval_projection"), 4.0, 2.0, 2.0)
+
+
+def test_coupling_answer_sorts_stops_by_the_pixel():
+    from compare.lens_coupling import CouplingRow
+    from compare.parts.lenses_answers import coupling_answer
+
+    px = 1e-4
+    rows = [CouplingRow("lens_a", 1.4, 8e-3, 5e-4, 1e-4, 4e-3, px, 1.0, 10),
+            CouplingRow("lens_a", 8.0, 8e-3, 2e-5, 3e-5, 7e-4, px, 0.5, 10)]
+    q, a = coupling_answer(rows)
+    assert q.startswith("Is tracing x and y independently")
+    assert "f/1.4 500 µm (5 px, 0.12× the CoC)" in a
+    assert "f/8 30 µm (0.3 px" in a and "50% of the pupil passes" in a
+    assert "below one pixel, and at most 4.3% of the thin-lens CoC, for the lens a at f/8 —" in a
+    assert "one pixel or more for the lens a at f/1.4 —" in a
+    assert coupling_answer([])[1] == "Not measured."

@@ -10,7 +10,8 @@ a singlet against Mitsuba's thin lens — and writes into ``out_dir``:
 * ``singlet_ratios.png`` — the best-form singlet's blur over the thin-lens CoC, three
   measures of the exact spot, the issue's figures and the renders;
 * ``dof_real_lens.png`` — the DOF scene through the singlet beside the thin lens;
-* ``exact_grid.csv``, ``renders.csv`` — every number.
+* ``exact_grid.csv``, ``renders.csv``, ``xy_coupling.csv`` — every number (the last: the
+  exact skew-ray x–y coupling, :mod:`compare.lens_coupling`).
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ from typing import Any
 import numpy as np
 
 from compare import lens_suite as ls
+from compare.lens_coupling import coupling_table
 from compare.parts import Check, Figure, PartResult
 from paraxial.atomic import write_text
 
@@ -129,9 +131,11 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool) -> PartResult:
     renders = ls.render_grid(cfg, seed=seed, progress=progress)
     dof = ls.dof_scene_comparison(cfg, seed=seed)
     ratios = ls.singlet_ratios(grid)
+    coupling = coupling_table(cfg)
 
     write_text(out / "exact_grid.csv", _csv([asdict(r) | {"holds": r.holds} for r in grid]))
     write_text(out / "renders.csv", _csv([asdict(r) for r in renders.rows]))
+    write_text(out / "xy_coupling.csv", _csv([r.to_dict() for r in coupling]))
     plot_error_map(out / "error_map.png", _maps(grid, renders, "edge_over_paraxial"),
                    tolerance=ls.HOLDS_TOL, label="knife-edge blur / paraxial CoC")
     plot_error_map(out / "seidel_map.png", _maps(grid, None, "geometric_over_seidel"),
@@ -170,12 +174,13 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool) -> PartResult:
     metrics = {"settings": cfg.to_dict(), "variant": renders.variant,
                "singlet_ratios": {f"{k:g}": v for k, v in ratios.items()},
                "dof": [c.summary() for c in dof],
+               "xy_coupling": [r.to_dict() for r in coupling],
                "holds_fraction": {name: float(np.mean([r.holds for r in grid if r.lens == name]))
                                   for name in dict.fromkeys(r.lens for r in grid)}}
     from compare.parts.lenses_answers import answers
 
     return PartResult(key=KEY, title=TITLE, metrics=metrics, checks=checks, figures=figures,
-                      answers=answers(grid, renders, ratios, dof),
+                      answers=answers(grid, renders, ratios, dof, coupling),
                       seconds=time.perf_counter() - t0)
 
 

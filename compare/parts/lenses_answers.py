@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 from compare import lens_suite as ls
+from compare.lens_coupling import CouplingRow
 
 
 def _holds_text(grid: list[ls.ExactRow]) -> str:
@@ -25,9 +28,50 @@ def _holds_text(grid: list[ls.ExactRow]) -> str:
     return "; ".join(parts)
 
 
+def _um(metres: float) -> str:
+    um = metres * 1e6
+    return f"{um:,.0f} µm" if um >= 100 else f"{um:.2g} µm"
+
+
+def _stops(rows: Sequence[CouplingRow]) -> str:
+    out = []
+    for name in dict.fromkeys(r.lens for r in rows):
+        stops = [f"f/{r.f_number:g}" for r in rows if r.lens == name]
+        out.append(f"the {name.replace('_', ' ')} at {', '.join(stops)}")
+    return "; ".join(out) or "none"
+
+
+def coupling_answer(rows: Sequence[CouplingRow]) -> tuple[str, str]:
+    """The x–y coupling question, answered from :func:`compare.lens_coupling.coupling_table`."""
+    q = "Is tracing x and y independently with one matrix reasonable?"
+    if not rows:
+        return q, "Not measured."
+    per_lens = []
+    for name in dict.fromkeys(r.lens for r in rows):
+        per_lens.append(f"{name.replace('_', ' ')}: " + ", ".join(
+            f"f/{r.f_number:g} {_um(r.largest)} ({r.largest / r.pixel:.2g} px, "
+            f"{r.largest / r.thin_coc:.2g}× the CoC"
+            + (f", {r.transmitted:.0%} of the pupil passes" if r.transmitted < 0.9 else "")
+            + ")" for r in rows if r.lens == name))
+    small = [r for r in rows if r.largest < r.pixel]
+    large = [r for r in rows if r.largest >= r.pixel]
+    worst_small = max((r.largest / r.thin_coc for r in small), default=float("nan"))
+    r0 = rows[0]
+    a = (f"Measured with exact skew rays ({r0.n_rays} per case) from an object point at "
+         f"{ls.DISTANCE:g} m imaged {r0.sensor_x * 1e3:.1f} mm off axis in both x and y "
+         f"(focus {ls.FOCUS:g} m, f = {ls.F * 1e3:.0f} mm): changing only a ray's y — its "
+         f"entrance-pupil coordinate or the object's — moves its landing x by at most (and "
+         f"x moves y alike) " + "; ".join(per_lens) + f". The pixel is "
+         f"{r0.pixel * 1e6:.1f} µm; the separable 2×2 model puts the coupling at exactly 0. "
+         f"It is below one pixel, and at most {worst_small:.1%} of the thin-lens CoC, for "
+         + _stops(small) + " — there the independent x and y trace is reasonable. It is "
+         "one pixel or more for " + _stops(large) + " — there it is not.")
+    return q, a
+
+
 def answers(grid: list[ls.ExactRow], renders: ls.RenderTable,
-            ratios: dict[float, dict[str, float]], dof: list[ls.DofLensComparison]
-            ) -> list[tuple[str, str]]:
+            ratios: dict[float, dict[str, float]], dof: list[ls.DofLensComparison],
+            coupling: Sequence[CouplingRow] = ()) -> list[tuple[str, str]]:
     """Questions and answers of the part."""
     a1 = (f"The paraxial CoC (thick lens, real pupils) is within {ls.HOLDS_TOL:.0%} of the "
           f"exact trace's knife-edge blur (object at 4 m, focus 2 m) — " + _holds_text(grid)
@@ -61,4 +105,5 @@ def answers(grid: list[ls.ExactRow], renders: ls.RenderTable,
         ("Where does the paraxial circle of confusion hold for a real lens?", a1),
         ("Does this reproduce the issue's singlet ratios (5.0×, 1.7×, 1.08×, 1.01×)?", a2),
         ("Does the Mitsuba real-lens camera agree with the exact trace?", a3),
+        coupling_answer(coupling),
     ]
