@@ -1,6 +1,6 @@
 """The Mitsuba cross-check part: measured circle of confusion and SSIM, paraxial vs thin lens.
 
-In pieces: :func:`compute` (the suite's records), :mod:`.checks` (functions of them),
+In pieces: :func:`compute_result` (the suite's records), :mod:`.checks` (functions of them),
 :mod:`.outputs` (files, figures via :mod:`paraxial.plotting.crosscheck`) and :mod:`.present`
 (metrics, effect records, answers).
 
@@ -108,7 +108,7 @@ def ssim_as_fallen(c: suite.DofComparison) -> float:
     return ssim(np.ascontiguousarray(c.paraxial.image), c.mitsuba.image).ssim
 
 
-def compute(*, quick: bool, seed: int, progress: bool) -> CrosscheckResult:
+def compute_result(*, quick: bool, seed: int, progress: bool) -> CrosscheckResult:
     """Run the CoC validation, the DOF comparison and the reference-law edge."""
     from mitsuba_scenes.variants import select_variant
 
@@ -129,7 +129,7 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool) -> PartResult:
     """Run the cross-check into ``out_dir`` (see the module notes)."""
     t0 = time.perf_counter()
     out = Path(out_dir)
-    r = compute(quick=quick, seed=seed, progress=progress)
+    r = compute_result(quick=quick, seed=seed, progress=progress)
     files = outputs.write_renders(out, r.settings, r.table, r.comparisons)
     outputs.write_tables(out, r.table, r.comparisons)
     figures = outputs.draw_figures(out, r.table, r.comparisons, r.reference_edge)

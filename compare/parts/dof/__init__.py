@@ -54,7 +54,7 @@ KEY = "dof"
 TITLE = part(KEY).title
 
 
-def compute(*, quick: bool, seed: int, progress: bool) -> DofResult:
+def compute_result(*, quick: bool, seed: int, progress: bool) -> DofResult:
     """Every number of Part 3 (renders drawn from ``seed`` in a fixed order)."""
     cfg = Settings.for_mode(quick)
     next_seed = iter(child_seeds(seed, 64, KEY))
@@ -84,7 +84,7 @@ def all_checks(res: DofResult) -> list[Check]:
 def run(out_dir: Path, *, quick: bool, seed: int, progress: bool) -> PartResult:
     """Run Part 3 into ``out_dir`` (see the module notes); returns the :class:`PartResult`."""
     t_start = time.perf_counter()
-    res = compute(quick=quick, seed=seed, progress=progress)
+    res = compute_result(quick=quick, seed=seed, progress=progress)
     out = PartResult(key=KEY, title=TITLE, metrics=present.metrics(res),
                      checks=all_checks(res), figures=present.figures(res, Path(out_dir)),
                      answers=answers(res), effects=res.effects)
@@ -93,5 +93,5 @@ def run(out_dir: Path, *, quick: bool, seed: int, progress: bool) -> PartResult:
     return out
 
 
-__all__ = ["KEY", "TITLE", "DofResult", "Settings", "SpotStats", "all_checks", "compute",
+__all__ = ["KEY", "TITLE", "DofResult", "Settings", "SpotStats", "all_checks", "compute_result",
            "pixelized_inside_fraction", "run", "split_sharpness", "spot_stats"]
