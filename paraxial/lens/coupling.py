@@ -28,7 +28,7 @@ from numpy.typing import NDArray
 
 from .._validate import positive_int, positive_scalar
 from .layout import CameraLayout
-from .trace import geometry, make_rays, to_plane, trace
+from .spot import object_point_rays
 
 
 @dataclass(frozen=True)
@@ -95,13 +95,9 @@ def landing(layout: CameraLayout, distance: float, object_x: float, object_y: fl
     valid : ndarray of bool
         Rays that passed every clear aperture.
     """
-    z_obj = layout.front_principal_z - distance
     r = layout.entrance_pupil_radius
-    dx, dy = r * np.asarray(px) - object_x, r * np.asarray(py) - object_y
-    dz = layout.entrance_pupil_z - z_obj
-    norm = np.sqrt(dx * dx + dy * dy + dz * dz)
-    rays = make_rays(object_x, object_y, z_obj, dx / norm, dy / norm, dz / norm)
-    out = to_plane(trace(geometry(layout.prescription), rays), layout.sensor_z)
+    out = object_point_rays(layout, distance, object_x, object_y,
+                            r * np.asarray(px), r * np.asarray(py))
     return out.x, out.y, out.valid
 
 

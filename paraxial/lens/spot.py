@@ -55,22 +55,30 @@ class Spot:
     transmitted: float
 
 
+def object_point_rays(layout: CameraLayout, distance: float, object_x: float, object_y: float,
+                      px: np.ndarray, py: np.ndarray):
+    """Rays from the object point ``(object_x, object_y)`` (m) at ``distance`` (m, from H)
+    through the points ``(px, py)`` (m) of the entrance-pupil plane, traced exactly to the
+    sensor plane (the traced rays, with their ``valid`` mask)."""
+    z_obj = layout.front_principal_z - distance
+    dx, dy = px - object_x, py - object_y
+    dz = layout.entrance_pupil_z - z_obj
+    norm = np.sqrt(dx * dx + dy * dy + dz * dz)
+    rays = make_rays(object_x, object_y, z_obj, dx / norm, dy / norm, dz / norm)
+    return to_plane(trace(geometry(layout.prescription), rays), layout.sensor_z)
+
+
 def _pupil_rays(layout: CameraLayout, distance: float, height: float, radius: float,
                 n: int, rng: np.random.Generator | None):
     """Rays from the object point to ``n`` random points of the pupil disk (or, with
     ``rng=None``, the one ray to its centre), traced to the sensor."""
-    g = geometry(layout.prescription)
-    z_obj = layout.front_principal_z - distance
     if rng is None:
         px = py = np.zeros(1)
     else:
         u = rng.uniform(size=(2, n))
         r, phi = radius * np.sqrt(u[0]), 2.0 * np.pi * u[1]
         px, py = r * np.cos(phi), r * np.sin(phi)
-    dx, dy, dz = px, py - height, layout.entrance_pupil_z - z_obj
-    norm = np.sqrt(dx * dx + dy * dy + dz * dz)
-    rays = make_rays(0.0, height, z_obj, dx / norm, dy / norm, dz / norm)
-    out = to_plane(trace(g, rays), layout.sensor_z)
+    out = object_point_rays(layout, distance, 0.0, height, px, py)
     return out, np.hypot(px, py)
 
 
