@@ -185,3 +185,15 @@ def test_search_on_a_streamed_file_finds_the_pictures(tmp_path):
     assert max(abs(f - t) for f, t in zip(sorted(found), truth, strict=True)) < 0.25 * dof
     mem = search(InMemorySource(lf), render=False)
     assert len(mem.found) == 2
+
+
+@pytest.mark.parametrize("writer, name", [(write_hdf5, "lf.mat"), (write_zarr, "lf.zarr")])
+def test_chunk_writers_refuse_a_wrong_total_or_a_missing_colour(tmp_path, writer, name):
+    b = _rays(1000)
+    with pytest.raises(ValueError, match="declared as 999 but the chunks held 1000"):
+        writer(tmp_path / name, _pieces(b, 300), 999, color=True)
+    with pytest.raises(ValueError, match="declared as 1001 but the chunks held 1000"):
+        writer(tmp_path / name, _pieces(b, 300), 1001, color=True)
+    with pytest.raises(ValueError, match="a chunk has no colour"):
+        writer(tmp_path / name, _pieces(_rays(1000, color=False), 300), 1000, color=True)
+    assert not (tmp_path / name).exists()          # nothing half-written is left in place

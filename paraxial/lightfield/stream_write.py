@@ -9,7 +9,7 @@ atomic: a temporary name beside the target, moved into place when complete.
 from __future__ import annotations
 
 import os
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from pathlib import Path
 
 import numpy as np
@@ -56,22 +56,38 @@ def write_hdf5(path: str | os.PathLike[str], chunks: Iterable[RayBundle], n_rays
                 cds = f.create_dataset(COLOR_NAME, shape=(n, 3), dtype=np.float32,
                                        chunks=(c, 3))
                 cds.attrs["MATLAB_class"] = np.bytes_("single")
-            at = 0
-            for b in chunks:
-                m = len(b)
-                if at + m > n:
-                    _check_total(at + m, n, p)
-                for ds, a in zip(dsets, _columns(b), strict=True):
-                    ds[at:at + m, 0] = a
-                if color:
-                    if b.color is None:
-                        raise ValueError("color=True but a chunk has no colour")
-                    cds[at:at + m, :] = np.asarray(b.color, dtype=np.float32).T
-                at += m
-            _check_total(at, n, p)
+            def put_columns(s: slice, cols: list[np.ndarray]) -> None:
+                for ds, a in zip(dsets, cols, strict=True):
+                    ds[s, 0] = a
+
+            def put_color(s: slice, rgb: np.ndarray) -> None:
+                cds[s, :] = rgb.T
+
+            _copy_chunks(chunks, n, p, put_columns, put_color if color else None)
         with open(tmp, "r+b") as fh:
             fh.write(MATLAB_HEADER.ljust(116, b" ")[:116])
     return p
+
+
+def _copy_chunks(chunks: Iterable[RayBundle], n: int, p: Path,
+                 put_columns: Callable[[slice, list[np.ndarray]], None],
+                 put_color: Callable[[slice, np.ndarray], None] | None) -> None:
+    """Copy ``chunks`` into ``n`` rows in order: ``put_columns(rows, (x, θx, y, θy))`` and,
+    when given, ``put_color(rows, rgb)`` (3×m float32); refuses more or fewer than ``n`` rays
+    and a chunk without colour when colour is written."""
+    at = 0
+    for b in chunks:
+        m = len(b)
+        if at + m > n:
+            _check_total(at + m, n, p)
+        rows = slice(at, at + m)
+        put_columns(rows, _columns(b))
+        if put_color is not None:
+            if b.color is None:
+                raise ValueError("color=True but a chunk has no colour")
+            put_color(rows, np.asarray(b.color, dtype=np.float32))
+        at += m
+    _check_total(at, n, p)
 
 
 def write_zarr(path: str | os.PathLike[str], chunks: Iterable[RayBundle], n_rays: int, *,
@@ -89,17 +105,12 @@ def write_zarr(path: str | os.PathLike[str], chunks: Iterable[RayBundle], n_rays
                 for name in COURSE_NAMES]
         carr = (g.create_array(COLOR_NAME, shape=(3, n), chunks=(3, c), dtype="float32")
                 if color else None)
-        at = 0
-        for b in chunks:
-            m = len(b)
-            if at + m > n:
-                _check_total(at + m, n, p)
-            for arr, a in zip(arrs, _columns(b), strict=True):
-                arr[at:at + m] = a
-            if carr is not None:
-                if b.color is None:
-                    raise ValueError("color=True but a chunk has no colour")
-                carr[:, at:at + m] = np.asarray(b.color, dtype=np.float32)
-            at += m
-        _check_total(at, n, p)
+        def put_columns(s: slice, cols: list[np.ndarray]) -> None:
+            for arr, a in zip(arrs, cols, strict=True):
+                arr[s] = a
+
+        def put_color(s: slice, rgb: np.ndarray) -> None:
+            carr[:, s] = rgb
+
+        _copy_chunks(chunks, n, p, put_columns, put_color if carr is not None else None)
     return p
