@@ -10,12 +10,12 @@ field; no spurious picture on pure noise and <= 1 % overall; depth error <= 0.25
 finder's own finest depth of field; >= 15x faster on 7.5 M rays). Writes the rows and the
 summary as JSON and the two recall plots.
 
-The naive curves are cached per seed in ``bench/.cache/`` (about 200 full passes each; the
-finder is always run afresh). On the busy shared 2-core machine a 1 M-ray field's naive
-sweep took about 50 s, so the default (100 fields of 0.5-2 M rays) takes about two hours
-without a cache; ``--max-rays 1e7`` draws the issue's full 0.5-10 M range.
+The naive curves are cached per seed in ``bench/.cache/`` (200 full passes each; the finder
+is always run afresh). Without a cache, 100 fields of 0.5-10 M rays (the issue's range, the
+default) take about an hour on 2 cores, most of it the naive sweeps; ``--max-rays 2e6`` draws
+a cheaper family.
 
-Usage: python bench/bench_lightfield_family.py [--fields 100] [--max-rays 2e6]
+Usage: python bench/bench_lightfield_family.py [--fields 100] [--max-rays 1e7]
        [--out bench/results/lightfield_family.json]
 """
 
@@ -96,12 +96,12 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--fields", type=int, default=100)
     ap.add_argument("--first-seed", type=int, default=0)
-    ap.add_argument("--max-rays", type=float, default=2e6)
+    ap.add_argument("--max-rays", type=float, default=1e7)
     ap.add_argument("--no-speed", action="store_true", help="skip the 7.5 M-ray timing")
     ap.add_argument("--naive-steps-timed", type=int, default=200,
                     help="time this many of the naive sweep's 200 steps on 7.5 M rays and "
                          "project (the whole sweep takes minutes on a busy machine)")
-    ap.add_argument("--cache", type=Path, default=HERE / ".cache" / "lightfield_family")
+    ap.add_argument("--cache", type=Path, default=HERE / ".cache")
     ap.add_argument("--out", type=Path, default=HERE / "results" / "lightfield_family.json")
     args = ap.parse_args(argv)
     seeds = range(args.first_seed, args.first_seed + args.fields)

@@ -123,10 +123,10 @@ def test_found_records_renders_and_plan():
         assert f.significance > res.thresholds["C"]
         # the colour render holds every ray that fell in the window, colour sums = 1 per ray
         assert 0.5 * len(lf) < f.image.sum() <= len(lf) * 1.0001
-    sharp = [f.score for f in res.found]
-    assert min(sharp) > 0
+    for f in res.found:                # a peak stands above zero; a sub-Poisson dip below
+        assert (f.score > 0) if f.kind == "peak" else (f.score < -res.thresholds["C"] * f.noise)
     assert all(c.distance.size == c.score.size == c.noise.size for c in res.curves)
-    assert {c.level for c in res.curves} == {"A", "B"}
+    assert {"A", "B"} <= {c.level for c in res.curves} <= {"A", "B", "C"}
     assert res.seconds["search"] > 0 and res.n_refocus > 0
 
 

@@ -5,9 +5,10 @@ finder claims: every picture it reports pairs one-to-one with a true picture (no
 ones) within a quarter of its own depth of field, and pure noise gives nothing. The two hard
 cases are the issue's: two pictures 1.85 depths of field apart (at the full 200² px
 resolution) under a 0.03 rad cone, and a picture holding 10 % of the rays far from the others.
-Both fail on the finder before and after its restructuring (it merges the pair into one
-picture between them; it misses the 10 % picture), so they are marked as expected failures
-that must start passing when the finder learns them.
+Both failed on the finder before its level C and its faint-picture survey (it merged the pair
+into one picture between them and missed the 10 % picture), as did family member 6 (found
+0.35 of the finder's depth of field off, on a notch its coarse refinement level could not
+resolve); they pass now.
 """
 
 from __future__ import annotations
@@ -19,11 +20,9 @@ import skimage.data
 from paraxial.lightfield import draw_spec, find_images, make_field, synthesize
 from paraxial.lightfield.truth import match_depths
 
-#: Family members with pictures (and one pure-noise member, seed 19), 150-300 k rays each.
-#: Seed 6 (one picture, 0.027 rad cone) is found 0.35 of the finder's depth of field off.
-SLICE = (3, pytest.param(6, marks=pytest.mark.xfail(
-    strict=True, reason="depth error 0.35 of the finder's depth of field (narrow cone)")),
-    10, 11, 13, 19)
+#: Family members with pictures (and one pure-noise member, seed 19), 150-300 k rays each;
+#: seed 6 is one picture under a 0.027 rad cone.
+SLICE = (3, 6, 10, 11, 13, 19)
 
 
 @pytest.mark.parametrize("seed", SLICE)
@@ -47,8 +46,6 @@ def _pic(name: str) -> np.ndarray:
     return np.asarray(getattr(skimage.data, name)())
 
 
-@pytest.mark.xfail(strict=True, reason="the detection level's depth of field (21 mm) is 5x "
-                   "the full-resolution one: the pair is found as one picture between them")
 def test_two_pictures_two_depths_of_field_apart_under_a_narrow_cone():
     lf, truth = synthesize([_pic("coffee"), _pic("astronaut")], [-0.0400, -0.0475],
                            n_rays=1_000_000, rng=31, widths=0.010, max_angle=0.03)
@@ -57,8 +54,6 @@ def test_two_pictures_two_depths_of_field_apart_under_a_narrow_cone():
                             0.002)) == 2
 
 
-@pytest.mark.xfail(strict=True, reason="the 10 % picture is not found: the survey holds "
-                   "20 k of its rays, too few to lift it above the survey's noise")
 def test_a_picture_with_ten_percent_of_the_rays():
     lf, truth = synthesize([_pic("coffee"), _pic("astronaut"), _pic("camera")],
                            [-0.030, -0.036, -0.080], n_rays=1_000_000, rng=33, widths=0.008,

@@ -77,8 +77,7 @@ def _rays_needed(res: SearchResult) -> tuple[float | None, int | None, float | N
     if not (found and np.isfinite(min(f.significance for f in found))):
         return None, None, None
     weakest_f = min(found, key=lambda f: f.significance)
-    lb, lc = res.plan.level("B"), res.plan.level("C")
-    n_det = lb.n_rays if weakest_f.level == "B" else lc.n_rays
+    n_det = res.plan.level(weakest_f.level).n_rays
     return weakest_f.distance, n_det, n_det * res.thresholds["C"] / weakest_f.significance
 
 

@@ -2,29 +2,31 @@
 
 The whole search, in pseudocode (every number comes from the rays or from a named constant)::
 
-    plan   (plan.py)    from a pilot subset, by quantiles: d* where the rays are most compact,
-                        the window holding 99 % of them there, θ_rms, the range ±(|d*| + reach);
-                        levels A B C (Z), each: pixels from a rays-per-pixel budget, depth of
-                        field DoF = pixel/θ_rms, step = a fraction of its DoF
-    survey (core.py)    A: few rays, whole range; curve ± σ; the stretches standing above 0
-                        by k·σ, padded, merged
-    detect (detect.py)  B: sweep the stretches, extend any still high at its end; peaks whose
-                        prominence over the higher dip exceeds k_screen·σ are candidates
-    refine (refine.py)  (second_look=True: a candidate wider than WIDE_DOF DoF or lopsided is
-                        swept again at Z, finest pixels, most rays: two peaks split it, one
-                        confirms it); the others: parabola at C (finer pixels), or at B
-                        where C does not see the peak above its noise
-    verdict             keep a candidate whose prominence exceeds k_final·σ at any level,
-                        k_final = Φ⁻¹(1 − α/(2m)) (Bonferroni over the m detection samples and
-                        two tests, three with the second look); drop the weakest failing
-                        one, merge its dips, repeat
-    report              found pictures (colour renders), curves, plan, thresholds, and
-                        the detection limit reached (the faintest peak that would count)
+    plan    (plan.py)    from a pilot subset, by quantiles: d* where the rays are most compact,
+                         the window holding 99 % of them there, θ_rms, the range ±(|d*| + reach);
+                         levels A B C, each: pixels from a rays-per-pixel budget, depth of
+                         field DoF = pixel/θ_rms, step = a fraction of its DoF
+    survey  (core.py)    A: coarse pixels (many rays per pixel), whole range; curve ± σ; the
+                         stretches standing above 0 by k·σ, padded, merged; its peaks kept
+    detect  (detect.py)  B: sweep the stretches, extend any still high at its end; peaks whose
+                         prominence over the higher dip exceeds k_screen·σ are candidates
+    resolve (refine.py)  C: the finest pixels (the naive sweep's 200²), steps of DoF_C/2, over
+                         the support of every candidate that is wide, lopsided or weak at B;
+                         its features are peaks and, in stratified files, sub-Poisson dips
+                         below zero (two features split a candidate, one places it)
+    verdict              keep C features, and B candidates C saw nothing for, whose
+                         significance exceeds k_final = Φ⁻¹(1 − α/m) (Bonferroni over the m
+                         survey, detection and two-sided C samples); add survey peaks that
+                         exceed k_final with nothing kept near them (faint pictures, which
+                         coarse pixels show best)
+    report               found pictures (colour renders), curves, plan, thresholds, and
+                         the detection limit reached (the faintest peak that would count)
 
 The noise σ of the corrected Laplacian score is its Poisson model
-(:func:`~paraxial.lightfield.focus.laplacian_energy_std`), floored by a model-free bound from
-two disjoint halves of the rays (:func:`~paraxial.lightfield.search.sweep.noise`). Pure noise
-then yields nothing with probability >= 1 − α.
+(:func:`~paraxial.lightfield.focus.laplacian_energy_std`) at each sample, scaled up by the
+over-dispersion two disjoint halves of the rays show
+(:func:`~paraxial.lightfield.search.sweep.noise`).
+Pure noise then yields nothing with probability >= 1 − α.
 """
 
 from ..naive import naive_sweep

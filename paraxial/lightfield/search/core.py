@@ -14,7 +14,14 @@ from ..focus import FOCUS_NOISE, focus_measure
 from ..io import LightField
 from ..refocus import Window
 from ..source import RaySource, as_source
-from .detect import active_regions, bonferroni_k, candidates, significant, sweep_regions
+from .detect import (
+    Peak,
+    active_regions,
+    bonferroni_k,
+    candidates,
+    significant,
+    sweep_regions,
+)
 from .plan import plan_search
 from .records import (
     Candidate,
@@ -25,8 +32,8 @@ from .records import (
     SearchPlan,
     SearchResult,
 )
-from .refine import needs_second_look, reexamine, refine, verify
-from .sweep import Passes, PointScorer, SplitSweeper, halves, robust_sigma, strided
+from .refine import active_spans, resolve, verdict
+from .sweep import Passes, SplitSweeper, halves, robust_sigma
 
 #: Default family-wise false-alarm probability of the final test.
 ALPHA = 0.01
@@ -35,9 +42,18 @@ ALPHA = 0.01
 #: light field); the family benchmark measures its spurious rate, it did not choose it.
 ALPHA_SURVEY = 0.2
 #: Padding of each survey stretch handed to detection, in survey depths of field.
-PAD = 0.5
-#: Tests the final threshold is Bonferroni-safe over, per detection sample: detection and
-#: refinement (a third when wide peaks get a second look).
+PAD = 0.25
+#: A survey peak within this many survey depths of field of a kept picture is that picture.
+FAINT_NEAR_DOF = 1.0
+#: A survey peak wider at half prominence than this many survey depths of field is the
+#: smooth envelope of the rays, not a picture: at coarse pixels the footprint of a
+#: structureless bundle has Laplacian energy of its own, peaking where it is most compact.
+#: On the six pure-noise fields of the tuning seeds (1000-1049) that envelope peak was
+#: 2.6-4.7 wide, every picture's survey peak 0.4-2.2 (the 10 %-share picture of the tests:
+#: 0.97); 2.0 lies between.
+FAINT_MAX_WIDTH_DOF = 2.0
+#: Tests per level-C sample the final threshold is Bonferroni-safe over: its peaks and its
+#: sub-zero dips (the detection samples count once).
 N_FINAL_TESTS = 2
 
 
@@ -53,6 +69,10 @@ class _Run:
     curves: list[FocusCurve] = field(default_factory=list)
     thresholds: dict[str, float] = field(default_factory=dict)
     seconds: dict[str, float] = field(default_factory=dict)
+    survey_peaks: list[Peak] = field(default_factory=list)
+    survey_score: Any = None
+    m_survey: int = 0
+    active_b: list[tuple[float, float]] = field(default_factory=list)
 
     @property
     def centre(self) -> tuple[float, float]:
@@ -67,11 +87,6 @@ class _Run:
         return SplitSweeper(halves(self.rays, lv.n_rays, self.centre), self.local,
                             lv.n_pixels, self.measure, self.model, self.passes)
 
-    def scorer(self, name: str, step: float) -> PointScorer:
-        lv = self.plan.level(name)
-        return PointScorer(strided(self.rays, lv.n_rays, self.centre), self.local,
-                           lv.n_pixels, step, self.measure, self.model, self.passes)
-
 
 def _survey(run: _Run, name: str) -> list[tuple[float, float]]:
     """Sweep the whole range at level ``name``; the stretches where it stands above 0."""
@@ -85,17 +100,17 @@ def _survey(run: _Run, name: str) -> list[tuple[float, float]]:
                                  run.plan.level(name).n_rays, lv.depth_of_field))
     run.thresholds[name] = k = bonferroni_k(ALPHA_SURVEY, ds.size)
     peaks = significant(ds, curve.score, sig, k)
+    run.survey_peaks, run.survey_score, run.m_survey = peaks, curve.score, ds.size
     return active_regions(ds, curve.score, sig, k, PAD * lv.depth_of_field, peaks)
 
 
-def _detect(run: _Run, regions: list[tuple[float, float]]) -> tuple[list[Candidate], int,
-                                                                     SplitSweeper | None]:
+def _detect(run: _Run, regions: list[tuple[float, float]]) -> tuple[list[Candidate], int]:
     """Detection sweeps of the stretches (extended while still significant at their ends);
     the candidate peaks at the screening threshold, and the number of samples swept."""
     la, lb = run.plan.level("A"), run.plan.level("B")
     if not regions:
         run.thresholds["B"] = bonferroni_k(ALPHA_SURVEY, 1)
-        return [], 0, None
+        return [], 0
     sweeper = run.sweeper("B")
     m0 = int(sum(np.ceil((b - a) / lb.step) + 1 for a, b in regions))
     run.passes.expect(m0)
@@ -111,36 +126,51 @@ def _detect(run: _Run, regions: list[tuple[float, float]]) -> tuple[list[Candida
         run.curves.append(FocusCurve("B", r.d, r.score, sig, lb.n_pixels, sweeper.n_rays,
                                      lb.depth_of_field))
         cands.extend(candidates(r.d, r.score, sig, k_screen, i))
-    return cands, m_b, sweeper
+        run.active_b.extend(active_spans(r.d, r.score > k_screen * sig))
+    return cands, m_b
 
 
-def _refine_all(run: _Run, cands: list[Candidate], k_final: float,
-                sweeper_b: SplitSweeper | None, second_look: bool) -> list[Candidate]:
-    """Second looks at wide or lopsided peaks, refinement of the rest, the verdict."""
-    lb, lc, lz = (run.plan.level(n) for n in "BCZ")
-    at_c = run.scorer("C", lc.step)
-    at_b = PointScorer(_merged(sweeper_b), run.local, lb.n_pixels, lb.step / 2,
-                       run.measure, run.model, run.passes) if sweeper_b else None
-    run.passes.expect(5 * len(cands))
-    sweeper_z = None
-    out: list[Candidate] = []
-    for c in cands:
-        if second_look and run.model is not None and needs_second_look(c, lb):
-            sweeper_z = sweeper_z or run.sweeper("Z")
-            looked = reexamine(c, sweeper_z, lz, lb, k_final)
-            if looked[0].level == "Z":
-                out.extend(looked)
-                continue
-        refine(c, at_c, at_b, lc, lb, run.thresholds["B"], run.model is not None)
-        out.append(c)
-    if run.model is None:                         # no noise model at C: detection decides
-        return sorted((c for c in out if c.z_detect > k_final), key=lambda q: q.distance)
-    return verify(out, k_final, at_c)
+def _resolve_all(run: _Run, cands: list[Candidate], m_b: int, alpha: float
+                 ) -> list[Candidate]:
+    """Level-C sweeps (:func:`~paraxial.lightfield.search.refine.resolve`), the final
+    threshold, the verdict, and the faint survey peaks."""
+    lb, lc = run.plan.level("B"), run.plan.level("C")
+    if run.model is None or not cands:           # no noise model: detection decides
+        run.thresholds["C"] = k = bonferroni_k(alpha, run.m_survey + m_b)
+        kept = [c for c in cands if c.z_detect > k]
+        return sorted(kept + _faint(run, kept, k), key=lambda q: q.distance)
+    # whether level C sees the strongest peak is judged at the threshold the survey and
+    # detection alone would have; the final one also covers the level-C samples
+    looked = resolve(cands, run.active_b, lambda: run.sweeper("C"), lb, lc,
+                     bonferroni_k(alpha, run.m_survey + m_b))
+    curves = [curve for _, curve in looked if curve is not None]
+    m_c = sum(curve.d.size for curve in curves)
+    for curve in curves:
+        run.curves.append(FocusCurve("C", curve.d, curve.score, curve.noise(), lc.n_pixels,
+                                     lc.n_rays, lc.depth_of_field))
+    run.thresholds["C"] = k_final = bonferroni_k(
+        alpha, run.m_survey + m_b + N_FINAL_TESTS * m_c)
+    kept = verdict(looked, k_final, lc, lb)
+    return sorted(kept + _faint(run, kept, k_final), key=lambda q: q.distance)
 
 
-def _merged(sw: SplitSweeper) -> RayBundle:
-    a, b = sw.pair
-    return RayBundle.concatenate([a, b])
+def _faint(run: _Run, kept: list[Candidate], k: float) -> list[Candidate]:
+    """Survey peaks significant at ``k`` on their own, no wider than a picture's
+    (:data:`FAINT_MAX_WIDTH_DOF`), that nothing kept lies near (within
+    :data:`FAINT_NEAR_DOF` survey depths of field): pictures too faint for the finer levels,
+    which coarse pixels (more rays per pixel) still show."""
+    la = run.plan.level("A")
+    out = []
+    for p in run.survey_peaks:
+        if p.prominence > k * p.noise and p.width <= FAINT_MAX_WIDTH_DOF * la.depth_of_field \
+                and all(abs(c.distance - p.distance) > FAINT_NEAR_DOF * la.depth_of_field
+                        for c in kept):
+            c = Candidate(p.distance, p.prominence, p.noise, p.support[0], p.support[1], -1,
+                          p.width, p.asymmetry, float(run.survey_score[p.index]),
+                          half_widths=p.half_widths, support=p.support)
+            c.depth_of_field, c.level = la.depth_of_field, "A"
+            out.append(c)
+    return out
 
 
 def _limit(run: _Run, k_final: float) -> DetectionLimit:
@@ -179,7 +209,7 @@ def search(lf: LightField | RayBundle | RaySource, *, measure: str = "laplacian"
            alpha: float = ALPHA, window: Window | None = None,
            d_range: tuple[float, float] | None = None,
            n_pixels: int | None = None, render: bool = True,
-           progress: bool | Progress = False, second_look: bool = False) -> SearchResult:
+           progress: bool | Progress = False) -> SearchResult:
     """Find every hidden picture (see :mod:`paraxial.lightfield.search`).
 
     Parameters
@@ -198,14 +228,6 @@ def search(lf: LightField | RayBundle | RaySource, *, measure: str = "laplacian"
         Render each found picture in colour (all rays, level C's pixels).
     progress : bool or callable
         ``True``: a tqdm bar; a callable: ``progress(done, total)`` after each refocus.
-    second_look : bool
-        Re-sweep each detection peak wider than
-        :data:`~paraxial.lightfield.search.refine.WIDE_DOF` depths of field, or lopsided, at
-        level Z (the finest pixels, all the rays up to 7.5 M) and split it where Z shows two
-        peaks. Off by default: on the embedded 7.5 M-ray field its sweeps took 25 s where the
-        whole default search took 4 s (same busy machine), and its thresholds are first
-        guesses, not yet measured on the family (see ``docs/lightfield_search.md``).
-
     Returns
     -------
     SearchResult
@@ -223,12 +245,11 @@ def search(lf: LightField | RayBundle | RaySource, *, measure: str = "laplacian"
     try:
         regions = _survey(run, "A")
         run.seconds["survey"] = time.perf_counter() - t0
-        cands, m_b, sweeper_b = _detect(run, sorted(regions))
+        cands, m_b = _detect(run, sorted(regions))
         run.seconds["detect"] = time.perf_counter() - t0 - run.seconds["survey"]
-        tests = N_FINAL_TESTS + int(second_look)
-        run.thresholds["C"] = k_final = bonferroni_k(alpha, tests * max(m_b, 1))
         t1 = time.perf_counter()
-        kept = _refine_all(run, cands, k_final, sweeper_b, second_look)
+        kept = _resolve_all(run, cands, m_b, alpha)
+        k_final = run.thresholds["C"]
         run.seconds["refine"] = time.perf_counter() - t1
     finally:
         if bar is not None:
@@ -240,11 +261,11 @@ def search(lf: LightField | RayBundle | RaySource, *, measure: str = "laplacian"
                              center=(win.center_x, win.center_y))
               if render and kept else [None] * len(kept))
     for c, img in zip(kept, images, strict=True):
-        use_final = np.isfinite(c.prominence_final) and c.z_final >= c.z_detect
-        prom, noise = ((c.prominence_final, c.noise_final) if use_final
+        at_c = c.level == "C"
+        prom, noise = ((c.prominence_final, c.noise_final) if at_c
                        else (c.prominence, c.noise))
         found.append(FoundImage(c.distance, c.score, prom, noise, img, win.extent,
-                                c.depth_of_field, c.level if use_final else "B"))
+                                c.depth_of_field, c.level, c.kind))
     s = run.seconds
     s["render"] = time.perf_counter() - t2
     s["search"] = s["survey"] + s["detect"] + s["refine"]

@@ -199,5 +199,15 @@ def candidates(curve_d: NDArray, score: NDArray, sigma: NDArray, k: float,
     for p1, p2 in itertools.pairwise(peaks):
         dips.append(float(curve_d[p1.index + int(np.argmin(score[p1.index:p2.index + 1]))]))
     dips.append(float(curve_d[peaks[-1].right_base]))
-    return [Candidate(p.distance, p.prominence, p.noise, dips[i], dips[i + 1], region,
-                      p.width, p.asymmetry) for i, p in enumerate(peaks)]
+    out = []
+    for i, p in enumerate(peaks):
+        # half-widths within the peak's own dips: a neighbour standing above the half level
+        # is its own candidate, not part of this peak's width
+        hw = (min(p.half_widths[0], p.distance - dips[i]),
+              min(p.half_widths[1], dips[i + 1] - p.distance))
+        lo, hi = sorted(hw)
+        out.append(Candidate(p.distance, p.prominence, p.noise, dips[i], dips[i + 1], region,
+                             hw[0] + hw[1], hi / lo if lo > 0 else float("inf"),
+                             float(score[p.index]), float(sigma[p.index]),
+                             half_widths=hw, support=p.support))
+    return out

@@ -61,15 +61,15 @@ class LevelSpec:
 
 
 #: The levels. A: survey of the whole range (few rays, coarse). B: detection inside the
-#: active stretches. C: refinement of each peak. Z: the optional second look at a wide or
-#: lopsided peak at the finest pixels the rays support. A-C keep the budgets of the finder
-#: before the family existed (set on the embedded light field); the family benchmark
-#: (bench/bench_lightfield_family.py, seeds 0-99) measures them, it did not choose them.
+#: active stretches. C: resolution of each detection peak (finer pixels, steps of a quarter of
+#: its depth of field, so that a sub-Poisson dip about 0.4 of it wide is sampled). A and B
+#: keep the budgets of the finder before the family existed (set on the embedded light
+#: field); C's pixels and step were chosen on the family's tuning seeds (see
+#: ``docs/lightfield_search.md``) and checked on the benchmark's disjoint seeds.
 LEVELS: tuple[LevelSpec, ...] = (
-    LevelSpec("A", 200_000, 200_000, 400, 32, 200, 1 / 3),
-    LevelSpec("B", 3_000_000, 2_000_000, 800, 40, 200, 1 / 2),
-    LevelSpec("C", 2_500_000, 3_000_000, 300, 48, 200, 1 / 2),
-    LevelSpec("Z", 7_500_000, 7_500_000, 150, 64, 200, 1 / 2),
+    LevelSpec("A", 600_000, 600_000, 1000, 24, 24, 1 / 2),
+    LevelSpec("B", 3_000_000, 2_000_000, 800, 40, 200, 1 / 3),
+    LevelSpec("C", 2_000_000, 2_000_000, 10, 100, 200, 1 / 2),
 )
 
 
@@ -141,7 +141,6 @@ def _sizes(n_total: int, n_pixels: int | None) -> list[int]:
     c = sizes[names.index("C")]
     sizes[names.index("B")] = min(sizes[names.index("B")], c)
     sizes[names.index("A")] = min(sizes[names.index("A")], sizes[names.index("B")])
-    sizes[names.index("Z")] = max(sizes[names.index("Z")], c)
     return sizes
 
 

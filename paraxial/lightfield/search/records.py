@@ -22,8 +22,7 @@ class Level:
     Attributes
     ----------
     name : str
-        ``"A"`` survey, ``"B"`` detection, ``"C"`` refinement, ``"Z"`` second look at wide
-        or lopsided peaks.
+        ``"A"`` survey, ``"B"`` detection, ``"C"`` resolution (the finest pixels).
     n_pixels : int
         Pixels per side of its refocus window.
     n_rays : int
@@ -60,7 +59,7 @@ class SearchPlan:
     theta_rms : float
         Robust r.m.s. ray angle per axis (rad), from quantiles.
     levels : tuple of Level
-        Survey (A), detection (B), refinement (C), second look (Z).
+        Survey (A), detection (B), resolution (C).
     n_rays : int
         Rays in the light field.
     """
@@ -131,8 +130,15 @@ class Candidate:
     prominence_final, noise_final : float
         Prominence and σ of the verdict (NaN until measured).
     left, right : float
-        Dips the verdict measures against (start as the dips; a dropped neighbour's dip
-        replaces them).
+        Dips the verdict measures against (start as the dips).
+    half_widths : (float, float)
+        Half-widths (m) of the detection peak at half its prominence, left and right.
+    support : (float, float)
+        Distances (m) where the detection peak has fallen to a quarter of its prominence
+        (:data:`~paraxial.lightfield.search.detect.SUPPORT_FRACTION`).
+    kind : str
+        ``"peak"``, or ``"dip"`` where level C placed it at a sub-Poisson dip below zero
+        (see :mod:`paraxial.lightfield.search.refine`).
     """
 
     distance: float
@@ -152,6 +158,9 @@ class Candidate:
     noise_final: float = float("nan")
     left: float = float("nan")
     right: float = float("nan")
+    half_widths: tuple[float, float] = (0.0, 0.0)
+    support: tuple[float, float] = (float("nan"), float("nan"))
+    kind: str = "peak"
 
     def __post_init__(self) -> None:
         if np.isnan(self.left):
@@ -187,7 +196,8 @@ class FoundImage:
     score : float
         Focus score at ``distance`` at the refinement level.
     prominence : float
-        Height of its focus peak above the higher neighbouring dip (at ``level``).
+        Height of its focus peak above the higher neighbouring dip (at ``level``), or, where
+        level C placed it at a sub-Poisson dip, the depth of that dip below zero.
     noise : float
         Shot-noise standard deviation of that prominence (same level and units).
     image : ndarray or None
@@ -197,7 +207,13 @@ class FoundImage:
     depth_of_field : float
         Depth of field (m) of the level that refined ``distance``: the scale of its accuracy.
     level : str
-        The level at which ``prominence`` and ``noise`` were measured.
+        The level at which ``prominence`` and ``noise`` were measured and ``distance``
+        placed: ``"C"`` (finest), ``"B"`` (detection; level C saw nothing there or was not
+        needed) or ``"A"`` (the survey alone: a faint picture).
+    kind : str
+        ``"peak"``: ``score`` stands out above its neighbourhood; ``"dip"``: ``score`` lies
+        below zero by more than the threshold, the sub-Poisson signature of a stratified
+        file at the picture's depth (:mod:`paraxial.lightfield.search.refine`).
     """
 
     distance: float
@@ -208,6 +224,7 @@ class FoundImage:
     extent: tuple[float, float, float, float]
     depth_of_field: float
     level: str = "C"
+    kind: str = "peak"
 
     @property
     def significance(self) -> float:
@@ -219,7 +236,7 @@ class FoundImage:
         return {"distance": self.distance, "score": self.score, "prominence": self.prominence,
                 "noise": self.noise, "significance": self.significance,
                 "depth_of_field": self.depth_of_field, "level": self.level,
-                "extent": list(self.extent)}
+                "kind": self.kind, "extent": list(self.extent)}
 
 
 @dataclass(frozen=True)

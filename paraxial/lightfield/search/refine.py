@@ -1,127 +1,193 @@
-"""Refinement: each candidate's depth on a finer level, a second look at wide or lopsided
-peaks, and the verdict (significant at detection or refinement, Bonferroni-safe)."""
+"""Resolution: each detection peak swept again at level C (finer pixels, finer steps), and the
+verdict.
+
+At level C a picture in focus shows in one of two ways, and both are looked for:
+
+* a **peak** of the noise-corrected score standing out from its neighbourhood (rays whose
+  counts are Poisson, or many rays per pixel);
+* a **dip below zero**. Light fields made the way the course's file is made (and
+  :func:`paraxial.lightfield.synthesize`) give every texel a fixed number of rays, so at the
+  picture's depth, on pixels no smaller than a texel, the counts vary *less* than Poisson
+  counts would, and the shot-noise correction subtracts more than the noise there is. For any
+  image with Poisson counts the corrected score has a non-negative mean, so a score more than
+  ``k·σ`` below zero is itself evidence, at the same false-alarm rate, that the rays
+  re-converge there. The dip is narrower than the peak (about pixel / θ_max wide against
+  pixel / θ_rms), so it also places the picture more sharply.
+
+Two pictures that detection merged show as two such features; a peak within
+:data:`FLANK_DOF` of a dip is the dip's flank, not a picture.
+"""
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import NDArray
+from scipy.signal import find_peaks
 
 from .detect import significant
 from .records import Candidate, Level
-from .sweep import SplitSweeper
+from .sweep import SplitCurve, SplitSweeper
 
-Scorer = Callable[[float], tuple[float, float]]
-
-#: Uphill steps a parabola refinement may walk before it stops: a detection estimate is
-#: within one detection step (<= 2 refinement steps) of its peak, 6 leaves a margin.
-MAX_WALK = 6
-#: With ``second_look``: a detection peak wider at half prominence than this many detection
-#: depths of field, or lopsided beyond :data:`LOPSIDED`, is re-examined at level Z. A first
-#: guess (a single picture's peak is about one depth of field wide), not yet measured on the
-#: family; the option is off by default.
-WIDE_DOF = 1.6
-#: Larger over smaller half-width at half prominence beyond which a peak counts as lopsided.
-LOPSIDED = 2.0
-#: Half-length of a re-examination sweep, in detection depths of field around the peak.
-REEXAMINE_HALF_DOF = 1.5
-
-
-def parabola_refine(f: Scorer, d0: float, h: float) -> tuple[float, float, float]:
-    """Three-point parabola around ``d0`` in steps of ``h``, walking uphill if needed.
-
-    Returns the vertex distance, the vertex score and the noise of the central evaluation.
-    """
-    centre = d0
-    for _ in range(MAX_WALK):
-        (ym, _), (y0, s0), (yp, _) = f(centre - h), f(centre), f(centre + h)
-        if y0 >= ym and y0 >= yp:
-            den = ym - 2 * y0 + yp
-            shift = 0.5 * (ym - yp) / den if den < 0 else 0.0
-            d_hat = centre + float(np.clip(shift, -0.5, 0.5)) * h
-            s_hat = y0 - 0.125 * (ym - yp) ** 2 / den if den < 0 else y0
-            return d_hat, float(s_hat), s0
-        centre = centre + h if yp > ym else centre - h
-    y0, s0 = f(centre)
-    return centre, y0, s0
+#: Margin (detection depths of field) added on each side of a detection peak's support to
+#: give the stretch level C sweeps (clipped at the peak's own dips).
+SPAN_MARGIN_DOF = 0.5
+#: A level-C peak closer than this many level-C depths of field to a significant dip is the
+#: dip's flank (the score climbs back towards its baseline beside a dip).
+FLANK_DOF = 1.0
+#: Two level-C features closer than this many level-C depths of field are one picture.
+MERGE_DOF = 0.5
+#: How far (detection depths of field) beyond a candidate's span level C sweeps the flanks
+#: where detection still stood above zero (the tails of :func:`resolve`): a neighbour 2
+#: depths of field away still holds ~15 % of a bright picture's peak at detection (a
+#: Gaussian-like focus curve), enough to hide a faint picture there.
+TAIL_REACH_DOF = 2.0
 
 
-def refine(c: Candidate, at_c: Scorer, at_b: Scorer, lc: Level, lb: Level, k_screen: float,
-           has_model: bool) -> None:
-    """Refine ``c`` at level C; where C does not see it above ``k_screen`` σ or its uphill walk
-    leaves the peak's own basin, refine at level B instead (keeping B's grid estimate if even
-    that walks out)."""
-    d_b = c.distance
-    c.distance, c.score, c.sd = parabola_refine(at_c, d_b, lc.step)
-    c.depth_of_field, c.level = lc.depth_of_field, "C"
-    if has_model and not (c.score > k_screen * c.sd and c.owns(c.distance)):
-        d_r, s_r, sd_r = parabola_refine(at_b, d_b, lb.step / 2)
-        if not c.owns(d_r):
-            d_r, (s_r, sd_r) = d_b, at_b(d_b)
-        c.distance, c.score, c.sd = d_r, s_r, sd_r
-        c.depth_of_field, c.level, c.c_blind = lb.depth_of_field, "B", True
+@dataclass(frozen=True)
+class Feature:
+    """A significant peak or sub-zero dip of a level-C curve."""
+
+    distance: float
+    score: float
+    prominence: float
+    noise: float
+    kind: str
+
+    @property
+    def z(self) -> float:
+        """Significance (σ)."""
+        return self.prominence / self.noise if self.noise > 0 else float("inf")
 
 
-def needs_second_look(c: Candidate, lb: Level) -> bool:
-    """Wider than :data:`WIDE_DOF` detection depths of field, or lopsided."""
-    return c.width > WIDE_DOF * lb.depth_of_field or c.asymmetry > LOPSIDED
+def span(c: Candidate, lb: Level) -> tuple[float, float]:
+    """The stretch (m) level C sweeps for candidate ``c``: its support (down to a quarter of
+    its prominence) plus :data:`SPAN_MARGIN_DOF` detection depths of field, within its own
+    dips."""
+    pad = SPAN_MARGIN_DOF * lb.depth_of_field
+    lo, hi = c.support
+    return (max(c.dip_left, lo - pad), min(c.dip_right, hi + pad))
 
 
-def reexamine(c: Candidate, sweeper: SplitSweeper, lz: Level, lb: Level,
-              k: float) -> list[Candidate]:
-    """Sweep a wide or lopsided peak at level Z (finer pixels, more rays) and return what Z
-    shows there: two or more significant peaks replace it (split), one confirms it at Z's
-    depth, none keeps it as it was."""
-    half = REEXAMINE_HALF_DOF * lb.depth_of_field
-    lo, hi = max(c.dip_left, c.distance - half), min(c.dip_right, c.distance + half)
-    grid = np.arange(np.floor(lo / lz.step), np.ceil(hi / lz.step) + 1) * lz.step
-    if grid.size < 5:
-        return [c]
-    curve = sweeper(grid)
-    sig = curve.noise()
-    peaks = [p for p in significant(curve.d, curve.score, sig, k) if c.owns(p.distance)]
-    if not peaks:
-        return [c]
+def _vertex(d: NDArray, y: NDArray, p: int) -> tuple[float, float]:
+    """Distance and value at the vertex of the parabola through samples ``p - 1 .. p + 1``."""
+    if not 0 < p < y.size - 1:
+        return float(d[p]), float(y[p])
+    y0, y1, y2 = y[p - 1], y[p], y[p + 1]
+    den = y0 - 2 * y1 + y2
+    if den == 0:
+        return float(d[p]), float(y1)
+    shift = float(np.clip(0.5 * (y0 - y2) / den, -0.5, 0.5))
+    return float(d[p] + shift * (d[p + 1] - d[p])), float(y1 - 0.25 * (y0 - y2) * shift)
+
+
+def features(curve: SplitCurve, sigma: NDArray, k: float, dof: float) -> list[Feature]:
+    """Significant sub-zero dips and peaks of a level-C curve (flank peaks left out, features
+    closer than :data:`MERGE_DOF` depths of field merged into the more significant)."""
+    d, s = curve.d, curve.score
+    out: list[Feature] = []
+    dips, _ = find_peaks(np.concatenate([[-np.inf], -s, [-np.inf]]))
+    for p in dips - 1:
+        if -s[p] > k * sigma[p]:
+            dist, val = _vertex(d, s, int(p))
+            out.append(Feature(dist, val, -val, float(sigma[p]), "dip"))
+    for q in significant(d, s, sigma, k):
+        if all(abs(q.distance - f.distance) > FLANK_DOF * dof for f in out):
+            out.append(Feature(q.distance, float(s[q.index]), q.prominence, q.noise, "peak"))
+    out.sort(key=lambda f: -f.z)
+    kept: list[Feature] = []
+    for f in out:
+        if all(abs(f.distance - g.distance) > MERGE_DOF * dof for g in kept):
+            kept.append(f)
+    return sorted(kept, key=lambda f: f.distance)
+
+
+def active_spans(d: NDArray, active: NDArray) -> list[tuple[float, float]]:
+    """``(first, last)`` distances (m) of each run of consecutive ``active`` samples."""
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], active.astype(np.int8), [0]])))
+    return [(float(d[a]), float(d[b - 1])) for a, b in zip(edges[::2], edges[1::2],
+                                                            strict=True)]
+
+
+def tails(active: list[tuple[float, float]], covered: list[tuple[float, float]],
+          step: float) -> list[tuple[float, float]]:
+    """The parts (m) of the ``active`` stretches outside every ``covered`` one, at least one
+    ``step`` long."""
     out = []
-    for p in peaks:
-        n = Candidate(p.distance, c.prominence, c.noise, c.dip_left, c.dip_right, c.region,
-                      p.width, p.asymmetry, float(curve.score[p.index]), float(sig[p.index]),
-                      lz.depth_of_field, "Z")
-        n.prominence_final, n.noise_final = p.prominence, p.noise
-        out.append(n)
+    for lo, hi in active:
+        cuts = sorted((max(lo, a), min(hi, b)) for a, b in covered if a < hi and b > lo)
+        start = lo
+        for a, b in cuts:
+            if a - start >= step:
+                out.append((start, a))
+            start = max(start, b)
+        if hi - start >= step:
+            out.append((start, hi))
     return out
 
 
-def verify(cands: list[Candidate], k: float, at_c: Scorer) -> list[Candidate]:
-    """Keep the candidates significant at detection, at refinement, or at re-examination.
+def _grid(lo: float, hi: float, step: float) -> NDArray:
+    return np.arange(np.floor(lo / step), np.ceil(hi / step) + 1) * step
 
-    A candidate is kept when either level puts it more than ``k`` σ above its base; its
-    level-C prominence is its height above the higher dip, measured only when detection alone
-    does not decide. The weakest failing candidate is dropped first; its two dips merge into
-    the lower one, which becomes the shared dip of its neighbours, and the test repeats.
+
+def resolve(cands: list[Candidate], active: list[tuple[float, float]],
+            sweeper: Callable[[], SplitSweeper], lb: Level, lc: Level, k_guess: float
+            ) -> list[tuple[Candidate, SplitCurve | None]]:
+    """Level-C sweeps (on the grid of its step): the curves, ``None`` where none was made.
+
+    1. The strongest candidate's :func:`span`. If level C shows no feature there at
+       ``k_guess`` it is blind on this light field (too few rays per pixel for its pixels:
+       its noise grows with the pixel count) and nothing else is swept.
+    2. Otherwise the span of every other candidate (a peak no wider than one picture's can
+       still hold two that detection's coarser pixels merge), and the :func:`tails`:
+       stretches where detection stood above zero outside every candidate's span and within
+       :data:`TAIL_REACH_DOF` of one, where a picture can hide on the flank of a brighter
+       one. Each tail comes back as a candidate of zero prominence (kept only through the
+       level-C features found in it).
     """
-    alive = sorted(cands, key=lambda c: c.distance)
-    while alive:
-        z = []
-        for c in alive:
-            if c.level == "Z":
-                z.append(max(c.z_final, c.z_detect))
-                continue
-            if c.z_detect > k or c.c_blind:      # C blind: only B can judge it
-                z.append(c.z_detect)
-                continue
-            left, right = at_c(c.left), at_c(c.right)
-            base = left if left[0] >= right[0] else right
-            c.prominence_final = c.score - base[0]
-            c.noise_final = float(np.hypot(c.sd, base[1]))
-            z.append(max(c.z_final, c.z_detect))
-        worst = int(np.argmin(z))
-        if z[worst] > k:
-            break
-        gone = alive.pop(worst)
-        lower = min(gone.left, gone.right, key=lambda d: at_c(d)[0])
-        if 1 <= worst < len(alive):                # it had a neighbour on each side
-            left_n, right_n = alive[worst - 1], alive[worst]
-            if left_n.region == gone.region == right_n.region:
-                left_n.right = right_n.left = lower
-    return alive
+    if not cands:
+        return []
+    sw = sweeper()
+    order = sorted(range(len(cands)), key=lambda i: -cands[i].z_detect)
+    curves: list[SplitCurve | None] = [None] * len(cands)
+    first = cands[order[0]]
+    curves[order[0]] = sw(_grid(*span(first, lb), lc.step))
+    c0 = curves[order[0]]
+    out = list(zip(cands, curves, strict=True))
+    if not features(c0, c0.noise(), k_guess, lc.depth_of_field):
+        return out
+    for i in order[1:]:
+        out[i] = (cands[i], sw(_grid(*span(cands[i], lb), lc.step)))
+    spans = [span(c, lb) for c in cands]
+    reach = TAIL_REACH_DOF * lb.depth_of_field
+    near = [(max(lo, a - reach), min(hi, b + reach)) for lo, hi in active for a, b in spans
+            if a - reach < hi and b + reach > lo]
+    for lo, hi in tails(near, spans, lc.step):
+        t = Candidate((lo + hi) / 2, 0.0, 1.0, lo - lc.step, hi + lc.step, -2)
+        out.append((t, sw(_grid(lo, hi, lc.step))))
+    return out
+
+
+def verdict(looked: list[tuple[Candidate, SplitCurve | None]], k: float, lc: Level,
+            lb: Level) -> list[Candidate]:
+    """The pictures: each candidate replaced by the level-C features of its stretch that are
+    significant at ``k``; a candidate C shows nothing for (or did not look at) is kept at
+    level B, at its detection vertex, when its detection prominence alone exceeds ``k``, and
+    dropped otherwise."""
+    out: list[Candidate] = []
+    for c, curve in looked:
+        found = [] if curve is None else [
+            f for f in features(curve, curve.noise(), k, lc.depth_of_field)
+            if c.owns(f.distance)]
+        for f in found:
+            n = Candidate(f.distance, c.prominence, c.noise, c.dip_left, c.dip_right, c.region,
+                          c.width, c.asymmetry, f.score, f.noise, lc.depth_of_field, "C")
+            n.prominence_final, n.noise_final, n.kind = f.prominence, f.noise, f.kind
+            out.append(n)
+        if found or not c.z_detect > k:
+            continue
+        c.depth_of_field, c.level, c.c_blind = lb.depth_of_field, "B", curve is not None
+        out.append(c)
+    return sorted(out, key=lambda q: q.distance)

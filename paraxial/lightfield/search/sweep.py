@@ -35,12 +35,6 @@ def centred(b: RayBundle, center: tuple[float, float]) -> RayBundle:
     return b
 
 
-def strided(src: RaySource, n: int, center: tuple[float, float] = (0.0, 0.0)) -> RayBundle:
-    """About ``min(n, len(src))`` rays spread evenly over the file (a file written picture by
-    picture still gives each picture its share), as contiguous centred copies."""
-    return centred(src.spread(max(n, 1)), center)
-
-
 def halves(src: RaySource, n: int,
            center: tuple[float, float] = (0.0, 0.0)) -> tuple[RayBundle, RayBundle]:
     """Two disjoint subsets of ``min(n, len(src)) // 2`` rays each, interleaved over the file."""
@@ -127,41 +121,30 @@ class SplitSweeper:
         return SplitCurve(ds, full, delta, sd)
 
 
-class PointScorer:
-    """Scores one subset at single distances, cached on the level's grid (for refinement)."""
-
-    def __init__(self, rays: RayBundle, window: Window, n_pixels: int, step: float,
-                 measure: Measure, model: Measure | None, passes: Passes) -> None:
-        self.rays, self.window, self.n_pixels, self.step = rays, window, n_pixels, step
-        self.measure, self.model, self.passes = measure, model, passes
-        self._cache: dict[float, tuple[float, float]] = {}
-
-    def __call__(self, d: float) -> tuple[float, float]:
-        """``(score, model σ)`` at ``d`` (m); σ is NaN without a noise model."""
-        key = round(d / self.step, 4)
-        if key not in self._cache:
-            (c,) = refocused_images(self.rays, float(d), self.window, self.n_pixels)
-            self._cache[key] = (self.measure(c),
-                                self.model(c) if self.model is not None else float("nan"))
-            self.passes.add()
-        return self._cache[key]
-
-
 def noise(delta: NDArray, model_sd: NDArray, delta_floor: float,
           half_window: int = NOISE_HALF_WINDOW) -> NDArray:
     """Noise standard deviation of the full score at each sample.
 
-    ``delta`` is half the difference of the two half-ray scores. Its local r.m.s. (floored by
-    the robust global value) is the noise of the half-mean, between 1 and √2 times the noise
-    of the full score; divided by √2 it is a model-free lower bound. Where the measure has a
-    Poisson model (``model_sd``) the larger of the two is used, so over-dispersed data
-    (duplicated or correlated rays) cannot fool the model.
+    ``delta`` is half the difference of the two half-ray scores; for Poisson counts its
+    variance lies between 1 and 2 times that of the full score. Where the measure has a
+    Poisson model (``model_sd``), that model gives σ at each sample, scaled up by the
+    over-dispersion the halves show over the whole curve,
+    ``φ = robust r.m.s.(delta / model_sd) / √2`` (at most 1 for Poisson counts, also for the
+    sub-Poisson counts of stratified files; above 1 for duplicated or correlated rays), so
+    such rays cannot fool the model and a strong peak's noise does not spill onto its
+    neighbours. Without a model: the local r.m.s. of ``delta`` over ``2·half_window + 1``
+    samples, floored by ``delta_floor`` (the robust value over all sweeps).
     """
-    local = np.sqrt(uniform_filter1d(delta**2, size=2 * half_window + 1, mode="nearest"))
-    split = np.maximum(local, delta_floor)
     if np.all(np.isnan(model_sd)):
-        return split
-    return np.maximum(split / np.sqrt(2.0), np.nan_to_num(model_sd))
+        local = np.sqrt(uniform_filter1d(delta**2, size=2 * half_window + 1, mode="nearest"))
+        return np.maximum(local, delta_floor)
+    sd = np.nan_to_num(model_sd)
+    ok = sd > 0
+    if not np.any(ok):
+        return np.maximum(sd, delta_floor)
+    ratio = delta[ok] / sd[ok]
+    phi = 1.4826 * float(np.median(np.abs(ratio))) / np.sqrt(2.0)
+    return sd * max(1.0, phi)
 
 
 def robust_sigma(deltas: list[NDArray]) -> float:

@@ -1,0 +1,124 @@
+"""Level C of the finder: the sub-Poisson dip it looks for, its features, its tails, its noise.
+
+The physics first: a light field that gives every texel a fixed number of rays (as
+:func:`paraxial.lightfield.synthesize` and the course's file do) has *sub-Poisson* counts at
+the picture's depth on pixels no smaller than a texel, so the Poisson-corrected score dips
+below zero there; resampling the same rays with replacement (Poisson-like counts) removes the
+dip. Then the pieces of :mod:`paraxial.lightfield.search.refine`, each against a curve or
+interval set built by hand.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import skimage.data
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from paraxial.bundle import RayBundle
+from paraxial.lightfield import synthesize
+from paraxial.lightfield.focus import laplacian_energy, laplacian_energy_std
+from paraxial.lightfield.refocus import Window, refocused_images
+from paraxial.lightfield.search.refine import FLANK_DOF, active_spans, features, tails
+from paraxial.lightfield.search.sweep import SplitCurve, noise
+
+
+@pytest.fixture(scope="module")
+def stratified():
+    pic = np.asarray(skimage.data.camera())[::2, ::2]
+    lf, truth = synthesize([pic], [0.05], n_rays=300_000, rng=5, widths=0.01,
+                           max_angle=0.03, shuffle=False)
+    return lf.rays, truth[0].distance
+
+
+def _z(rays: RayBundle, d: float, n_pixels: int = 200) -> float:
+    (c,) = refocused_images(rays, d, Window(0.0, 0.0, 0.011), n_pixels)
+    return laplacian_energy(c) / laplacian_energy_std(c)
+
+
+def test_stratified_rays_dip_below_zero_at_their_depth(stratified):
+    rays, d = stratified
+    assert _z(rays, d) < -5.0                     # sub-Poisson: the correction over-subtracts
+    assert _z(rays, d + 0.02) > -3.0              # defocused: counts mix, no dip
+
+
+def test_poisson_resampled_rays_do_not_dip(stratified):
+    rays, d = stratified
+    idx = np.random.default_rng(0).integers(0, len(rays), len(rays))   # with replacement
+    boot = RayBundle._unchecked(rays.x[idx], rays.y[idx], rays.theta_x[idx],
+                                rays.theta_y[idx], None)
+    assert _z(boot, d) > -3.0
+
+
+def _curve(d: np.ndarray, score: np.ndarray) -> SplitCurve:
+    return SplitCurve(d, score, np.zeros_like(d), np.ones_like(d))
+
+
+def test_features_find_a_dip_skip_its_flanks_and_keep_a_far_peak():
+    d = np.arange(0.0, 40.0, 0.5)
+    dof = 2.0
+    s = (-12.0 * np.exp(-0.5 * ((d - 10.0) / 0.5) ** 2)         # sub-zero dip at 10
+         + 6.0 * np.exp(-0.5 * ((d - 11.2) / 0.4) ** 2)         # its flank, within FLANK_DOF
+         + 20.0 * np.exp(-0.5 * ((d - 30.0) / 1.5) ** 2))       # a peak far away
+    got = features(_curve(d, s), np.ones_like(d), 4.0, dof)
+    assert [f.kind for f in got] == ["dip", "peak"]
+    assert abs(got[0].distance - 10.0) < 0.05 and abs(got[1].distance - 30.0) < 0.05
+    assert 11.2 - 10.0 < FLANK_DOF * dof                       # the flank was in reach
+
+
+def test_features_ignore_a_dip_that_stays_above_minus_k_sigma():
+    d = np.arange(0.0, 20.0, 0.5)
+    s = 5.0 - 3.0 * np.exp(-0.5 * ((d - 10.0) / 0.5) ** 2)     # a notch, never below zero
+    assert features(_curve(d, s), np.ones_like(d), 4.0, 2.0) == []
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.floats(5.0, 15.0), st.floats(3.0, 30.0))
+def test_dip_vertex_of_a_parabola_is_exact(centre, depth):
+    d = np.arange(0.0, 20.0, 0.5)
+    # parabolic dip, flat around it; the three samples nearest its centre lie on the parabola
+    # (4·0.75² = 2.25 < depth), so the vertex must come out exactly
+    s = np.minimum(0.0, -depth + 4.0 * (d - centre) ** 2)
+    (f,) = features(_curve(d, s), np.ones_like(d), 2.0, 1.0)
+    assert f.kind == "dip"
+    assert abs(f.distance - centre) < 1e-9
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(st.tuples(st.floats(0, 100), st.floats(0, 30)), min_size=1, max_size=4),
+       st.lists(st.tuples(st.floats(0, 100), st.floats(0, 30)), max_size=4))
+def test_tails_are_the_active_parts_outside_every_covered_span(active, covered):
+    act = [(a, a + w) for a, w in active]
+    cov = [(a, a + w) for a, w in covered]
+    step = 0.5
+    got = tails(act, cov, step)
+    for lo, hi in got:
+        assert hi - lo >= step
+        assert any(a <= lo and hi <= b for a, b in act)              # inside an active span
+        assert all(hi <= a or lo >= b for a, b in cov)               # outside every covered
+    # every active point farther than one step from a covered span and from the tail ends of
+    # short pieces lies in some tail
+    for a, b in act:
+        for x in np.linspace(a, b, 23):
+            far = all(x < c - step or x > e + step for c, e in cov)
+            if far and b - a > 4 * step and a + step < x < b - step:
+                assert any(lo <= x <= hi for lo, hi in got), (x, got)
+
+
+def test_active_spans_are_the_runs_of_active_samples():
+    d = np.arange(10.0)
+    active = np.array([0, 1, 1, 0, 0, 1, 0, 1, 1, 1], dtype=bool)
+    assert active_spans(d, active) == [(1.0, 2.0), (5.0, 5.0), (7.0, 9.0)]
+
+
+def test_noise_follows_the_model_and_scales_with_overdispersion():
+    rng = np.random.default_rng(3)
+    model = np.linspace(1.0, 3.0, 400)
+    # Poisson-like halves: half-difference σ equal to the full score's (ratio 1 < √2)
+    fair = noise(rng.normal(0.0, model), model, 0.0)
+    assert np.allclose(fair, model)
+    # duplicated rays: the halves disagree 3·√2 times more than the model allows
+    wild = noise(rng.normal(0.0, 3.0 * np.sqrt(2.0) * model), model, 0.0)
+    assert np.allclose(wild / model, wild[0] / model[0])           # one global factor
+    assert 2.7 < wild[0] / model[0] < 3.3
