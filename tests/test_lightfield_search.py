@@ -124,7 +124,11 @@ def test_found_records_renders_and_plan():
         # the colour render holds every ray that fell in the window, colour sums = 1 per ray
         assert 0.5 * len(lf) < f.image.sum() <= len(lf) * 1.0001
     for f in res.found:                # a peak stands above zero; a sub-Poisson dip below
-        assert (f.score > 0) if f.kind == "peak" else (f.score < -res.thresholds["C"] * f.noise)
+        assert f.kind in ("peak", "dip", "notch")
+        if f.kind == "peak":
+            assert f.score > 0
+        elif f.kind == "dip":
+            assert f.score < -res.thresholds["C"] * f.noise
     assert all(c.distance.size == c.score.size == c.noise.size for c in res.curves)
     assert {"A", "B"} <= {c.level for c in res.curves} <= {"A", "B", "C"}
     assert res.seconds["search"] > 0 and res.n_refocus > 0

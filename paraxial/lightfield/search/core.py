@@ -82,9 +82,10 @@ class _Run:
     def local(self) -> Window:
         return Window(0.0, 0.0, self.plan.window.width)
 
-    def sweeper(self, name: str) -> SplitSweeper:
+    def sweeper(self, name: str, n_rays: int | None = None) -> SplitSweeper:
         lv = self.plan.level(name)
-        return SplitSweeper(halves(self.rays, lv.n_rays, self.centre), self.local,
+        n = lv.n_rays if n_rays is None else min(n_rays, lv.n_rays)
+        return SplitSweeper(halves(self.rays, n, self.centre), self.local,
                             lv.n_pixels, self.measure, self.model, self.passes)
 
 
@@ -141,7 +142,7 @@ def _resolve_all(run: _Run, cands: list[Candidate], m_b: int, alpha: float
         return sorted(kept + _faint(run, kept, k), key=lambda q: q.distance)
     # whether level C sees the strongest peak is judged at the threshold the survey and
     # detection alone would have; the final one also covers the level-C samples
-    looked = resolve(cands, run.active_b, lambda: run.sweeper("C"), lb, lc,
+    looked = resolve(cands, run.active_b, lambda n: run.sweeper("C", n), lb, lc,
                      bonferroni_k(alpha, run.m_survey + m_b))
     curves = [curve for _, curve in looked if curve is not None]
     m_c = sum(curve.d.size for curve in curves)

@@ -137,7 +137,7 @@ class Candidate:
         Distances (m) where the detection peak has fallen to a quarter of its prominence
         (:data:`~paraxial.lightfield.search.detect.SUPPORT_FRACTION`).
     kind : str
-        ``"peak"``, or ``"dip"`` where level C placed it at a sub-Poisson dip below zero
+        ``"peak"``, or ``"dip"``/``"notch"`` where level C placed it at a sub-Poisson dip
         (see :mod:`paraxial.lightfield.search.refine`).
     """
 
@@ -213,7 +213,9 @@ class FoundImage:
     kind : str
         ``"peak"``: ``score`` stands out above its neighbourhood; ``"dip"``: ``score`` lies
         below zero by more than the threshold, the sub-Poisson signature of a stratified
-        file at the picture's depth (:mod:`paraxial.lightfield.search.refine`).
+        file at the picture's depth; ``"notch"``: a significant valley between two close
+        peaks, the same signature on a picture whose own signal keeps the score above zero
+        (:mod:`paraxial.lightfield.search.refine`).
     """
 
     distance: float

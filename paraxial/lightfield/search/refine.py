@@ -5,21 +5,24 @@ At level C a picture in focus shows in one of two ways, and both are looked for:
 
 * a **peak** of the noise-corrected score standing out from its neighbourhood (rays whose
   counts are Poisson, or many rays per pixel);
-* a **dip below zero**. Light fields made the way the course's file is made (and
-  :func:`paraxial.lightfield.synthesize`) give every texel a fixed number of rays, so at the
-  picture's depth, on pixels no smaller than a texel, the counts vary *less* than Poisson
-  counts would, and the shot-noise correction subtracts more than the noise there is. For any
-  image with Poisson counts the corrected score has a non-negative mean, so a score more than
-  ``k·σ`` below zero is itself evidence, at the same false-alarm rate, that the rays
-  re-converge there. The dip is narrower than the peak (about pixel / θ_max wide against
-  pixel / θ_rms), so it also places the picture more sharply.
+* a **dip below zero** (or, where the picture's own signal keeps the score up, a *notch*: a
+  significant valley between two close peaks, :data:`NOTCH_DOF`). Light fields made the way
+  the course's file is made (and :func:`paraxial.lightfield.synthesize`) give every texel a
+  fixed number of rays, so at the picture's depth, on pixels no smaller than a texel, the
+  counts vary *less* than Poisson counts would, and the shot-noise correction subtracts more
+  than the noise there is. For any image with Poisson counts the corrected score has a
+  non-negative mean, so a score more than ``k·σ`` below zero is itself evidence, at the same
+  false-alarm rate, that the rays re-converge there. The dip is narrower than the peak
+  (about pixel / θ_max wide against pixel / θ_rms), so it also places the picture more
+  sharply.
 
 Two pictures that detection merged show as two such features; a peak within
-:data:`FLANK_DOF` of a dip is the dip's flank, not a picture.
+:data:`FLANK_DOF` of a dip, or between two dips, is a flank, not a picture.
 """
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -27,7 +30,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.signal import find_peaks
 
-from .detect import significant
+from .detect import merge_spans, significant
 from .records import Candidate, Level
 from .sweep import SplitCurve, SplitSweeper
 
@@ -39,11 +42,19 @@ SPAN_MARGIN_DOF = 0.5
 FLANK_DOF = 1.0
 #: Two level-C features closer than this many level-C depths of field are one picture.
 MERGE_DOF = 0.5
+#: Two significant level-C peaks closer than this many level-C depths of field with a
+#: significant valley between them are one picture at the valley (a *notch*: the sub-Poisson
+#: deficit cutting into a peak without reaching below zero). On the tuning seeds such peak
+#: pairs were 1.08 apart around one picture, and 1.49-5.8 apart around two (or more).
+NOTCH_DOF = 1.3
 #: How far (detection depths of field) beyond a candidate's span level C sweeps the flanks
 #: where detection still stood above zero (the tails of :func:`resolve`): a neighbour 2
 #: depths of field away still holds ~15 % of a bright picture's peak at detection (a
 #: Gaussian-like focus curve), enough to hide a faint picture there.
 TAIL_REACH_DOF = 2.0
+#: Rays of the probe sweep that decides whether level C can see anything on this light field
+#: (the cost of a blind level C: about ten passes of these).
+PROBE_RAYS = 2_000_000
 
 
 @dataclass(frozen=True)
@@ -84,8 +95,12 @@ def _vertex(d: NDArray, y: NDArray, p: int) -> tuple[float, float]:
 
 
 def features(curve: SplitCurve, sigma: NDArray, k: float, dof: float) -> list[Feature]:
-    """Significant sub-zero dips and peaks of a level-C curve (flank peaks left out, features
-    closer than :data:`MERGE_DOF` depths of field merged into the more significant)."""
+    """Significant sub-zero dips and peaks of a level-C curve, features closer than
+    :data:`MERGE_DOF` depths of field merged into the more significant.
+
+    A peak within :data:`FLANK_DOF` of a significant dip, or between two, is a flank: where
+    the pictures show as dips (a stratified file), the score climbs back towards its
+    baseline beside and between them."""
     d, s = curve.d, curve.score
     out: list[Feature] = []
     dips, _ = find_peaks(np.concatenate([[-np.inf], -s, [-np.inf]]))
@@ -93,8 +108,21 @@ def features(curve: SplitCurve, sigma: NDArray, k: float, dof: float) -> list[Fe
         if -s[p] > k * sigma[p]:
             dist, val = _vertex(d, s, int(p))
             out.append(Feature(dist, val, -val, float(sigma[p]), "dip"))
-    for q in significant(d, s, sigma, k):
-        if all(abs(q.distance - f.distance) > FLANK_DOF * dof for f in out):
+    peaks = sorted(significant(d, s, sigma, k), key=lambda q: q.index)
+    for a, b in itertools.pairwise(peaks):
+        if b.distance - a.distance < NOTCH_DOF * dof:
+            m = a.index + int(np.argmin(s[a.index:b.index + 1]))
+            depth = float(min(s[a.index], s[b.index]) - s[m])
+            noise = float(np.hypot(sigma[m], sigma[a.index]))
+            if depth > k * noise and all(abs(f.distance - d[m]) > MERGE_DOF * dof
+                                         for f in out):
+                dist, val = _vertex(d, s, m)
+                out.append(Feature(dist, val, depth, noise, "notch"))
+    dip_at = [f.distance for f in out]
+    for q in peaks:
+        near = any(abs(q.distance - x) <= FLANK_DOF * dof for x in dip_at)
+        between = any(x < q.distance for x in dip_at) and any(x > q.distance for x in dip_at)
+        if not (near or between):
             out.append(Feature(q.distance, float(s[q.index]), q.prominence, q.noise, "peak"))
     out.sort(key=lambda f: -f.z)
     kept: list[Feature] = []
@@ -133,14 +161,17 @@ def _grid(lo: float, hi: float, step: float) -> NDArray:
 
 
 def resolve(cands: list[Candidate], active: list[tuple[float, float]],
-            sweeper: Callable[[], SplitSweeper], lb: Level, lc: Level, k_guess: float
+            sweeper: Callable[[int | None], SplitSweeper], lb: Level, lc: Level,
+            k_guess: float
             ) -> list[tuple[Candidate, SplitCurve | None]]:
     """Level-C sweeps (on the grid of its step): the curves, ``None`` where none was made.
 
-    1. The strongest candidate's :func:`span`. If level C shows no feature there at
-       ``k_guess`` it is blind on this light field (too few rays per pixel for its pixels:
-       its noise grows with the pixel count) and nothing else is swept.
-    2. Otherwise the span of every other candidate (a peak no wider than one picture's can
+    1. A probe: the strongest candidate's :func:`span` with :data:`PROBE_RAYS` rays. If
+       level C shows no feature there at ``k_guess`` it is blind on this light field (too
+       few rays per pixel for its pixels: its noise grows with the pixel count) and nothing
+       else is swept.
+    2. Otherwise, with all of level C's rays (``sweeper(None)``), the span of every
+       candidate (a peak no wider than one picture's can
        still hold two that detection's coarser pixels merge), and the :func:`tails`:
        stretches where detection stood above zero outside every candidate's span and within
        :data:`TAIL_REACH_DOF` of one, where a picture can hide on the flank of a brighter
@@ -149,21 +180,21 @@ def resolve(cands: list[Candidate], active: list[tuple[float, float]],
     """
     if not cands:
         return []
-    sw = sweeper()
     order = sorted(range(len(cands)), key=lambda i: -cands[i].z_detect)
-    curves: list[SplitCurve | None] = [None] * len(cands)
-    first = cands[order[0]]
-    curves[order[0]] = sw(_grid(*span(first, lb), lc.step))
-    c0 = curves[order[0]]
-    out = list(zip(cands, curves, strict=True))
-    if not features(c0, c0.noise(), k_guess, lc.depth_of_field):
+    first = order[0]
+    out: list[tuple[Candidate, SplitCurve | None]] = [(c, None) for c in cands]
+    probe = sweeper(PROBE_RAYS)(_grid(*span(cands[first], lb), lc.step))
+    if not features(probe, probe.noise(), k_guess, lc.depth_of_field):
+        out[first] = (cands[first], probe)
         return out
-    for i in order[1:]:
+    sw = sweeper(None)
+    for i in order:
         out[i] = (cands[i], sw(_grid(*span(cands[i], lb), lc.step)))
     spans = [span(c, lb) for c in cands]
     reach = TAIL_REACH_DOF * lb.depth_of_field
-    near = [(max(lo, a - reach), min(hi, b + reach)) for lo, hi in active for a, b in spans
-            if a - reach < hi and b + reach > lo]
+    near = merge_spans([(max(lo, a - reach), min(hi, b + reach)) for lo, hi in active
+                        for a, b in spans if a - reach < hi and b + reach > lo], 0.0,
+                       (-np.inf, np.inf))
     for lo, hi in tails(near, spans, lc.step):
         t = Candidate((lo + hi) / 2, 0.0, 1.0, lo - lc.step, hi + lc.step, -2)
         out.append((t, sw(_grid(lo, hi, lc.step))))
@@ -173,14 +204,14 @@ def resolve(cands: list[Candidate], active: list[tuple[float, float]],
 def verdict(looked: list[tuple[Candidate, SplitCurve | None]], k: float, lc: Level,
             lb: Level) -> list[Candidate]:
     """The pictures: each candidate replaced by the level-C features of its stretch that are
-    significant at ``k``; a candidate C shows nothing for (or did not look at) is kept at
-    level B, at its detection vertex, when its detection prominence alone exceeds ``k``, and
-    dropped otherwise."""
+    significant at ``k`` (the same feature seen from two stretches counted once); a candidate
+    C shows nothing for (or did not look at) is kept at level B, at its detection vertex,
+    when its detection prominence alone exceeds ``k``, and dropped otherwise."""
     out: list[Candidate] = []
     for c, curve in looked:
-        found = [] if curve is None else [
-            f for f in features(curve, curve.noise(), k, lc.depth_of_field)
-            if c.owns(f.distance)]
+        # anywhere on the swept stretch (neighbouring stretches share their end samples, and
+        # a picture that shows as a dip at detection too sits right at a candidate's dip)
+        found = [] if curve is None else features(curve, curve.noise(), k, lc.depth_of_field)
         for f in found:
             n = Candidate(f.distance, c.prominence, c.noise, c.dip_left, c.dip_right, c.region,
                           c.width, c.asymmetry, f.score, f.noise, lc.depth_of_field, "C")
@@ -190,4 +221,18 @@ def verdict(looked: list[tuple[Candidate, SplitCurve | None]], k: float, lc: Lev
             continue
         c.depth_of_field, c.level, c.c_blind = lb.depth_of_field, "B", curve is not None
         out.append(c)
-    return sorted(out, key=lambda q: q.distance)
+    return _distinct(out, MERGE_DOF * lc.depth_of_field)
+
+
+def _distinct(cands: list[Candidate], gap: float) -> list[Candidate]:
+    """``cands`` sorted by distance, of any two level-C ones closer than ``gap`` (m) only the
+    more significant (neighbouring stretches share their end samples)."""
+    out: list[Candidate] = []
+    for c in sorted(cands, key=lambda q: q.distance):
+        last = out[-1] if out else None
+        if last is not None and last.level == c.level == "C" and c.distance - last.distance < gap:
+            if c.z_final > last.z_final:
+                out[-1] = c
+            continue
+        out.append(c)
+    return out
