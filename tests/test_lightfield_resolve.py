@@ -20,7 +20,13 @@ from paraxial.bundle import RayBundle
 from paraxial.lightfield import synthesize
 from paraxial.lightfield.focus import laplacian_energy, laplacian_energy_std
 from paraxial.lightfield.refocus import Window, refocused_images
-from paraxial.lightfield.search.refine import FLANK_DOF, active_spans, features, tails
+from paraxial.lightfield.search.refine import (
+    FLANK_DOF,
+    NOTCH_DOF,
+    active_spans,
+    features,
+    tails,
+)
 from paraxial.lightfield.search.sweep import SplitCurve, noise
 
 
@@ -122,3 +128,27 @@ def test_noise_follows_the_model_and_scales_with_overdispersion():
     wild = noise(rng.normal(0.0, 3.0 * np.sqrt(2.0) * model), model, 0.0)
     assert np.allclose(wild / model, wild[0] / model[0])           # one global factor
     assert 2.7 < wild[0] / model[0] < 3.3
+
+
+def test_a_peak_between_two_dips_is_a_flank():
+    d = np.arange(0.0, 40.0, 0.25)
+    dof = 1.0
+    s = (-10.0 * np.exp(-0.5 * ((d - 10.0) / 0.4) ** 2)
+         - 10.0 * np.exp(-0.5 * ((d - 16.0) / 0.4) ** 2)
+         + 8.0 * np.exp(-0.5 * ((d - 13.0) / 0.6) ** 2))       # 3 DoF from either dip
+    got = features(_curve(d, s), np.ones_like(d), 4.0, dof)
+    assert [f.kind for f in got] == ["dip", "dip"]
+
+
+def test_close_peaks_around_a_valley_are_one_notch_far_ones_two_peaks():
+    d = np.arange(0.0, 40.0, 0.1)
+    dof = 1.0
+
+    def two_peaks(sep: float) -> np.ndarray:
+        return 30.0 * (np.exp(-0.5 * ((d - 20.0 + sep / 2) / 0.3) ** 2)
+                       + np.exp(-0.5 * ((d - 20.0 - sep / 2) / 0.3) ** 2))
+
+    near = features(_curve(d, two_peaks(0.8 * NOTCH_DOF * dof)), np.ones_like(d), 4.0, dof)
+    assert [f.kind for f in near] == ["notch"] and abs(near[0].distance - 20.0) < 0.05
+    far = features(_curve(d, two_peaks(2.0 * NOTCH_DOF * dof)), np.ones_like(d), 4.0, dof)
+    assert [f.kind for f in far] == ["peak", "peak"]
