@@ -1,7 +1,7 @@
 """A slice of the light-field family and the issue's two hard cases, judged against the truth.
 
-The family members (:func:`paraxial.lightfield.family.make_field`, few rays) check what the
-finder claims: every picture it reports pairs one-to-one with a true picture (no spurious
+The family members (:func:`paraxial.lightfield.family.make_field`, the first ten seeds and the
+first pure-noise one, few rays) check what the finder claims: every picture it reports pairs one-to-one with a true picture (no spurious
 ones) within a quarter of its own depth of field, and pure noise gives nothing. The two hard
 cases are the issue's: two pictures 1.85 depths of field apart (at the full 200² px
 resolution) under a 0.03 rad cone, and a picture holding 10 % of the rays far from the others.
@@ -20,9 +20,13 @@ import skimage.data
 from paraxial.lightfield import draw_spec, find_images, make_field, synthesize
 from paraxial.lightfield.truth import match_depths
 
-#: Family members with pictures (and one pure-noise member, seed 19), 150-300 k rays each;
-#: seed 6 is one picture under a 0.027 rad cone.
-SLICE = (3, 6, 10, 11, 13, 19)
+#: The family's first ten members and its first pure-noise one (seed 19), 150-300 k rays
+#: each (seed 6 is one picture under a 0.027 rad cone). Seed 2 places one of its five found
+#: pictures 0.44 of its depth of field off: a strict expected failure, the residual the
+#: benchmark also shows (docs/lightfield_search.md).
+SLICE = (0, 1, pytest.param(2, marks=pytest.mark.xfail(
+    strict=True, reason="one picture 0.44 of the finder's depth of field off")),
+    3, 4, 5, 6, 7, 8, 9, 19)
 
 
 @pytest.mark.parametrize("seed", SLICE)
