@@ -31,6 +31,17 @@ def test_depth_error_is_judged_in_depths_of_field():
     assert not bad.passed and bad.value == pytest.approx(0.26)
 
 
+def test_depth_error_is_judged_in_the_depth_of_field_of_the_level_that_placed_each():
+    # a picture placed at detection (4x coarser) is judged against its own depth of field
+    dofs = [DOF, 4 * DOF, DOF, DOF]
+    ok = checks.depth_error(4, TruthScore(TRUTH, [1.5e-3] * 4, [0.0, 0.9 * DOF, 0.0, 0.0],
+                                          DOF, dofs))
+    assert ok.passed and ok.value == pytest.approx(0.225)
+    bad = checks.depth_error(4, TruthScore(TRUTH, [1.5e-3] * 4, [0.0, 0.0, 0.3 * DOF, 0.0],
+                                           DOF, dofs))
+    assert not bad.passed and bad.value == pytest.approx(0.3)
+
+
 @pytest.mark.parametrize("n_found, errors", [
     (4, [0.0, math.nan, 0.0, 0.0]),            # a picture not paired with any found depth
     (5, [0.0, 0.0, 0.0, 0.0]),                 # an extra (spurious) depth

@@ -78,9 +78,10 @@ def test_embedded_light_field_part(tmp_path):
     for name in ("pictures_found", "depth_error", "pure_noise"):   # not the timing check
         assert checks[name].passed, (name, checks[name].value)
     truth = [t["distance"] for t in result.metrics["truth"]]
-    found = [f["distance"] for f in result.metrics["search"]["found"]]
-    assert np.allclose(found, truth, atol=0.25 * result.metrics["search"]["plan"]["levels"][2]
-                       ["depth_of_field"])
+    found = result.metrics["search"]["found"]
+    assert len(found) == len(truth)
+    for f, t in zip(found, truth, strict=True):      # within a quarter of its own level's DoF
+        assert abs(f["distance"] - t) < 0.25 * f["depth_of_field"]
     assert {f.path for f in result.figures} == {"focus_curve.png", "found.png", "raw.png",
                                                 "separated.png", "family_recall.png"}
     assert (tmp_path / "family_table.json").exists()

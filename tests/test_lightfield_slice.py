@@ -1,14 +1,14 @@
 """A slice of the light-field family and the issue's two hard cases, judged against the truth.
 
 The family members (:func:`paraxial.lightfield.family.make_field`, the first ten seeds and the
-first pure-noise one, few rays) check what the finder claims: every picture it reports pairs one-to-one with a true picture (no spurious
-ones) within a quarter of its own depth of field, and pure noise gives nothing. The two hard
-cases are the issue's: two pictures 1.85 depths of field apart (at the full 200² px
-resolution) under a 0.03 rad cone, and a picture holding 10 % of the rays far from the others.
-Both failed on the finder before its level C and its faint-picture survey (it merged the pair
-into one picture between them and missed the 10 % picture), as did family member 6 (found
-0.35 of the finder's depth of field off, on a notch its coarse refinement level could not
-resolve); they pass now.
+first pure-noise one, few rays) check what the finder claims: every picture it reports pairs
+one-to-one with a true picture (no spurious ones) within a quarter of its own depth of field,
+and pure noise gives nothing. The two hard cases are the issue's: two pictures 1.85 depths of
+field apart (at the full 200² px resolution) under a 0.03 rad cone, and a picture holding
+10 % of the rays far from the others. Both failed on the finder before its level C and its
+faint-picture survey (it merged the pair into one picture between them and missed the 10 %
+picture), as did family member 6 (found 0.35 of the finder's depth of field off, on a notch
+its coarse refinement level could not resolve); they pass now.
 """
 
 from __future__ import annotations

@@ -57,6 +57,10 @@ def _far_text(far_z: float) -> str:
             "not consistent with 0: a picture or structure is still in view there")
 
 
+def _finite(values: list[float]) -> list[float]:
+    return [v for v in values if np.isfinite(v)]
+
+
 def metric(res: LightFieldResult, family: FamilySection | None) -> tuple[str, str]:
     """Which sharpness metric, and how well does it work?"""
     sr, n = res.search, res.numbers
@@ -82,9 +86,11 @@ def metric(res: LightFieldResult, family: FamilySection | None) -> tuple[str, st
         f"{n.weakest:.1f}σ; typical noise σ = {n.noise_level:.2e}). A pure-noise light field "
         f"of {res.noise.n_rays:,} rays gave {res.noise.n_found}. Far from every picture the "
         f"survey score is {n.far_score:.2e} ({n.far_z:+.1f}σ), {_far_text(n.far_z)}"
-        + (f"; depth errors {', '.join(f'{e * MM:.3f}' for e in score.errors)} mm "
-           f"against a depth of field of {res.level('C').depth_of_field * MM:.2f} mm."
-           if score is not None else ".")
+        + (f"; depth errors {', '.join(f'{e * MM:.3f}' for e in score.errors)} mm, "
+           f"at most {max(_finite(score.errors_over_dof)):.2f} of the depth of field of "
+           f"the level that placed each (finest level: "
+           f"{res.level('C').depth_of_field * MM:.2f} mm)."
+           if score is not None and _finite(score.errors_over_dof) else ".")
         + (family.sentence if family is not None else ""))
 
 

@@ -27,12 +27,13 @@ def pictures_found(n_found: int, n_truth: int) -> Check:
 def depth_error(n_found: int, score: TruthScore) -> Check:
     """The worst depth error, over the finder's depth of field, below DEPTH_TOLERANCE
     (infinite when a picture is missed or one too many is found)."""
-    err, dof = score.errors, score.depth_of_field
-    worst = (max(err) if err and n_found == len(score.distances) and not np.isnan(err).any()
+    rel = score.errors_over_dof
+    worst = (max(rel) if rel and n_found == len(score.distances) and not np.isnan(rel).any()
              else float("inf"))
     return Check("depth_error", "largest |found − true| refocus distance, in units of the "
-                                "finder's depth of field (pixel/θ_rms at its finest level)",
-                 worst / dof, f"< {DEPTH_TOLERANCE}", worst / dof < DEPTH_TOLERANCE)
+                                "depth of field (pixel/θ_rms) of the finest level that saw "
+                                "that picture", worst, f"< {DEPTH_TOLERANCE}",
+                 worst < DEPTH_TOLERANCE)
 
 
 def pure_noise(noise: NoiseTest) -> Check:

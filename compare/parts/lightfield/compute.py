@@ -26,7 +26,12 @@ from paraxial.lightfield.search.records import Level, SearchPlan, SearchResult
 from paraxial.lightfield.source import RaySource, as_source
 from paraxial.lightfield.stream import open_lightfield
 from paraxial.lightfield.synth import DEFAULT_N_RAYS, DEFAULT_PICTURES, TruthImage
-from paraxial.lightfield.truth import depth_errors, holding_window, pairing_radius
+from paraxial.lightfield.truth import (
+    depth_errors,
+    holding_window,
+    match_depths,
+    pairing_radius,
+)
 from paraxial.seeds import child_seeds
 
 from .derived import AnswerNumbers, answer_numbers
@@ -70,11 +75,16 @@ class TruthScore:
     radius: list[float]
     errors: list[float]
     depth_of_field: float
+    #: Depth of field (m) of the level that placed the picture paired with each true one
+    #: (NaN where none was); ``depth_of_field`` (the finest level's) where not given.
+    dofs: list[float] | None = None
 
     @property
     def errors_over_dof(self) -> list[float]:
-        """Each depth error over the finder's finest depth of field."""
-        return [e / self.depth_of_field for e in self.errors]
+        """Each depth error over the depth of field of the level that placed it (the finest
+        one it was seen at)."""
+        dofs = self.dofs if self.dofs is not None else [self.depth_of_field] * len(self.errors)
+        return [e / d for e, d in zip(self.errors, dofs, strict=True)]
 
 
 @dataclass(frozen=True)
@@ -183,8 +193,12 @@ def score_truth(res: SearchResult, truth: tuple[TruthImage, ...]) -> TruthScore:
     found)."""
     tdist = [t.distance for t in truth]
     radius = pairing_radius(tdist, np.inf)
-    err = depth_errors([f.distance for f in res.found], tdist, radius)
-    return TruthScore(tdist, radius, err, res.plan.level("C").depth_of_field)
+    found = [f.distance for f in res.found]
+    err = depth_errors(found, tdist, radius)
+    dofs = [float("nan")] * len(tdist)
+    for i, j, _ in match_depths(found, tdist, radius):
+        dofs[j] = res.found[i].depth_of_field
+    return TruthScore(tdist, radius, err, res.plan.level("C").depth_of_field, dofs)
 
 
 def noise_test(seed: int) -> NoiseTest:
