@@ -183,12 +183,13 @@ def resolve(cands: list[Candidate], active: list[tuple[float, float]],
     order = sorted(range(len(cands)), key=lambda i: -cands[i].z_detect)
     first = order[0]
     out: list[tuple[Candidate, SplitCurve | None]] = [(c, None) for c in cands]
-    probe = sweeper(PROBE_RAYS)(_grid(*span(cands[first], lb), lc.step))
+    small = sweeper(PROBE_RAYS)
+    probe = small(_grid(*span(cands[first], lb), lc.step))
+    out[first] = (cands[first], probe)
     if not features(probe, probe.noise(), k_guess, lc.depth_of_field):
-        out[first] = (cands[first], probe)
         return out
     sw = sweeper(None)
-    for i in order:
+    for i in order if sw.n_rays > small.n_rays else order[1:]:   # the probe had them all
         out[i] = (cands[i], sw(_grid(*span(cands[i], lb), lc.step)))
     spans = [span(c, lb) for c in cands]
     reach = TAIL_REACH_DOF * lb.depth_of_field
