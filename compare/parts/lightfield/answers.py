@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from compare.parts.lightfield_family import FamilySection
+from paraxial.lightfield.search.records import SearchResult
 
 from .compute import LightFieldResult
 
@@ -43,12 +44,22 @@ def how_found(res: LightFieldResult) -> tuple[str, str]:
         f"fraction of its own: survey {la.n_pixels}² px, {la.n_rays:,} rays, step "
         f"{la.step * MM:.2f} mm; detection {lb.n_pixels}² px, {lb.n_rays:,} rays, step "
         f"{lb.step * MM:.2f} mm inside the active regions only; resolution "
-        f"{lc.n_pixels}² px, {lc.n_rays:,} rays, step {lc.step * MM:.2f} mm over the peaks "
-        f"that are wide, lopsided or weak at detection (only while it sees the strongest "
-        f"one), where two features split a peak and a three-point parabola places each. "
+        f"{lc.n_pixels}² px, up to {lc.n_rays:,} rays, step {lc.step * MM:.2f} mm: a probe "
+        f"over the strongest detection peak, and, where it sees anything, every peak and "
+        f"the flanks where detection stood above zero, two features splitting a peak and "
+        f"a three-point parabola placing each ({_level_c_text(sr)}). "
         f"{sr.n_refocus} refocus passes in {s['search']:.2f} s "
         f"(+{s['render']:.2f} s for the {len(sr.found)} colour renders)"
         + _naive_text(res))
+
+
+def _level_c_text(sr: SearchResult) -> str:
+    swept = sum(c.level == "C" for c in sr.curves)
+    placed = sum(f.level == "C" for f in sr.found)
+    if swept <= 1 and not placed:
+        return ("here the probe saw nothing above its noise, so detection placed every "
+                "picture")
+    return f"here {swept} stretches swept, {placed} of the pictures placed at this level"
 
 
 def _far_text(far_z: float) -> str:
