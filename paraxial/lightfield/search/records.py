@@ -114,7 +114,8 @@ class Candidate:
     dip_left, dip_right : float
         Distances (m) of the lowest samples toward the neighbouring peaks (or the bases).
     region : int
-        Index of the detection stretch it was found in.
+        Index of the detection stretch it was found in (-1: a faint survey peak, -2: a
+        level-C tail, :func:`~paraxial.lightfield.search.refine.resolve`).
     width : float
         Width (m) of the peak at half its prominence, at detection.
     asymmetry : float
@@ -126,11 +127,9 @@ class Candidate:
     level : str
         Level at which ``prominence_final``/``noise_final`` were measured.
     c_blind : bool
-        The refinement level did not see it above its noise (refined at detection).
+        Level C looked at it and saw nothing above its noise (placed at detection).
     prominence_final, noise_final : float
         Prominence and σ of the verdict (NaN until measured).
-    left, right : float
-        Dips the verdict measures against (start as the dips).
     half_widths : (float, float)
         Half-widths (m) of the detection peak at half its prominence, left and right.
     support : (float, float)
@@ -156,17 +155,9 @@ class Candidate:
     c_blind: bool = False
     prominence_final: float = float("nan")
     noise_final: float = float("nan")
-    left: float = float("nan")
-    right: float = float("nan")
     half_widths: tuple[float, float] = (0.0, 0.0)
     support: tuple[float, float] = (float("nan"), float("nan"))
     kind: str = "peak"
-
-    def __post_init__(self) -> None:
-        if np.isnan(self.left):
-            self.left = self.dip_left
-        if np.isnan(self.right):
-            self.right = self.dip_right
 
     @property
     def z_detect(self) -> float:
@@ -179,10 +170,6 @@ class Candidate:
         if not np.isfinite(self.prominence_final):
             return float("-inf")
         return self.prominence_final / self.noise_final if self.noise_final > 0 else float("inf")
-
-    def owns(self, d: float) -> bool:
-        """``d`` lies strictly between this peak's own dips."""
-        return self.dip_left < d < self.dip_right
 
 
 @dataclass(frozen=True)
