@@ -61,15 +61,15 @@ class LevelSpec:
 
 
 #: The levels. A: survey of the whole range (few rays, coarse). B: detection inside the
-#: active stretches. C: resolution of each detection peak (finer pixels, steps of a quarter of
-#: its depth of field, so that a sub-Poisson dip about 0.4 of it wide is sampled). A and B
+#: active stretches. C: resolution of each detection peak at the naive sweep's 200² px, with
+#: every ray up to 10 M (after a 2 M-ray probe), in steps of half its depth of field. A and B
 #: keep the budgets of the finder before the family existed (set on the embedded light
 #: field); C's pixels and step were chosen on the family's tuning seeds (see
 #: ``docs/lightfield_search.md``) and checked on the benchmark's disjoint seeds.
 LEVELS: tuple[LevelSpec, ...] = (
     LevelSpec("A", 600_000, 600_000, 1000, 24, 24, 1 / 2),
     LevelSpec("B", 3_000_000, 2_000_000, 800, 40, 200, 1 / 3),
-    LevelSpec("C", 4_000_000, 4_000_000, 20, 100, 200, 1 / 2),
+    LevelSpec("C", 10_000_000, 10_000_000, 20, 100, 200, 1 / 2),
 )
 
 
