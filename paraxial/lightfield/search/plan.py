@@ -62,10 +62,11 @@ class LevelSpec:
 
 #: The levels. A: survey of the whole range (few rays, coarse). B: detection inside the
 #: active stretches. C: resolution of each detection peak at the naive sweep's 200² px, with
-#: every ray up to 10 M (after a 2 M-ray probe), in steps of half its depth of field. A and B
-#: keep the budgets of the finder before the family existed (set on the embedded light
-#: field); C's pixels and step were chosen on the family's tuning seeds (see
-#: ``docs/lightfield_search.md``) and checked on the benchmark's disjoint seeds.
+#: every ray up to 10 M (after a 2 M-ray probe), in steps of half its depth of field. A's
+#: coarse pixels and 600 k rays were set by the 10 %-share picture of the tests and the
+#: embedded field's time budget, B's step of a third by the embedded field's four pictures
+#: one depth of field apart, C by the family's tuning seeds 1000-1049; all were checked on
+#: the benchmark's disjoint seeds 0-99 (``docs/lightfield_search.md``).
 LEVELS: tuple[LevelSpec, ...] = (
     LevelSpec("A", 600_000, 600_000, 1000, 24, 24, 1 / 2),
     LevelSpec("B", 3_000_000, 2_000_000, 800, 40, 200, 1 / 3),
