@@ -49,9 +49,9 @@ MERGE_DOF = 0.5
 NOTCH_DOF = 1.3
 #: How far (detection depths of field) beyond a candidate's span level C sweeps the flanks
 #: where detection still stood above zero (the tails of :func:`resolve`). A round bound:
-#: under narrow cones a bright picture's detection peak still holds a third to a half of its
-#: height 1-1.5 depths of field away (tuning seed 1008), enough to hide a fainter picture,
-#: while unbounded tails would sweep the whole range of such fields at 200² px.
+#: under narrow cones a bright picture's detection curve still stood at half or more of its
+#: peak significance 1-1.5 depths of field away (tuning seed 1008), enough to hide a fainter
+#: picture, while unbounded tails would sweep the whole range of such fields at 200² px.
 TAIL_REACH_DOF = 2.0
 #: Rays of the probe sweep that decides whether level C can see anything on this light field
 #: (the cost of a blind level C: about ten passes of these).
