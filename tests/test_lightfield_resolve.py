@@ -20,13 +20,8 @@ from paraxial.bundle import RayBundle
 from paraxial.lightfield import synthesize
 from paraxial.lightfield.focus import laplacian_energy, laplacian_energy_std
 from paraxial.lightfield.refocus import Window, refocused_images
-from paraxial.lightfield.search.refine import (
-    FLANK_DOF,
-    NOTCH_DOF,
-    active_spans,
-    features,
-    tails,
-)
+from paraxial.lightfield.search.detect import active_spans
+from paraxial.lightfield.search.refine import FLANK_DOF, NOTCH_DOF, features, tails
 from paraxial.lightfield.search.sweep import SplitCurve, noise
 
 

@@ -112,16 +112,11 @@ def threshold(alpha: float, n_samples: int, scale: float = 1.0) -> float:
 def naive_detect(curve: FocusCurve, k: float) -> list[NaivePeak]:
     """Peaks of ``curve`` more than ``k`` σ prominent, each placed at the vertex of the
     parabola through it and its two neighbours."""
+    from .search.detect import parabola_vertex  # the package imports this module
+
     peaks, z = peak_z(curve.score, curve.noise)
-    out = []
-    d, s = curve.distance, curve.score
-    for p, zi in zip(peaks, z, strict=True):
-        if not zi > k:
-            continue
-        den = s[p - 1] - 2 * s[p] + s[p + 1]
-        shift = float(np.clip(0.5 * (s[p - 1] - s[p + 1]) / den, -0.5, 0.5)) if den < 0 else 0.0
-        out.append(NaivePeak(float(d[p] + shift * (d[p + 1] - d[p])), float(zi)))
-    return out
+    return [NaivePeak(parabola_vertex(curve.distance, curve.score, int(p))[0], float(zi))
+            for p, zi in zip(peaks, z, strict=True) if zi > k]
 
 
 def calibrate_noise_scale(curves: Iterable[FocusCurve]) -> float:

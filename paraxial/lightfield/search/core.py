@@ -17,6 +17,7 @@ from ..source import RaySource, as_source
 from .detect import (
     Peak,
     active_regions,
+    active_spans,
     bonferroni_k,
     candidates,
     significant,
@@ -32,7 +33,7 @@ from .records import (
     SearchPlan,
     SearchResult,
 )
-from .refine import active_spans, resolve, verdict
+from .refine import resolve, verdict
 from .sweep import Passes, SplitSweeper, halves, robust_sigma
 
 #: Default family-wise false-alarm probability of the final test.
@@ -167,8 +168,8 @@ def _faint(run: _Run, kept: list[Candidate], k: float) -> list[Candidate]:
                 and all(abs(c.distance - p.distance) > FAINT_NEAR_DOF * la.depth_of_field
                         for c in kept):
             c = Candidate(p.distance, p.prominence, p.noise, p.support[0], p.support[1], -1,
-                          p.width, p.asymmetry, float(run.survey_score[p.index]),
-                          half_widths=p.half_widths, support=p.support)
+                          float(run.survey_score[p.index]), half_widths=p.half_widths,
+                          support=p.support)
             c.depth_of_field, c.level = la.depth_of_field, "A"
             out.append(c)
     return out

@@ -12,7 +12,7 @@ from numpy.typing import NDArray
 from scipy.signal import find_peaks
 from scipy.stats import norm
 
-from .records import Candidate
+from .records import Candidate, HalfWidths
 from .sweep import SplitCurve, robust_sigma
 
 #: Fraction of a peak's prominence above its base at which its support ends (the stretch a
@@ -21,7 +21,7 @@ SUPPORT_FRACTION = 0.25
 
 
 @dataclass(frozen=True)
-class Peak:
+class Peak(HalfWidths):
     """A significant local maximum of a sampled curve."""
 
     index: int
@@ -32,17 +32,6 @@ class Peak:
     right_base: int
     support: tuple[float, float]
     half_widths: tuple[float, float]
-
-    @property
-    def width(self) -> float:
-        """Full width (m) at half prominence."""
-        return self.half_widths[0] + self.half_widths[1]
-
-    @property
-    def asymmetry(self) -> float:
-        """Larger over smaller half-width at half prominence (>= 1)."""
-        a, b = sorted(self.half_widths)
-        return b / a if a > 0 else float("inf")
 
 
 def bonferroni_k(alpha: float, m: int) -> float:
@@ -88,14 +77,25 @@ def significant(d: NDArray, score: NDArray, sigma: NDArray, k: float) -> list[Pe
         noise = float(np.hypot(sigma[p], sigma[base]))
         if not prom > k * noise:
             continue
-        y0, y1, y2 = score[p - 1], score[p], score[p + 1]
-        den = y0 - 2 * y1 + y2
-        shift = float(np.clip(0.5 * (y0 - y2) / den, -0.5, 0.5)) if den < 0 else 0.0
         level = score[p] - 0.5 * prom
         half = (_crossing(d, score, p, level, -1), _crossing(d, score, p, level, 1))
-        out.append(Peak(int(p), float(d[p] + shift * (d[p + 1] - d[p])), prom, noise, lb, rb,
+        out.append(Peak(int(p), parabola_vertex(d, score, int(p))[0], prom, noise, lb, rb,
                         _support(d, score, p, prom), half))
     return out
+
+
+def parabola_vertex(d: NDArray, y: NDArray, p: int) -> tuple[float, float]:
+    """Distance and value at the vertex of the parabola through samples ``p - 1 .. p + 1``
+    (a peak or a dip), moved at most half a step from ``d[p]``; ``d[p], y[p]`` at an end of
+    the curve or where the three samples lie on a line."""
+    if not 0 < p < y.size - 1:
+        return float(d[p]), float(y[p])
+    y0, y1, y2 = y[p - 1], y[p], y[p + 1]
+    den = y0 - 2 * y1 + y2
+    if den == 0:
+        return float(d[p]), float(y1)
+    shift = float(np.clip(0.5 * (y0 - y2) / den, -0.5, 0.5))
+    return float(d[p] + shift * (d[p + 1] - d[p])), float(y1 - 0.25 * (y0 - y2) * shift)
 
 
 def active_regions(d: NDArray, score: NDArray, sigma: NDArray, k: float, pad: float,
@@ -107,12 +107,16 @@ def active_regions(d: NDArray, score: NDArray, sigma: NDArray, k: float, pad: fl
     significant peak that itself stands above 0 by ``k·σ``, is widened by ``pad`` (m) on both
     sides; overlapping stretches are merged.
     """
-    active = score > k * sigma
-    edges = np.flatnonzero(np.diff(np.concatenate([[0], active.astype(np.int8), [0]])))
-    spans = [(float(d[a]), float(d[b - 1])) for a, b in zip(edges[::2], edges[1::2],
-                                                              strict=True)]
+    spans = active_spans(d, score > k * sigma)
     spans.extend(p.support for p in peaks if score[p.index] > k * sigma[p.index])
     return merge_spans(spans, pad, (float(d[0]), float(d[-1])))
+
+
+def active_spans(d: NDArray, active: NDArray) -> list[tuple[float, float]]:
+    """``(first, last)`` distances (m) of each run of consecutive ``active`` samples."""
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], active.astype(np.int8), [0]])))
+    return [(float(d[a]), float(d[b - 1])) for a, b in zip(edges[::2], edges[1::2],
+                                                            strict=True)]
 
 
 def merge_spans(spans: list[tuple[float, float]], pad: float,
@@ -205,9 +209,7 @@ def candidates(curve_d: NDArray, score: NDArray, sigma: NDArray, k: float,
         # is its own candidate, not part of this peak's width
         hw = (min(p.half_widths[0], p.distance - dips[i]),
               min(p.half_widths[1], dips[i + 1] - p.distance))
-        lo, hi = sorted(hw)
         out.append(Candidate(p.distance, p.prominence, p.noise, dips[i], dips[i + 1], region,
-                             hw[0] + hw[1], hi / lo if lo > 0 else float("inf"),
-                             float(score[p.index]), float(sigma[p.index]),
+                             score=float(score[p.index]), sd=float(sigma[p.index]),
                              half_widths=hw, support=p.support))
     return out

@@ -101,8 +101,26 @@ class FocusCurve:
     depth_of_field: float
 
 
+class HalfWidths:
+    """Width and asymmetry of a focus peak, from its ``half_widths`` (m, left and right, at
+    half prominence)."""
+
+    half_widths: tuple[float, float]
+
+    @property
+    def width(self) -> float:
+        """Full width (m) at half prominence."""
+        return self.half_widths[0] + self.half_widths[1]
+
+    @property
+    def asymmetry(self) -> float:
+        """Larger over smaller half-width at half prominence (>= 1)."""
+        a, b = sorted(self.half_widths)
+        return b / a if a > 0 else float("inf")
+
+
 @dataclass
-class Candidate:
+class Candidate(HalfWidths):
     """A focus peak on its way from detection to a verdict (mutable while refined).
 
     Attributes
@@ -116,10 +134,6 @@ class Candidate:
     region : int
         Index of the detection stretch it was found in (-1: a faint survey peak, -2: a
         level-C tail, :func:`~paraxial.lightfield.search.refine.resolve`).
-    width : float
-        Width (m) of the peak at half its prominence, at detection.
-    asymmetry : float
-        Larger over smaller half-width at half prominence (1 = symmetric).
     score, sd : float
         Score and noise at ``distance`` on the level that refined it.
     depth_of_field : float
@@ -131,7 +145,8 @@ class Candidate:
     prominence_final, noise_final : float
         Prominence and σ of the verdict (NaN until measured).
     half_widths : (float, float)
-        Half-widths (m) of the detection peak at half its prominence, left and right.
+        Half-widths (m) of the detection peak at half its prominence, left and right, within
+        its own dips (``width`` and ``asymmetry`` follow from them).
     support : (float, float)
         Distances (m) where the detection peak has fallen to a quarter of its prominence
         (:data:`~paraxial.lightfield.search.detect.SUPPORT_FRACTION`).
@@ -146,8 +161,6 @@ class Candidate:
     dip_left: float
     dip_right: float
     region: int = 0
-    width: float = 0.0
-    asymmetry: float = 1.0
     score: float = float("nan")
     sd: float = float("nan")
     depth_of_field: float = float("nan")

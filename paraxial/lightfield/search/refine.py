@@ -30,7 +30,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.signal import find_peaks
 
-from .detect import merge_spans, significant
+from .detect import merge_spans, parabola_vertex, significant
 from .records import Candidate, Level
 from .sweep import SplitCurve, SplitSweeper
 
@@ -83,18 +83,6 @@ def span(c: Candidate, lb: Level) -> tuple[float, float]:
     return (max(c.dip_left, lo - pad), min(c.dip_right, hi + pad))
 
 
-def _vertex(d: NDArray, y: NDArray, p: int) -> tuple[float, float]:
-    """Distance and value at the vertex of the parabola through samples ``p - 1 .. p + 1``."""
-    if not 0 < p < y.size - 1:
-        return float(d[p]), float(y[p])
-    y0, y1, y2 = y[p - 1], y[p], y[p + 1]
-    den = y0 - 2 * y1 + y2
-    if den == 0:
-        return float(d[p]), float(y1)
-    shift = float(np.clip(0.5 * (y0 - y2) / den, -0.5, 0.5))
-    return float(d[p] + shift * (d[p + 1] - d[p])), float(y1 - 0.25 * (y0 - y2) * shift)
-
-
 def features(curve: SplitCurve, sigma: NDArray, k: float, dof: float) -> list[Feature]:
     """Significant sub-zero dips and peaks of a level-C curve, features closer than
     :data:`MERGE_DOF` depths of field merged into the more significant.
@@ -107,7 +95,7 @@ def features(curve: SplitCurve, sigma: NDArray, k: float, dof: float) -> list[Fe
     dips, _ = find_peaks(np.concatenate([[-np.inf], -s, [-np.inf]]))
     for p in dips - 1:
         if -s[p] > k * sigma[p]:
-            dist, val = _vertex(d, s, int(p))
+            dist, val = parabola_vertex(d, s, int(p))
             out.append(Feature(dist, val, -val, float(sigma[p]), "dip"))
     peaks = sorted(significant(d, s, sigma, k), key=lambda q: q.index)
     for a, b in itertools.pairwise(peaks):
@@ -117,7 +105,7 @@ def features(curve: SplitCurve, sigma: NDArray, k: float, dof: float) -> list[Fe
             noise = float(np.hypot(sigma[m], sigma[a.index]))
             if depth > k * noise and all(abs(f.distance - d[m]) > MERGE_DOF * dof
                                          for f in out):
-                dist, val = _vertex(d, s, m)
+                dist, val = parabola_vertex(d, s, m)
                 out.append(Feature(dist, val, depth, noise, "notch"))
     dip_at = [f.distance for f in out]
     for q in peaks:
@@ -131,13 +119,6 @@ def features(curve: SplitCurve, sigma: NDArray, k: float, dof: float) -> list[Fe
         if all(abs(f.distance - g.distance) > MERGE_DOF * dof for g in kept):
             kept.append(f)
     return sorted(kept, key=lambda f: f.distance)
-
-
-def active_spans(d: NDArray, active: NDArray) -> list[tuple[float, float]]:
-    """``(first, last)`` distances (m) of each run of consecutive ``active`` samples."""
-    edges = np.flatnonzero(np.diff(np.concatenate([[0], active.astype(np.int8), [0]])))
-    return [(float(d[a]), float(d[b - 1])) for a, b in zip(edges[::2], edges[1::2],
-                                                            strict=True)]
 
 
 def tails(active: list[tuple[float, float]], covered: list[tuple[float, float]],
@@ -189,10 +170,10 @@ def resolve(cands: list[Candidate], active: list[tuple[float, float]],
     out[first] = (cands[first], probe)
     if not features(probe, probe.noise(), k_guess, lc.depth_of_field):
         return out
+    spans = [span(c, lb) for c in cands]
     sw = sweeper(None)
     for i in order if sw.n_rays > small.n_rays else order[1:]:   # the probe had them all
-        out[i] = (cands[i], sw(_grid(*span(cands[i], lb), lc.step)))
-    spans = [span(c, lb) for c in cands]
+        out[i] = (cands[i], sw(_grid(*spans[i], lc.step)))
     reach = TAIL_REACH_DOF * lb.depth_of_field
     near = merge_spans([(max(lo, a - reach), min(hi, b + reach)) for lo, hi in active
                         for a, b in spans if a - reach < hi and b + reach > lo], 0.0,
@@ -216,7 +197,8 @@ def verdict(looked: list[tuple[Candidate, SplitCurve | None]], k: float, lc: Lev
         found = [] if curve is None else features(curve, curve.noise(), k, lc.depth_of_field)
         for f in found:
             n = Candidate(f.distance, c.prominence, c.noise, c.dip_left, c.dip_right, c.region,
-                          c.width, c.asymmetry, f.score, f.noise, lc.depth_of_field, "C")
+                          f.score, f.noise, lc.depth_of_field, "C",
+                          half_widths=c.half_widths, support=c.support)
             n.prominence_final, n.noise_final, n.kind = f.prominence, f.noise, f.kind
             out.append(n)
         if found or not c.z_detect > k:
