@@ -129,6 +129,40 @@ def neighbour_gaps(truth: Sequence[float]) -> list[float]:
     return out
 
 
+#: Pictures closer than this many naive depths of field to a neighbour form a group for
+#: :func:`group_recall_of_naive`: at 1.5-2 (the family's closest) a sweep that resolves only
+#: one member of a pair lands on either, by the phase of its grid and the noise.
+GROUP_DOF = 2.0
+
+
+def groups(truth: Sequence[float], dof: float) -> list[list[int]]:
+    """Indices of ``truth`` (m) in chains, sorted by depth, whose consecutive gaps are below
+    :data:`GROUP_DOF` times ``dof`` (m, the naive sweep's depth of field)."""
+    t = np.asarray(truth, dtype=np.float64)
+    order = [int(i) for i in np.argsort(t)]
+    out: list[list[int]] = []
+    for i in order:
+        if out and t[i] - t[out[-1][-1]] < GROUP_DOF * dof:
+            out[-1].append(i)
+        else:
+            out.append([i])
+    return out
+
+
+def group_recall_of_naive(rows: list[dict[str, Any]]) -> float:
+    """Naive's detections the finder matches, counted per group (:func:`groups`): in each,
+    the finder is credited with as many of naive's pictures as it finds itself. The
+    per-picture :func:`summarise` figure counts a pair whose one resolvable member naive and
+    the finder place on different sides as a miss."""
+    both = n_naive = 0
+    for r in rows:
+        for g in groups(r["truth"], r["naive_dof"]):
+            nh = sum(r["naive"]["hit"][i] for i in g)
+            both += min(nh, sum(r["finder"]["hit"][i] for i in g))
+            n_naive += nh
+    return both / max(n_naive, 1)
+
+
 def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
     """Recall, spurious, depth error and seconds of both, and the verdict on each target."""
     out: dict[str, Any] = {}
@@ -152,6 +186,7 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
     rel = [e / d for r in rows for e, d in zip(r["finder"]["error"], r["finder"]["dof"],
                                                strict=True) if np.isfinite(e)]
     out["recall_of_naive"] = both / max(n_naive, 1)
+    out["group_recall_of_naive"] = group_recall_of_naive(rows)
     out["fields_below_naive"] = worse
     out["finder_error_over_its_dof_p95"] = float(np.percentile(rel, 95)) if rel else None
     out["finder_error_over_its_dof_max"] = float(np.max(rel)) if rel else None

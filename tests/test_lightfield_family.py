@@ -126,3 +126,30 @@ def test_naive_noise_at_peaks_only_detects_the_same():
     found = naive_detect(full, k)
     assert naive_detect(lazy, k) == found
     assert len(found) == 1 and abs(found[0].distance - truth[0].distance) < 5e-4
+
+
+def _row(truth, finder_hit, naive_hit, dof=1.0):
+    return {"truth": truth, "naive_dof": dof, "finder": {"hit": finder_hit},
+            "naive": {"hit": naive_hit}}
+
+
+def test_groups_chain_pictures_closer_than_the_group_gap():
+    from compare.lightfield_family import GROUP_DOF, groups
+    dof = 0.01
+    t = [0.0, 0.9 * GROUP_DOF * dof, 0.5, 1.8 * GROUP_DOF * dof, 0.5 + 1.01 * GROUP_DOF * dof]
+    assert groups(t, dof) == [[0, 1, 3], [2], [4]]     # a chain of two close gaps; one just too far
+    assert groups([], dof) == []
+
+
+def test_group_recall_credits_the_other_member_of_an_unresolved_pair():
+    from compare.lightfield_family import group_recall_of_naive, summarise
+    # naive finds the first of a close pair, the finder the second; far pictures both find
+    swapped = _row([0.0, 1.5, 10.0], [False, True, True], [True, False, True])
+    missed = _row([0.0, 1.5, 10.0], [False, False, True], [True, False, True])
+    assert group_recall_of_naive([swapped]) == 1.0
+    assert group_recall_of_naive([missed]) == 0.5
+    for r in (swapped, missed):                     # the per-picture figure counts both as misses
+        r.update(n_pictures=3, separation_dof=[1.5, 1.5, 8.5], shares=[0.3] * 3)
+        for who in ("finder", "naive"):
+            r[who].update(found=[], spurious=0, error=[np.nan] * 3, seconds=0.0, dof=[np.nan] * 3)
+    assert summarise([swapped])["recall_of_naive"] == 0.5

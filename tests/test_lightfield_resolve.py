@@ -20,8 +20,9 @@ from paraxial.bundle import RayBundle
 from paraxial.lightfield import synthesize
 from paraxial.lightfield.focus import laplacian_energy, laplacian_energy_std
 from paraxial.lightfield.refocus import Window, refocused_images
-from paraxial.lightfield.search.detect import active_spans
-from paraxial.lightfield.search.refine import FLANK_DOF, NOTCH_DOF, features, tails
+from paraxial.lightfield.search.detect import active_spans, parabola_vertex
+from paraxial.lightfield.search.records import Candidate, Level
+from paraxial.lightfield.search.refine import FLANK_DOF, NOTCH_DOF, features, place, tails
 from paraxial.lightfield.search.sweep import SplitCurve, noise
 
 
@@ -147,3 +148,73 @@ def test_close_peaks_around_a_valley_are_one_notch_far_ones_two_peaks():
     assert [f.kind for f in near] == ["notch"] and abs(near[0].distance - 20.0) < 0.05
     far = features(_curve(d, two_peaks(2.0 * NOTCH_DOF * dof)), np.ones_like(d), 4.0, dof)
     assert [f.kind for f in far] == ["peak", "peak"]
+
+
+# ---- placement: the centroid of a level-C feature on a sweep twice as fine ----------------
+
+_DOF = 2.0
+_LC = Level("C", 200, 1_000_000, _DOF / 2, _DOF)
+
+
+def _notched(z0: float, notch: float, others: tuple[float, ...] = ()):
+    """A peak at each of ``z0, *others`` with a narrow sub-Poisson notch of relative depth
+    ``notch`` cut into its top (Gaussian σ of half a DoF and of 0.15 DoF: level C's features
+    on the family reach about one DoF either side, the dip is ~0.4 DoF wide), as a
+    noise-free sweep."""
+    def score(d: np.ndarray) -> np.ndarray:
+        return sum(30.0 * (np.exp(-0.5 * ((d - z) / (0.5 * _DOF)) ** 2)
+                           - notch * np.exp(-0.5 * ((d - z) / (0.15 * _DOF)) ** 2))
+                   for z in (z0, *others))
+
+    def sweep(ds: np.ndarray) -> SplitCurve:
+        return _curve(np.asarray(ds, dtype=float), score(np.asarray(ds, dtype=float)))
+    return sweep
+
+
+def _at_c(distance: float) -> Candidate:
+    return Candidate(distance, 1.0, 0.1, distance - 5.0, distance + 5.0, 0, 1.0, 0.1, _DOF, "C")
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.floats(0.0, 1.0), st.floats(0.2, 1.5))        # 1.5: the centre dips below 0
+def test_place_finds_a_notched_peak_at_its_centre(phase, notch):
+    z0 = 20.0 + phase * _LC.step
+    sweep = _notched(z0, notch)
+    coarse = sweep(np.arange(10.0, 30.0 + 1e-9, _LC.step))
+    top = int(np.argmax(coarse.score))                   # where a vertex search would start
+    (c,) = place([_at_c(float(coarse.d[top]))], [coarse], lambda: sweep, _LC)
+    # well inside the issue's 0.25 (a shallow notch leaves a flat top, whose three-sample
+    # vertex at a quarter DoF step can sit up to half a step off); without place: 0.34+
+    assert abs(c.distance - z0) < 0.15 * _DOF
+
+
+def test_place_corrects_a_vertex_the_notch_pushed_aside():
+    z0, notch = 20.0 + 0.1 * _LC.step, 0.6
+    sweep = _notched(z0, notch)
+    coarse = sweep(np.arange(10.0, 30.0 + 1e-9, _LC.step))
+    top = int(np.argmax(coarse.score))
+    start = parabola_vertex(coarse.d, coarse.score, top)[0]
+    assert abs(start - z0) > 0.25 * _DOF                  # the vertex alone misses the target
+    (c,) = place([_at_c(start)], [coarse], lambda: sweep, _LC)
+    assert abs(c.distance - z0) < 0.1 * _DOF
+
+
+def test_place_stays_on_its_side_of_a_neighbour_and_leaves_other_levels_alone():
+    z0, z1 = 20.0, 20.0 + 2.0 * _DOF
+    sweep = _notched(z0, 0.5, (z1,))
+    coarse = sweep(np.arange(10.0, 40.0 + 1e-9, _LC.step))
+    b = _at_c(35.0)
+    b.level = "B"
+    got = place([_at_c(z0 + 0.3), _at_c(z1 - 0.3), b], [coarse], lambda: sweep, _LC)
+    assert abs(got[0].distance - z0) < 0.25 * _DOF and abs(got[1].distance - z1) < 0.25 * _DOF
+    assert got[0].distance < (z0 + z1) / 2 < got[1].distance
+    assert got[2].distance == 35.0
+
+
+def test_place_sweeps_nothing_without_a_level_c_picture():
+    def refuse():
+        raise AssertionError("no level-C picture: nothing to sweep")
+    b = _at_c(5.0)
+    b.level = "B"
+    coarse = _curve(np.arange(0.0, 10.0, 1.0), np.zeros(10))
+    assert place([b], [coarse], refuse, _LC)[0].distance == 5.0

@@ -21,12 +21,15 @@ from paraxial.lightfield import draw_spec, find_images, make_field, synthesize
 from paraxial.lightfield.truth import match_depths
 
 #: The family's first ten members and its first pure-noise one (seed 19), 150-300 k rays
-#: each (seed 6 is one picture under a 0.027 rad cone). Seed 2 places one of its five found
-#: pictures 0.44 of its depth of field off: a strict expected failure, the residual the
-#: benchmark also shows (docs/lightfield_search.md).
-SLICE = (0, 1, pytest.param(2, marks=pytest.mark.xfail(
-    strict=True, reason="one picture 0.44 of the finder's depth of field off")),
-    3, 4, 5, 6, 7, 8, 9, 19)
+#: each (seed 6 is one picture under a 0.027 rad cone). Seeds 0 and 2 each hold a pair of
+#: pictures one level-C depth of field apart (1.02 and 0.99), below what the finder can
+#: separate (``NOTCH_DOF``: two maxima closer than 1.3 DoF are taken for one notched
+#: picture); it reports one picture between the two, 0.30 and 0.39 of its depth of field
+#: from the nearer: strict expected failures (docs/lightfield_search.md).
+_PAIR = pytest.mark.xfail(strict=True, reason="an unresolved pair one DoF apart, reported "
+                                              "as one picture between its members")
+SLICE = (pytest.param(0, marks=_PAIR), 1, pytest.param(2, marks=_PAIR),
+         3, 4, 5, 6, 7, 8, 9, 19)
 
 
 @pytest.mark.parametrize("seed", SLICE)

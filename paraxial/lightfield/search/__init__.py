@@ -10,15 +10,19 @@ The whole search, in pseudocode (every number comes from the rays or from a name
                          stretches standing above 0 by k·σ, padded, merged; its peaks kept
     detect  (detect.py)  B: sweep the stretches, extend any still high at its end; peaks whose
                          prominence over the higher dip exceeds k_screen·σ are candidates
-    resolve (refine.py)  C: the finest pixels (the naive sweep's 200²), steps of DoF_C/2, over
-                         the support of every candidate that is wide, lopsided or weak at B;
-                         its features are peaks and, in stratified files, sub-Poisson dips
-                         below zero (two features split a candidate, one places it)
+    resolve (refine.py)  C: the finest pixels (the naive sweep's 200²), steps of DoF_C/2: a
+                         probe of the strongest candidate on a subset; if C sees anything
+                         there, every candidate's support with all its rays, and the flanks
+                         where B still stood above 0 (tails); its features are peaks and,
+                         in stratified files, sub-Poisson dips below zero and notches
+                         (two features split a candidate, one places it)
     verdict              keep C features, and B candidates C saw nothing for, whose
                          significance exceeds k_final = Φ⁻¹(1 − α/m) (Bonferroni over the m
                          survey, detection and two-sided C samples); add survey peaks that
                          exceed k_final with nothing kept near them (faint pictures, which
                          coarse pixels show best)
+    place   (refine.py)  each C picture swept again ±1 DoF_C at steps of DoF_C/4 and put at
+                         the vertex of its peak or dip, or at the centroid of a notched one
     report               found pictures (colour renders), curves, plan, thresholds, and
                          the detection limit reached (the faintest peak that would count)
 

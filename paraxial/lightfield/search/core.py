@@ -33,7 +33,7 @@ from .records import (
     SearchPlan,
     SearchResult,
 )
-from .refine import resolve, verdict
+from .refine import place, resolve, verdict
 from .sweep import Passes, SplitSweeper, halves, robust_sigma
 
 #: Default family-wise false-alarm probability of the final test.
@@ -74,6 +74,7 @@ class _Run:
     survey_score: Any = None
     m_survey: int = 0
     active_b: list[tuple[float, float]] = field(default_factory=list)
+    last_sweeper: tuple[tuple[str, int], SplitSweeper] | None = None
 
     @property
     def centre(self) -> tuple[float, float]:
@@ -86,8 +87,14 @@ class _Run:
     def sweeper(self, name: str, n_rays: int | None = None) -> SplitSweeper:
         lv = self.plan.level(name)
         n = lv.n_rays if n_rays is None else min(n_rays, lv.n_rays)
-        return SplitSweeper(halves(self.rays, n, self.centre), self.local,
-                            lv.n_pixels, self.measure, self.model, self.passes)
+        # the last subset is kept (placement reuses level C's; older ones are let go, so at
+        # most one copy of rays is held beyond the one being made)
+        if self.last_sweeper is None or self.last_sweeper[0] != (name, n):
+            self.last_sweeper = None
+            self.last_sweeper = ((name, n), SplitSweeper(
+                halves(self.rays, n, self.centre), self.local, lv.n_pixels, self.measure,
+                self.model, self.passes))
+        return self.last_sweeper[1]
 
 
 def _survey(run: _Run, name: str) -> list[tuple[float, float]]:
@@ -152,7 +159,7 @@ def _resolve_all(run: _Run, cands: list[Candidate], m_b: int, alpha: float
                                      lc.n_rays, lc.depth_of_field))
     run.thresholds["C"] = k_final = bonferroni_k(
         alpha, run.m_survey + m_b + N_FINAL_TESTS * m_c)
-    kept = verdict(looked, k_final, lc, lb)
+    kept = place(verdict(looked, k_final, lc, lb), curves, lambda: run.sweeper("C"), lc)
     return sorted(kept + _faint(run, kept, k_final), key=lambda q: q.distance)
 
 
