@@ -86,6 +86,11 @@ def _table(data: dict[str, Any]) -> list[dict[str, Any]]:
         rows.insert(1, {"measure": "recall of the pictures naive finds",
                         "finder": f"{s['recall_of_naive']:.1%}", "naive": "100 %",
                         "target": f">= {TARGET_RECALL_OF_NAIVE:.0%}"})
+        if s.get("group_recall_of_naive") is not None:
+            rows.insert(2, {"measure": "the same, pictures closer than 2 naive depths of field "
+                                       "counted as a group",
+                            "finder": f"{s['group_recall_of_naive']:.1%}", "naive": "100 %",
+                            "target": ""})
     err = s["finder_error_over_its_dof_max"]
     rows.append({"measure": "largest depth error / finder's depth of field",
                  "finder": "-" if err is None else f"{err:.2f}", "naive": "",
