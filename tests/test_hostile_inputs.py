@@ -171,6 +171,11 @@ def test_two_concurrent_cli_runs_both_succeed(tmp_path):
 _SLOW_RUN = """
 import signal, sys, time
 signal.signal(signal.SIGINT, signal.default_int_handler)  # as in a terminal (xdist ignores it)
+if sys.argv[2:] == ["nohup"]:
+    signal.signal(signal.SIGHUP, signal.SIG_IGN)             # as under nohup
+else:
+    signal.signal(signal.SIGHUP, signal.SIG_DFL)             # as in a terminal, even if the
+                                                             # tests themselves run under nohup
 from pathlib import Path
 import compare.parts.lens as lens
 
@@ -183,6 +188,20 @@ lens.run = slow
 from compare.cli import main
 sys.exit(main(["lens", "--out", sys.argv[1], "--no-progress"]))
 """
+
+
+def test_an_ignored_sighup_stays_ignored(tmp_path):
+    """Under nohup a hang-up must not abort the run; SIGTERM still does."""
+    out = tmp_path / "out"
+    p = subprocess.Popen([sys.executable, "-c", _SLOW_RUN, str(out), "nohup"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert p.stdout.readline().strip() == "started"
+    p.send_signal(signal.SIGHUP)
+    with pytest.raises(subprocess.TimeoutExpired):
+        p.wait(timeout=2)                                    # still running
+    p.send_signal(signal.SIGTERM)
+    p.communicate(timeout=120)
+    assert p.returncode == 128 + signal.SIGTERM
 
 
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP, signal.SIGINT])
