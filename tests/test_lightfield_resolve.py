@@ -22,7 +22,14 @@ from paraxial.lightfield.focus import laplacian_energy, laplacian_energy_std
 from paraxial.lightfield.refocus import Window, refocused_images
 from paraxial.lightfield.search.detect import active_spans, parabola_vertex
 from paraxial.lightfield.search.records import Candidate, Level
-from paraxial.lightfield.search.refine import FLANK_DOF, NOTCH_DOF, features, place, tails
+from paraxial.lightfield.search.refine import (
+    FLANK_DOF,
+    NOTCH_DOF,
+    features,
+    place,
+    sharpen,
+    tails,
+)
 from paraxial.lightfield.search.sweep import SplitCurve, noise
 
 
@@ -218,3 +225,37 @@ def test_place_sweeps_nothing_without_a_level_c_picture():
     b.level = "B"
     coarse = _curve(np.arange(0.0, 10.0, 1.0), np.zeros(10))
     assert place([b], [coarse], refuse, _LC)[0].distance == 5.0
+
+
+# ---- shoulders: a fainter picture on a brighter one's flank, its valley sampled again ------
+
+def _pair_sweep(faint: float, sep_dof: float):
+    def sweep(ds: np.ndarray) -> SplitCurve:
+        d = np.asarray(ds, dtype=float)
+        s = (40.0 * np.exp(-0.5 * (d / (0.4 * _DOF)) ** 2)
+             + faint * np.exp(-0.5 * ((d - sep_dof * _DOF) / (0.4 * _DOF)) ** 2))
+        return _curve(d, s)
+    return sweep
+
+
+def test_sharpen_recovers_a_shoulder_the_coarse_grid_straddles():
+    sweep, k = _pair_sweep(10.0, 1.75), 4.0
+    coarse_both = sharp_both = 0
+    phases = np.linspace(0.0, 1.0, 21)
+    for phase in phases:
+        c = sweep(np.arange(-10.0, 14.0, _LC.step) + phase * _LC.step)
+        coarse_both += len(features(c, c.noise(), k, _DOF)) == 2
+        s = sharpen(c, sweep, _LC.step, k)
+        found = features(s, s.noise(), k, _DOF)
+        sharp_both += len(found) == 2
+        assert s.d.size - c.d.size <= 4                    # a shoulder's top and valley only
+    assert coarse_both <= 0.25 * phases.size                # the grid's phase decides, coarse
+    assert sharp_both >= 0.9 * phases.size
+
+
+def test_sharpen_sweeps_nothing_for_a_lone_peak_or_a_clear_pair():
+    def refuse(ds):
+        raise AssertionError("nothing to sharpen")
+    for faint in (0.0, 40.0):                               # alone; a pair far apart and equal
+        c = _pair_sweep(faint, 4.0)(np.arange(-10.0, 14.0, _LC.step))
+        assert sharpen(c, refuse, _LC.step, 4.0) is c

@@ -15,7 +15,8 @@ The whole search, in pseudocode (every number comes from the rays or from a name
                          there, every candidate's support with all its rays, and the flanks
                          where B still stood above 0 (tails); its features are peaks and,
                          in stratified files, sub-Poisson dips below zero and notches
-                         (two features split a candidate, one places it)
+                         (two features split a candidate, one places it); a shoulder on a
+                         brighter flank gets its top and valley sampled again at DoF_C/4
     verdict              keep C features, and B candidates C saw nothing for, whose
                          significance exceeds k_final = Φ⁻¹(1 − α/m) (Bonferroni over the m
                          survey, detection and two-sided C samples); add survey peaks that

@@ -56,6 +56,13 @@ TAIL_REACH_DOF = 2.0
 #: Rays of the probe sweep that decides whether level C can see anything on this light field
 #: (the cost of a blind level C: about ten passes of these).
 PROBE_RAYS = 2_000_000
+#: A level-C maximum that misses the threshold over its higher base (the valley towards a
+#: brighter neighbour) but clears it over its lower one, and stands at least this many σ
+#: above that valley, is a *shoulder*: its top and the valley are sampled again at half
+#: level C's step (:func:`sharpen`), since on the coarse grid the valley's lowest point may
+#: fall between samples. Set a priori (a rise of 1σ is barely a maximum); on the tuning
+#: seeds it added three pictures and no spurious one.
+SHOULDER_MIN_SIGMA = 1.0
 #: Half-width (level-C depths of field) of the stretch a level-C picture is placed again on
 #: (:func:`place`), and of the finer sweep made there. On the tuning seeds (82 level-C
 #: pictures) 1.0 gave a median depth error of 0.014 DoF and at most 0.15 (level C's vertex
@@ -172,6 +179,7 @@ def resolve(cands: list[Candidate], active: list[tuple[float, float]],
        :data:`TAIL_REACH_DOF` of one, where a picture can hide on the flank of a brighter
        one. Each tail comes back as a candidate of zero prominence (kept only through the
        level-C features found in it).
+    3. Each curve :func:`sharpen`-ed around its shoulders.
     """
     if not cands:
         return []
@@ -194,7 +202,33 @@ def resolve(cands: list[Candidate], active: list[tuple[float, float]],
     for lo, hi in tails(near, spans, lc.step):
         t = Candidate((lo + hi) / 2, 0.0, 1.0, lo - lc.step, hi + lc.step, -2)
         out.append((t, sw(_grid(lo, hi, lc.step))))
-    return out
+    return [(c, None if curve is None else sharpen(curve, sw, lc.step, k_guess))
+            for c, curve in out]
+
+
+def sharpen(curve: SplitCurve, sweep: SplitSweeper, step: float, k: float) -> SplitCurve:
+    """``curve`` with the top and the valley of each shoulder (:data:`SHOULDER_MIN_SIGMA`)
+    sampled again half a ``step`` (m) either side: a fainter picture on a brighter one's
+    flank is judged by its prominence over the valley between them, and where the coarse
+    grid straddles that valley the prominence reads low. The new samples count in the final
+    threshold like any other."""
+    s, d, sig = curve.score, curve.d, curve.noise()
+    tops, props = find_peaks(s, prominence=0.0)
+    half = step / 2
+    extra: set[int] = set()
+    for j, p in enumerate(tops):
+        left, right = int(props["left_bases"][j]), int(props["right_bases"][j])
+        high, low = (left, right) if s[left] >= s[right] else (right, left)
+        noise = float(np.hypot(sig[p], sig[high]))
+        if props["prominences"][j] > k * noise or s[p] - s[low] <= k * noise \
+                or props["prominences"][j] < SHOULDER_MIN_SIGMA * noise:
+            continue
+        a, b = sorted((int(p), high))
+        valley = a + int(np.argmin(s[a:b + 1]))
+        extra.update(round(d[i] / half) + side for i in (int(p), valley) for side in (-1, 1))
+    new = np.setdiff1d(np.array(sorted(extra), dtype=np.int64),
+                       np.round(d / half).astype(np.int64))
+    return curve.join(sweep(new * half)) if new.size else curve
 
 
 def verdict(looked: list[tuple[Candidate, SplitCurve | None]], k: float, lc: Level,
