@@ -1,7 +1,7 @@
 """Benchmark: the finder against the naive full-resolution sweep on the light-field family.
 
-Runs both on family members (``paraxial.lightfield.family``; seeds 100..100+N-1, the check
-set: 1000-1049 chose the constants, 0-99 were looked at while developing; each drawn over
+Runs both on family members (``paraxial.lightfield.family``; seeds 200..200+N-1, the check
+set: 1000-1049 chose the constants, 0-199 were looked at while developing; each drawn over
 0-8 scikit-image pictures, half-angles 0.01-0.3 rad, both angle laws, widths 2-20 mm, three
 layouts, depths 1 mm-0.5 m of both signs, shares >= 5 %) and prints, for each: recall,
 spurious pictures, depth error (in the naive sweep's depth of field) and seconds; then the
@@ -96,7 +96,7 @@ def verdicts(summary: dict, speed: dict | None) -> list[tuple[str, bool, str]]:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--fields", type=int, default=100)
-    ap.add_argument("--first-seed", type=int, default=100)
+    ap.add_argument("--first-seed", type=int, default=200)
     ap.add_argument("--max-rays", type=float, default=1e7)
     ap.add_argument("--no-speed", action="store_true", help="skip the 7.5 M-ray timing")
     ap.add_argument("--naive-steps-timed", type=int, default=200,
