@@ -164,17 +164,18 @@ def sweep_regions(regions: list[tuple[float, float]], sweep: Callable[[NDArray],
         curves.append(sweep(np.array([at(int(i)) for i in new])))
         done.update(int(i) for i in new)
         todo = []
-        for run in _runs(_joined(curves), step, origin):
+        for run in _runs(joined(curves), step, origin):
             sig = run.noise(robust_sigma([run.delta]))
             for edge, side in ((0, -1), (-1, 1)):
                 if run.score[edge] > k * sig[edge]:
                     first = index(run.d[edge])
                     todo.extend(first + side * j for j in range(1, n_ext + 1)
                                 if lo <= at(first + side * j) <= hi)
-    return _runs(_joined(curves), step, origin)
+    return _runs(joined(curves), step, origin)
 
 
-def _joined(curves: list[SplitCurve]) -> SplitCurve:
+def joined(curves: list[SplitCurve]) -> SplitCurve:
+    """All of ``curves`` as one, sorted by distance."""
     out = curves[0]
     for c in curves[1:]:
         out = out.join(c)

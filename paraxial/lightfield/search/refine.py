@@ -30,7 +30,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.signal import find_peaks
 
-from .detect import merge_spans, parabola_vertex, significant
+from .detect import joined, merge_spans, parabola_vertex, significant
 from .records import Candidate, Level
 from .sweep import SplitCurve, SplitSweeper
 
@@ -226,9 +226,14 @@ def sharpen(curve: SplitCurve, sweep: SplitSweeper, step: float, k: float) -> Sp
         a, b = sorted((int(p), high))
         valley = a + int(np.argmin(s[a:b + 1]))
         extra.update(round(d[i] / half) + side for i in (int(p), valley) for side in (-1, 1))
-    new = np.setdiff1d(np.array(sorted(extra), dtype=np.int64),
-                       np.round(d / half).astype(np.int64))
-    return curve.join(sweep(new * half)) if new.size else curve
+    return _with_samples(curve, np.array(sorted(extra), dtype=np.int64), half, sweep)
+
+
+def _with_samples(curve: SplitCurve, want: NDArray[np.int64], step: float,
+                  sweep: Callable[[NDArray], SplitCurve]) -> SplitCurve:
+    """``curve`` with the grid samples ``want · step`` (m) it lacks swept and joined in."""
+    new = np.setdiff1d(want, np.round(curve.d / step).astype(np.int64))
+    return curve.join(sweep(new * step)) if new.size else curve
 
 
 def verdict(looked: list[tuple[Candidate, SplitCurve | None]], k: float, lc: Level,
@@ -286,17 +291,11 @@ def place(kept: list[Candidate], curves: list[SplitCurve],
         hi = min(xs[i] + PLACE_HALF_DOF * dof,
                  (xs[i + 1] + xs[i]) / 2 if i + 1 < len(xs) else np.inf)
         bounds.append((lo, hi))
-    joined = curves[0]
-    for c in curves[1:]:
-        joined = joined.join(c)
-    have = np.unique(np.round(joined.d / step).astype(np.int64))
-    want = np.unique(np.concatenate([np.round(_grid(lo, hi, step) / step).astype(np.int64)
-                                     for lo, hi in bounds]))
-    new = np.setdiff1d(want, have)
-    if new.size:
-        joined = joined.join(sweeper()(new * step))
-    keep = np.concatenate([[True], np.diff(joined.d) > step / 4])
-    d, s, sig = joined.d[keep], joined.score[keep], joined.noise()[keep]
+    want = np.concatenate([np.round(_grid(lo, hi, step) / step).astype(np.int64)
+                           for lo, hi in bounds])
+    dense = _with_samples(joined(curves), want, step, lambda ds: sweeper()(ds))
+    keep = np.concatenate([[True], np.diff(dense.d) > step / 4])
+    d, s, sig = dense.d[keep], dense.score[keep], dense.noise()[keep]
     weight = np.clip(np.abs(s) / np.where(sig > 0, sig, np.inf) - PLACE_FLOOR_SIGMA, 0, None)
     for i, (lo, hi) in zip(at, bounds, strict=True):
         idx = np.flatnonzero((d >= lo) & (d <= hi))
