@@ -100,24 +100,26 @@ _LAP_AUTOCORR: dict[tuple[int, int], float] = {
 _LAP2_NOISE = sum(a * a for a in _LAP_AUTOCORR.values())
 
 
-def laplacian_energy_std(counts: ArrayLike) -> float:
-    """Shot-noise standard deviation of :func:`laplacian_energy` (Poisson counts), from the image.
+def laplacian_energy_variance_terms(counts: ArrayLike) -> tuple[float, float]:
+    """The two parts of the shot-noise variance of :func:`laplacian_energy` (Poisson counts).
 
     For ``T = Σ(∇²n)² − noise`` with ``n`` Poisson of mean ``λ``, to leading order
     ``Var T = 2·Σ_o A(o)²·Σ_k λ_k λ_{k+o} + 4·Σ_k λ_k (∇²∇²λ)_k²``, where ``A`` is the
-    autocorrelation of the stencil (13 offsets). Both sums are estimated without bias from
-    ``n`` itself (``n_k² − n_k`` for ``λ_k²``; the noise of ``∇²∇²n`` subtracted). Border
-    pixels are treated as interior, which overestimates slightly (a few per cent).
+    autocorrelation of the stencil (13 offsets). The first part is noise×noise, the second
+    signal×noise. Both sums are estimated without bias from ``n`` itself (``n_k² − n_k`` for
+    ``λ_k²``; the noise of ``∇²∇²n`` subtracted). Border pixels are treated as interior, which
+    overestimates slightly (a few per cent).
 
     Returns
     -------
-    float
-        Standard deviation in the units of :func:`laplacian_energy` (0 for an empty image).
+    (float, float)
+        Noise×noise and signal×noise variance, in the squared units of
+        :func:`laplacian_energy` (0, 0 for an empty image).
     """
     c = _image("counts", counts)
     total = float(c.sum())
     if total <= 0:
-        return 0.0
+        return 0.0, 0.0
     n0, n1 = c.shape
     t1 = 0.0
     for (dy, dx), a in _LAP_AUTOCORR.items():
@@ -132,7 +134,20 @@ def laplacian_energy_std(counts: ArrayLike) -> float:
     pad = np.pad(lap, 1)
     g = 4.0 * lap - pad[:-2, 1:-1] - pad[2:, 1:-1] - pad[1:-1, :-2] - pad[1:-1, 2:]
     t2 = 4.0 * max(0.0, float(np.vdot(c, g * g)) - _LAP2_NOISE * float(np.vdot(c, c)))
-    return float(np.sqrt(max(2.0 * t1 + t2, 0.0))) / total**2
+    return 2.0 * t1 / total**4, t2 / total**4
+
+
+def laplacian_energy_std(counts: ArrayLike) -> float:
+    """Shot-noise standard deviation of :func:`laplacian_energy` (Poisson counts), from the image:
+    the square root of the sum of :func:`laplacian_energy_variance_terms`.
+
+    Returns
+    -------
+    float
+        Standard deviation in the units of :func:`laplacian_energy` (0 for an empty image).
+    """
+    nn, sn = laplacian_energy_variance_terms(counts)
+    return float(np.sqrt(max(nn + sn, 0.0)))
 
 
 def split_half_laplacian(counts_a: ArrayLike, counts_b: ArrayLike) -> float:
@@ -210,6 +225,10 @@ FOCUS_MEASURES: dict[str, FocusMeasure] = {
 
 #: Shot-noise standard deviation of a measure, where a closed form is known.
 FOCUS_NOISE: dict[str, FocusMeasure] = {"laplacian": laplacian_energy_std}
+#: The two variance parts (noise×noise, signal×noise) of the measures that have them, which
+#: the dithered sweeps of :mod:`paraxial.lightfield.dither` need.
+FOCUS_NOISE_TERMS: dict[str, Callable[[ArrayLike], tuple[float, float]]] = {
+    "laplacian": laplacian_energy_variance_terms}
 
 
 def focus_measure(name: str) -> FocusMeasure:
