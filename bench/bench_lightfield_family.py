@@ -1,7 +1,7 @@
 """Benchmark: the finder against the naive full-resolution sweep on the light-field family.
 
-Runs both on family members (``paraxial.lightfield.family``; seeds 200..200+N-1, the check
-set: 1000-1049 chose the constants, 0-199 were looked at while developing; each drawn over
+Runs both on family members (``paraxial.lightfield.family``; seeds 300..300+N-1, the check
+set: 1000-1049 chose the constants, 0-299 were looked at while developing; each drawn over
 0-8 scikit-image pictures, half-angles 0.01-0.3 rad, both angle laws, widths 2-20 mm, three
 layouts, depths 1 mm-0.5 m of both signs, shares >= 5 %) and prints, for each: recall,
 spurious pictures, depth error (in the naive sweep's depth of field) and seconds; then the
@@ -96,8 +96,11 @@ def verdicts(summary: dict, speed: dict | None) -> list[tuple[str, bool, str]]:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--fields", type=int, default=100)
-    ap.add_argument("--first-seed", type=int, default=200)
+    ap.add_argument("--first-seed", type=int, default=300)
     ap.add_argument("--max-rays", type=float, default=1e7)
+    ap.add_argument("--workers", type=int, default=1,
+                    help="fields run at once, in separate processes (the finder's seconds "
+                         "are then measured on a shared machine)")
     ap.add_argument("--no-speed", action="store_true", help="skip the 7.5 M-ray timing")
     ap.add_argument("--naive-steps-timed", type=int, default=200,
                     help="time this many of the naive sweep's 200 steps on 7.5 M rays and "
@@ -112,7 +115,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"  field {done}/{total}, {time.perf_counter() - t0:.0f} s", flush=True)
 
     data = run_family(seeds, cache=args.cache, n_rays_range=(500_000, int(args.max_rays)),
-                      progress=tick)
+                      progress=tick, workers=args.workers)
     speed = None if args.no_speed else speed_ratio(args.naive_steps_timed)
     data["speed"] = speed
     s = data["summary"]

@@ -13,6 +13,8 @@ depend on the finder).
 
 from __future__ import annotations
 
+import concurrent.futures
+import functools
 import hashlib
 import json
 import time
@@ -196,15 +198,30 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
 def run_family(seeds: Sequence[int], *, cache: Path | None,
                n_rays_range: tuple[int, int] = (500_000, 10_000_000),
                calibration: dict[str, Any] | None = None,
-               progress: Callable[[int, int], None] | None = None) -> dict[str, Any]:
-    """Rows for ``seeds`` and their summary (calibrating the naive threshold first)."""
+               progress: Callable[[int, int], None] | None = None,
+               workers: int = 1) -> dict[str, Any]:
+    """Rows for ``seeds`` and their summary (calibrating the naive threshold first).
+
+    ``workers > 1`` runs that many fields at once in separate processes (the finder's
+    seconds are then measured on a machine they share); the rows keep the order of
+    ``seeds``."""
     cal = calibration or calibrate(cache)
-    rows = []
-    for i, s in enumerate(seeds):
-        rows.append(run_field(int(s), cache=cache, k_naive=cal["k"],
-                              n_rays_range=n_rays_range))
-        if progress is not None:
-            progress(i + 1, len(seeds))
+    one = functools.partial(run_field, cache=cache, k_naive=cal["k"],
+                            n_rays_range=n_rays_range)
+    seeds = [int(s) for s in seeds]
+    rows: list[dict[str, Any]] = []
+    if workers <= 1:
+        for s in seeds:
+            rows.append(one(s))
+            if progress is not None:
+                progress(len(rows), len(seeds))
+    else:
+        with concurrent.futures.ProcessPoolExecutor(max_workers=workers) as pool:
+            futures = [pool.submit(one, s) for s in seeds]
+            for done, _ in enumerate(concurrent.futures.as_completed(futures), 1):
+                if progress is not None:
+                    progress(done, len(seeds))
+            rows = [f.result() for f in futures]
     return {"calibration": cal, "n_rays_range": list(n_rays_range), "rows": rows,
             "summary": summarise(rows)}
 

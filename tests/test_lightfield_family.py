@@ -3,6 +3,8 @@ the one depth-matching rule and the 99 % window."""
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -153,3 +155,20 @@ def test_group_recall_credits_the_other_member_of_an_unresolved_pair():
         for who in ("finder", "naive"):
             r[who].update(found=[], spurious=0, error=[np.nan] * 3, seconds=0.0, dof=[np.nan] * 3)
     assert summarise([swapped])["recall_of_naive"] == 0.5
+
+
+def test_run_family_in_parallel_gives_the_same_rows_in_the_same_order():
+    from compare.lightfield_family import run_family
+
+    cal = {"k": 3.9}
+    kw = dict(cache=None, n_rays_range=(40_000, 60_000), calibration=cal)
+    one = run_family([4, 1], **kw)
+    two = run_family([4, 1], workers=2, **kw)
+
+    def strip(row):       # all but the timings, as JSON (NaN errors compare equal as text)
+        return json.dumps({k: v for k, v in row.items() if k not in ("finder", "naive")} | {
+            side: {k: v for k, v in row[side].items() if k != "seconds"}
+            for side in ("finder", "naive")}, sort_keys=True, default=str)
+
+    assert [r["seed"] for r in two["rows"]] == [4, 1]
+    assert [strip(r) for r in two["rows"]] == [strip(r) for r in one["rows"]]

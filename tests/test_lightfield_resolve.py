@@ -24,7 +24,9 @@ from paraxial.lightfield.search.detect import active_spans, parabola_vertex
 from paraxial.lightfield.search.records import Candidate, Level
 from paraxial.lightfield.search.refine import (
     FLANK_DOF,
+    NOTCH_BELOW_SIGMA,
     NOTCH_DOF,
+    NOTCH_MAX_DOF,
     features,
     place,
     sharpen,
@@ -155,6 +157,47 @@ def test_close_peaks_around_a_valley_are_one_notch_far_ones_two_peaks():
     assert [f.kind for f in near] == ["notch"] and abs(near[0].distance - 20.0) < 0.05
     far = features(_curve(d, two_peaks(2.0 * NOTCH_DOF * dof)), np.ones_like(d), 4.0, dof)
     assert [f.kind for f in far] == ["peak", "peak"]
+
+
+
+def _with_valley(d: np.ndarray, s: np.ndarray, valley: float) -> np.ndarray:
+    """``s`` with a narrow Gaussian dip cut in at d = 20 so that it reads ``valley`` there."""
+    at = float(np.interp(20.0, d, s))
+    return s - (at - valley) * np.exp(-0.5 * ((d - 20.0) / 0.2) ** 2)
+
+
+def test_a_valley_below_zero_makes_wider_peak_pairs_one_notch():
+    """Peaks 1.6 DoF apart (past NOTCH_DOF) are two pictures over a positive valley and one
+    notch over a valley more than NOTCH_BELOW_SIGMA below zero (a Poisson score's mean is
+    not negative: only a picture's sub-Poisson deficit puts it there)."""
+    d = np.arange(0.0, 40.0, 0.1)
+    dof, sep = 1.0, 1.6
+    assert NOTCH_DOF < sep < NOTCH_MAX_DOF
+    pair = 30.0 * (np.exp(-0.5 * ((d - 20.0 + sep / 2) / 0.3) ** 2)
+                   + np.exp(-0.5 * ((d - 20.0 - sep / 2) / 0.3) ** 2))
+    for valley, kinds in ((-(NOTCH_BELOW_SIGMA + 1.0), ["notch"]),
+                          (-(NOTCH_BELOW_SIGMA - 1.0), ["peak", "peak"]),
+                          (5.0, ["peak", "peak"])):
+        s = _with_valley(d, pair, valley)
+        got = features(_curve(d, s), np.ones_like(d), 4.0, dof)
+        assert [f.kind for f in got] == kinds, valley
+    wide = 30.0 * (np.exp(-0.5 * ((d - 20.0 + 1.25) / 0.3) ** 2)
+                   + np.exp(-0.5 * ((d - 20.0 - 1.25) / 0.3) ** 2))
+    s = _with_valley(d, wide, -(NOTCH_BELOW_SIGMA + 1.0))
+    got = features(_curve(d, s), np.ones_like(d), 4.0, dof)     # 2.5 DoF: past NOTCH_MAX_DOF
+    assert [f.kind for f in got] == ["peak", "peak"]
+
+
+def test_a_peak_counts_its_prominence_from_zero_not_from_a_base_below_it():
+    """A 3σ bump beside a −4σ sample (a sub-Poisson deficit, or noise) is not a 4σ peak: a
+    picture's peak rises from a baseline of at least zero."""
+    d = np.arange(0.0, 20.0, 0.5)
+    s = np.zeros_like(d)
+    s[20], s[22] = 3.0, -4.0          # prominence 7 over the −4 base, 3 over zero
+    assert features(_curve(d, s), np.ones_like(d), 4.0, 1.0) == []
+    s[22] = 0.0
+    s[20] = 7.0                        # the same prominence from zero is a peak
+    assert [f.kind for f in features(_curve(d, s), np.ones_like(d), 4.0, 1.0)] == ["peak"]
 
 
 # ---- placement: the centroid of a level-C feature on a sweep twice as fine ----------------

@@ -22,14 +22,14 @@ from paraxial.lightfield.truth import match_depths
 
 #: The family's first ten members and its first pure-noise one (seed 19), 150-300 k rays
 #: each (seed 6 is one picture under a 0.027 rad cone). Seeds 0 and 2 each hold a pair of
-#: pictures one level-C depth of field apart (1.02 and 0.99), below what the finder can
-#: separate (``NOTCH_DOF``: two maxima closer than 1.3 DoF are taken for one notched
-#: picture); it reports one picture between the two, 0.30 and 0.39 of its depth of field
-#: from the nearer: strict expected failures (docs/lightfield_search.md).
+#: pictures one level-C depth of field apart (1.02 and 0.99). Seed 2's pairs are resolved since
+#: level C scores on four dithered grids (at 259.2 and 265.8 mm, and 357.0 and 364.8 mm).
+#: Seed 0's pair is still below what the finder can separate (``NOTCH_DOF``: two maxima closer
+#: than 1.3 DoF are taken for one notched picture): it reports one picture between the two,
+#: a strict expected failure (docs/lightfield_search.md).
 _PAIR = pytest.mark.xfail(strict=True, reason="an unresolved pair one DoF apart, reported "
                                               "as one picture between its members")
-SLICE = (pytest.param(0, marks=_PAIR), 1, pytest.param(2, marks=_PAIR),
-         3, 4, 5, 6, 7, 8, 9, 19)
+SLICE = (pytest.param(0, marks=_PAIR), 1, 2, 3, 4, 5, 6, 7, 8, 9, 19)
 
 
 @pytest.mark.parametrize("seed", SLICE)

@@ -10,7 +10,9 @@ The whole search, in pseudocode (every number comes from the rays or from a name
                          stretches standing above 0 by k·σ, padded, merged; its peaks kept
     detect  (detect.py)  B: sweep the stretches, extend any still high at its end; peaks whose
                          prominence over the higher dip exceeds k_screen·σ are candidates
-    resolve (refine.py)  C: the finest pixels (the naive sweep's 200²), steps of DoF_C/2: a
+    resolve (refine.py)  C: the finest pixels (the naive sweep's 200²), steps of DoF_C/2, each
+                         score the mean of four grids half a pixel apart (dither.py: one
+                         binning pass, 0.6 of one grid's noise where noise dominates): a
                          probe of the strongest candidate on a subset; if C sees anything
                          there, every candidate's support with all its rays, and the flanks
                          where B still stood above 0 (tails); its features are peaks and,
@@ -30,7 +32,8 @@ The whole search, in pseudocode (every number comes from the rays or from a name
 The noise σ of the corrected Laplacian score is its Poisson model
 (:func:`~paraxial.lightfield.focus.laplacian_energy_std`) at each sample, scaled up by the
 over-dispersion two disjoint halves of the rays show
-(:func:`~paraxial.lightfield.search.sweep.noise`).
+(:func:`~paraxial.lightfield.search.sweep.noise`); at level C that of the mean of the four
+grids (:func:`~paraxial.lightfield.dither.mean_score_sd`).
 Pure noise then yields nothing with probability >= 1 − α.
 """
 

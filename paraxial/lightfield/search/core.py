@@ -10,7 +10,7 @@ import numpy as np
 
 from ..._validate import finite_scalar
 from ...bundle import RayBundle
-from ..focus import FOCUS_NOISE, focus_measure
+from ..focus import FOCUS_NOISE, FOCUS_NOISE_TERMS, focus_measure
 from ..io import LightField
 from ..refocus import Window
 from ..source import RaySource, as_source
@@ -67,6 +67,7 @@ class _Run:
     measure: Any
     model: Any
     passes: Passes
+    terms: Any = None
     curves: list[FocusCurve] = field(default_factory=list)
     thresholds: dict[str, float] = field(default_factory=dict)
     seconds: dict[str, float] = field(default_factory=dict)
@@ -93,7 +94,7 @@ class _Run:
             self.last_sweeper = None
             self.last_sweeper = ((name, n), SplitSweeper(
                 halves(self.rays, n, self.centre), self.local, lv.n_pixels, self.measure,
-                self.model, self.passes))
+                self.model, self.passes, self.terms if lv.dithered else None))
         return self.last_sweeper[1]
 
 
@@ -250,7 +251,8 @@ def search(lf: LightField | RayBundle | RaySource, *, measure: str = "laplacian"
     t0 = time.perf_counter()
     plan = plan_search(b, window=window, d_range=d_range, n_pixels=n_pixels)
     report, bar = _progress(progress)
-    run = _Run(b, plan, fm, FOCUS_NOISE.get(measure), Passes(report))
+    run = _Run(b, plan, fm, FOCUS_NOISE.get(measure), Passes(report),
+               FOCUS_NOISE_TERMS.get(measure))
     try:
         regions = _survey(run, "A")
         run.seconds["survey"] = time.perf_counter() - t0

@@ -65,15 +65,17 @@ def _support(d: NDArray, score: NDArray, p: int, prom: float,
     return float(d[i]), float(d[j])
 
 
-def significant(d: NDArray, score: NDArray, sigma: NDArray, k: float) -> list[Peak]:
+def significant(d: NDArray, score: NDArray, sigma: NDArray, k: float,
+                floor: float = -np.inf) -> list[Peak]:
     """Local maxima whose prominence exceeds ``k·hypot(σ_peak, σ_base)``, base = higher of the
-    two bases; each placed at the vertex of the parabola through it and its neighbours."""
+    two bases, counted from no lower than ``floor``; each placed at the vertex of the
+    parabola through it and its neighbours."""
     peaks, props = find_peaks(score, prominence=0.0)
     out = []
     for j, p in enumerate(peaks):
         lb, rb = int(props["left_bases"][j]), int(props["right_bases"][j])
         base = lb if score[lb] >= score[rb] else rb
-        prom = float(props["prominences"][j])
+        prom = float(min(props["prominences"][j], score[p] - floor))
         noise = float(np.hypot(sigma[p], sigma[base]))
         if not prom > k * noise:
             continue

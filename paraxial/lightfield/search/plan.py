@@ -49,7 +49,8 @@ MIN_RAYS = 1000
 class LevelSpec:
     """How a level is sized: ``n_rays`` binned, pixels from ``pixel_rays`` rays at
     ``rays_per_pixel`` each, never fewer than ``min_pixels`` nor more than ``max_pixels`` per
-    side, steps of ``step_fraction`` of its depth of field."""
+    side, steps of ``step_fraction`` of its depth of field; ``dithered``: scores on four
+    half-pixel-shifted grids."""
 
     name: str
     n_rays: int
@@ -58,11 +59,13 @@ class LevelSpec:
     min_pixels: int
     max_pixels: int
     step_fraction: float
+    dithered: bool = False
 
 
 #: The levels. A: survey of the whole range (few rays, coarse). B: detection inside the
 #: active stretches. C: resolution of each detection peak at the naive sweep's 200² px, with
-#: every ray up to 10 M (after a 2 M-ray probe), in steps of half its depth of field. A's
+#: every ray up to 10 M (after a 2 M-ray probe), in steps of half its depth of field, each
+#: score the mean of four half-pixel-shifted grids (:mod:`paraxial.lightfield.dither`). A's
 #: coarse pixels and 600 k rays were set by the 10 %-share picture of the tests and the
 #: embedded field's time budget, B's step of a third by the embedded field's four pictures
 #: one depth of field apart, C by the family's tuning seeds 1000-1049; all were checked on
@@ -70,7 +73,7 @@ class LevelSpec:
 LEVELS: tuple[LevelSpec, ...] = (
     LevelSpec("A", 600_000, 600_000, 1000, 24, 24, 1 / 2),
     LevelSpec("B", 3_000_000, 2_000_000, 800, 40, 200, 1 / 3),
-    LevelSpec("C", 10_000_000, 10_000_000, 20, 100, 200, 1 / 2),
+    LevelSpec("C", 10_000_000, 10_000_000, 20, 100, 200, 1 / 2, dithered=True),
 )
 
 
@@ -179,7 +182,7 @@ def plan_search(lf: LightField | RayBundle | RaySource, *, window: Window | None
     for spec, npx in zip(LEVELS, _sizes(n_total, n_pixels), strict=True):
         dof = window.pixel(npx) / geo.theta_rms
         levels.append(Level(spec.name, npx, min(spec.n_rays, n_total), dof * spec.step_fraction,
-                            dof))
+                            dof, spec.dithered))
     if d_range is None:
         d_max = max(geo.d_range[1], MIN_HALF_RANGE_DOF * levels[0].depth_of_field)
         d_range = (-d_max, d_max)

@@ -31,6 +31,9 @@ class Level:
         Its sweep step (m).
     depth_of_field : float
         ``pixel / θ_rms`` (m).
+    dithered : bool
+        Whether each score is the mean over four half-pixel-shifted grids
+        (:mod:`paraxial.lightfield.dither`), where the measure's noise model allows it.
     """
 
     name: str
@@ -38,6 +41,7 @@ class Level:
     n_rays: int
     step: float
     depth_of_field: float
+    dithered: bool = False
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict."""

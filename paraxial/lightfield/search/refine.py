@@ -44,9 +44,20 @@ FLANK_DOF = 1.0
 MERGE_DOF = 0.5
 #: Two significant level-C peaks closer than this many level-C depths of field with a
 #: significant valley between them are one picture at the valley (a *notch*: the sub-Poisson
-#: deficit cutting into a peak without reaching below zero). On the tuning seeds such peak
-#: pairs were 1.08 apart around one picture, and 1.49-5.8 apart around two (or more).
+#: deficit cutting into a peak without reaching below zero). On the tuning seeds' single-grid
+#: curves such peak pairs were 1.08 apart around one picture, and 1.49-5.8 apart around two
+#: (or more).
 NOTCH_DOF = 1.3
+#: Two significant level-C peaks up to :data:`NOTCH_MAX_DOF` apart are a notch too when the
+#: valley between them lies more than this many σ below zero: a Poisson score has a mean of
+#: at least zero, so such a valley is the sub-Poisson deficit of one picture in focus there,
+#: not the overlap of two pictures' flanks. Set a priori, as :data:`PLACE_FLOOR_SIGMA`; on
+#: the tuning seeds' dithered curves such a pair stood 1.49 depths of field apart around one
+#: picture (seed 1039).
+NOTCH_BELOW_SIGMA = 2.0
+#: The widest notch with a sub-zero valley: two flanks of one picture (each within
+#: :data:`FLANK_DOF` of it).
+NOTCH_MAX_DOF = 2 * FLANK_DOF
 #: How far (detection depths of field) beyond a candidate's span level C sweeps the flanks
 #: where detection still stood above zero (the tails of :func:`resolve`). A round bound:
 #: under narrow cones a bright picture's detection curve still stood at half or more of its
@@ -117,10 +128,13 @@ def features(curve: SplitCurve, sigma: NDArray, k: float, dof: float) -> list[Fe
         if -s[p] > k * sigma[p]:
             dist, val = parabola_vertex(d, s, int(p))
             out.append(Feature(dist, val, -val, float(sigma[p]), "dip"))
-    peaks = sorted(significant(d, s, sigma, k), key=lambda q: q.index)
+    # a base below zero is deficit or noise, not the level a picture's peak rises from
+    peaks = sorted(significant(d, s, sigma, k, floor=0.0), key=lambda q: q.index)
     for a, b in itertools.pairwise(peaks):
-        if b.distance - a.distance < NOTCH_DOF * dof:
-            m = a.index + int(np.argmin(s[a.index:b.index + 1]))
+        m = a.index + int(np.argmin(s[a.index:b.index + 1]))
+        sep = b.distance - a.distance
+        if sep < NOTCH_DOF * dof or (sep < NOTCH_MAX_DOF * dof
+                                     and s[m] < -NOTCH_BELOW_SIGMA * sigma[m]):
             depth = float(min(s[a.index], s[b.index]) - s[m])
             noise = float(np.hypot(sigma[m], sigma[a.index]))
             if depth > k * noise and all(abs(f.distance - d[m]) > MERGE_DOF * dof

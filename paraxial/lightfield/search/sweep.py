@@ -16,6 +16,7 @@ from numpy.typing import NDArray
 from scipy.ndimage import uniform_filter1d
 
 from ...bundle import RayBundle
+from ..dither import dithered_images, mean_score_sd
 from ..refocus import Window, refocused_images
 from ..source import RaySource
 from .records import Progress
@@ -95,13 +96,23 @@ class SplitCurve:
 Measure = Callable[[NDArray[np.float64]], float]
 
 
+Terms = Callable[[NDArray[np.float64]], tuple[float, float]]
+
+
 class SplitSweeper:
-    """Scores two fixed disjoint halves of a subset at any distances, on one level's grid."""
+    """Scores two fixed disjoint halves of a subset at any distances, on one level's grid.
+
+    With ``terms`` (the measure's two variance parts,
+    :data:`~paraxial.lightfield.focus.FOCUS_NOISE_TERMS`) every score is the mean over the
+    four half-pixel-shifted grids of :mod:`paraxial.lightfield.dither`, from one binning pass,
+    and its σ that of the mean (:func:`~paraxial.lightfield.dither.mean_score_sd`)."""
 
     def __init__(self, pair: tuple[RayBundle, RayBundle], window: Window, n_pixels: int,
-                 measure: Measure, model: Measure | None, passes: Passes) -> None:
+                 measure: Measure, model: Measure | None, passes: Passes,
+                 terms: Terms | None = None) -> None:
         self.pair, self.window, self.n_pixels = pair, window, n_pixels
         self.measure, self.model, self.passes = measure, model, passes
+        self.terms = terms
         self.n_rays = len(pair[0]) + len(pair[1])
 
     def __call__(self, ds: NDArray[np.float64]) -> SplitCurve:
@@ -110,15 +121,32 @@ class SplitSweeper:
         full, delta = np.empty(ds.size), np.empty(ds.size)
         sd = np.full(ds.size, np.nan)
         for i, d in enumerate(ds):
-            (ca,) = refocused_images(self.pair[0], float(d), self.window, self.n_pixels)
-            (cb,) = refocused_images(self.pair[1], float(d), self.window, self.n_pixels)
-            delta[i] = (self.measure(ca) - self.measure(cb)) / 2
-            ca += cb
-            full[i] = self.measure(ca)
-            if self.model is not None:
-                sd[i] = self.model(ca)
+            if self.terms is None:
+                full[i], delta[i], sd[i] = self._one_grid(float(d))
+            else:
+                full[i], delta[i], sd[i] = self._dithered(float(d), self.terms)
             self.passes.add()
         return SplitCurve(ds, full, delta, sd)
+
+    def _one_grid(self, d: float) -> tuple[float, float, float]:
+        (ca,) = refocused_images(self.pair[0], d, self.window, self.n_pixels)
+        (cb,) = refocused_images(self.pair[1], d, self.window, self.n_pixels)
+        delta = (self.measure(ca) - self.measure(cb)) / 2
+        ca += cb
+        return (self.measure(ca), delta,
+                float("nan") if self.model is None else self.model(ca))
+
+    def _dithered(self, d: float, terms: Terms) -> tuple[float, float, float]:
+        grids = zip(dithered_images(self.pair[0], d, self.window, self.n_pixels),
+                    dithered_images(self.pair[1], d, self.window, self.n_pixels), strict=True)
+        full, delta, parts = [], [], []
+        for ca, cb in grids:
+            delta.append((self.measure(ca) - self.measure(cb)) / 2)
+            ca += cb
+            full.append(self.measure(ca))
+            parts.append(terms(ca))
+        nn, sn = zip(*parts, strict=True)
+        return float(np.mean(full)), float(np.mean(delta)), mean_score_sd(nn, sn)
 
 
 def noise(delta: NDArray, model_sd: NDArray, delta_floor: float,
