@@ -30,7 +30,9 @@ from paraxial.lightfield.search.refine import (
     features,
     place,
     sharpen,
+    stretches,
     tails,
+    verdict,
 )
 from paraxial.lightfield.search.sweep import SplitCurve, noise
 
@@ -302,3 +304,31 @@ def test_sharpen_sweeps_nothing_for_a_lone_peak_or_a_clear_pair():
     for faint in (0.0, 40.0):                               # alone; a pair far apart and equal
         c = _pair_sweep(faint, 4.0)(np.arange(-10.0, 14.0, _LC.step))
         assert sharpen(c, refuse, _LC.step, 4.0) is c
+
+
+# ---- the verdict: features of the stretches level C swept, joined where they meet ---------
+
+def test_verdict_finds_a_picture_where_two_stretches_meet():
+    """Two candidates' stretches share the sample a picture peaks at: it is a maximum of
+    neither alone (a rising end, a falling start), and of both joined."""
+    step = _LC.step
+
+    def stretch(lo: float, hi: float) -> SplitCurve:
+        d = np.arange(lo, hi + step / 2, step)
+        return _curve(d, 30.0 * np.exp(-0.5 * ((d - 10.0) / _DOF) ** 2))
+
+    a, b = stretch(0.0, 10.0), stretch(10.0, 20.0)
+    assert features(a, np.ones_like(a.d), 4.0, _DOF) == []
+    assert features(b, np.ones_like(b.d), 4.0, _DOF) == []
+    joined = stretches([b, a], step)
+    assert len(joined) == 1 and np.all(np.diff(joined[0].d) > 0)     # the shared sample once
+    lb = Level("B", 50, 1_000_000, 2 * _DOF, 4 * _DOF)
+    got = verdict([(_at_c(5.0), a), (_at_c(15.0), b)], 4.0, _LC, lb)
+    assert [c.level for c in got] == ["C"] and abs(got[0].distance - 10.0) < 0.05
+
+
+def test_stretches_more_than_a_step_apart_stay_apart():
+    step = _LC.step
+    a = _curve(np.arange(0.0, 5.0, step), np.zeros(5))
+    b = _curve(np.arange(6.5, 9.0, step), np.zeros(3))
+    assert [len(c.d) for c in stretches([a, b], step)] == [5, 3]

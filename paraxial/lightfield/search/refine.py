@@ -250,24 +250,49 @@ def _with_samples(curve: SplitCurve, want: NDArray[np.int64], step: float,
     return curve.join(sweep(new * step)) if new.size else curve
 
 
+def stretches(curves: list[SplitCurve], step: float) -> list[SplitCurve]:
+    """Level-C curves that overlap or lie within one ``step`` (m) of each other joined into
+    one, each sample once: a picture at the end of one candidate's stretch and the start of
+    the next is a maximum of neither alone."""
+    out: list[SplitCurve] = []
+    for c in sorted(curves, key=lambda q: float(q.d[0])):
+        if out and c.d[0] <= out[-1].d[-1] + step * (1 + 1e-6):
+            both = out[-1].join(c)
+            keep = np.concatenate([[True], np.diff(both.d) > step / 8])
+            out[-1] = SplitCurve(both.d[keep], both.score[keep], both.delta[keep],
+                                 both.model_sd[keep])
+        else:
+            out.append(c)
+    return out
+
+
 def verdict(looked: list[tuple[Candidate, SplitCurve | None]], k: float, lc: Level,
             lb: Level) -> list[Candidate]:
-    """The pictures: each candidate replaced by the level-C features of its stretch that are
-    significant at ``k`` (the same feature seen from two stretches counted once); a candidate
-    C shows nothing for (or did not look at) is kept at level B, at its detection vertex,
-    when its detection prominence alone exceeds ``k``, and dropped otherwise."""
+    """The pictures: the level-C features significant at ``k`` of every stretch level C swept
+    (:func:`stretches`), each with the candidate whose stretch holds it; a candidate whose
+    stretch shows nothing (or that level C did not look at) is kept at level B, at its
+    detection vertex, when its detection prominence alone exceeds ``k``, and dropped
+    otherwise."""
     out: list[Candidate] = []
-    for c, curve in looked:
-        # anywhere on the swept stretch (neighbouring stretches share their end samples, and
-        # a picture that shows as a dip at detection too sits right at a candidate's dip)
-        found = [] if curve is None else features(curve, curve.noise(), k, lc.depth_of_field)
-        for f in found:
+    swept = [(c, curve) for c, curve in looked if curve is not None]
+    shown: set[int] = set()
+    for run in stretches([curve for _, curve in swept], lc.step):
+        for f in features(run, run.noise(), k, lc.depth_of_field):
+            # a picture that shows as a dip at detection too sits right at a candidate's dip,
+            # so the first stretch holding it names it
+            i, c = next((i, c) for i, (c, curve) in enumerate(swept)
+                        if curve.d[0] - lc.step <= f.distance <= curve.d[-1] + lc.step)
+            shown.update(j for j, (_, curve) in enumerate(swept)
+                         if curve.d[0] <= f.distance <= curve.d[-1])
+            shown.add(i)
             n = Candidate(f.distance, c.prominence, c.noise, c.dip_left, c.dip_right, c.region,
                           f.score, f.noise, lc.depth_of_field, "C",
                           half_widths=c.half_widths, support=c.support)
             n.prominence_final, n.noise_final, n.kind = f.prominence, f.noise, f.kind
             out.append(n)
-        if found or not c.z_detect > k:
+    seen = {id(swept[j][0]) for j in shown}
+    for c, curve in looked:
+        if id(c) in seen or not c.z_detect > k:
             continue
         c.depth_of_field, c.level, c.c_blind = lb.depth_of_field, "B", curve is not None
         out.append(c)
