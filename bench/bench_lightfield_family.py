@@ -1,7 +1,7 @@
 """Benchmark: the finder against the naive full-resolution sweep on the light-field family.
 
-Runs both on family members (``paraxial.lightfield.family``; seeds 300..300+N-1, the check
-set: 1000-1049 chose the constants, 0-299 were looked at while developing; each drawn over
+Runs both on family members (``paraxial.lightfield.family``; seeds 400..400+N-1, the check
+set: 1000-1049 chose the constants, 0-399 were looked at while developing; each drawn over
 0-8 scikit-image pictures, half-angles 0.01-0.3 rad, both angle laws, widths 2-20 mm, three
 layouts, depths 1 mm-0.5 m of both signs, shares >= 5 %) and prints, for each: recall,
 spurious pictures, depth error (in the naive sweep's depth of field) and seconds; then the
@@ -96,7 +96,7 @@ def verdicts(summary: dict, speed: dict | None) -> list[tuple[str, bool, str]]:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--fields", type=int, default=100)
-    ap.add_argument("--first-seed", type=int, default=300)
+    ap.add_argument("--first-seed", type=int, default=400)
     ap.add_argument("--max-rays", type=float, default=1e7)
     ap.add_argument("--workers", type=int, default=1,
                     help="fields run at once, in separate processes (the finder's seconds "
