@@ -29,6 +29,7 @@ from paraxial.lightfield.search.refine import (
     NOTCH_MAX_DOF,
     features,
     place,
+    resolve,
     sharpen,
     stretches,
     tails,
@@ -332,3 +333,30 @@ def test_stretches_more_than_a_step_apart_stay_apart():
     a = _curve(np.arange(0.0, 5.0, step), np.zeros(5))
     b = _curve(np.arange(6.5, 9.0, step), np.zeros(3))
     assert [len(c.d) for c in stretches([a, b], step)] == [5, 3]
+
+
+class _Sweeper:
+    """Level C on a noise-free curve given at whole steps (linear between them)."""
+
+    def __init__(self, at: dict[float, float], n_rays: int) -> None:
+        self.at, self.n_rays = at, n_rays
+
+    def __call__(self, ds: np.ndarray) -> SplitCurve:
+        ds = np.asarray(ds, dtype=float)
+        x = np.array(sorted(self.at))
+        return _curve(ds, np.interp(ds, x, [self.at[v] for v in x]))
+
+
+def test_resolve_sharpens_a_shoulder_that_only_the_final_threshold_rejects():
+    """A shoulder 5.6/√2 = 3.96σ above the valley towards a brighter peak clears detection's
+    threshold (3.8σ) but not the final one (4.2σ): resolve samples it again all the same."""
+    at = {float(v): 0.0 for v in range(-5, 30)}
+    at.update({8.0: 10.0, 9.0: 25.0, 10.0: 30.0, 11.0: 20.0, 12.0: 8.0, 13.0: 13.6, 14.0: 2.0})
+    sw = _Sweeper(at, 1000)
+    lb = Level("B", 50, 1000, 2 * _DOF, 4 * _DOF)
+    cand = Candidate(10.0, 30.0, 1.0, 0.0, 20.0, 0, 30.0, support=(8.0, 14.0))
+    ((_, alone),) = resolve([cand], [], lambda n: sw, lb, _LC, 3.8)
+    ((_, final),) = resolve([cand], [], lambda n: sw, lb, _LC, 3.8, lambda m: 4.2)
+    half = _LC.step / 2
+    assert not np.any(np.isclose(alone.d % _LC.step, half))
+    assert np.any(np.isclose(final.d, 13.0 - half)) and np.any(np.isclose(final.d, 13.0 + half))

@@ -152,7 +152,8 @@ def _resolve_all(run: _Run, cands: list[Candidate], m_b: int, alpha: float
     # whether level C sees the strongest peak is judged at the threshold the survey and
     # detection alone would have; the final one also covers the level-C samples
     looked = resolve(cands, run.active_b, lambda n: run.sweeper("C", n), lb, lc,
-                     bonferroni_k(alpha, run.m_survey + m_b))
+                     bonferroni_k(alpha, run.m_survey + m_b),
+                     lambda m: bonferroni_k(alpha, run.m_survey + m_b + N_FINAL_TESTS * m))
     curves = [curve for _, curve in looked if curve is not None]
     m_c = sum(curve.d.size for curve in curves)
     for curve in curves:

@@ -178,7 +178,7 @@ def _grid(lo: float, hi: float, step: float) -> NDArray:
 
 def resolve(cands: list[Candidate], active: list[tuple[float, float]],
             sweeper: Callable[[int | None], SplitSweeper], lb: Level, lc: Level,
-            k_guess: float
+            k_guess: float, k_final: Callable[[int], float] | None = None
             ) -> list[tuple[Candidate, SplitCurve | None]]:
     """Level-C sweeps (on the grid of its step): the curves, ``None`` where none was made.
 
@@ -193,7 +193,10 @@ def resolve(cands: list[Candidate], active: list[tuple[float, float]],
        :data:`TAIL_REACH_DOF` of one, where a picture can hide on the flank of a brighter
        one. Each tail comes back as a candidate of zero prominence (kept only through the
        level-C features found in it).
-    3. Each curve :func:`sharpen`-ed around its shoulders.
+    3. Each curve :func:`sharpen`-ed around its shoulders, against ``k_final(m)``: the final
+       threshold with the ``m`` level-C samples swept so far (``k_guess`` without it). A
+       shoulder that clears detection's threshold but not the final one would otherwise be
+       neither resampled nor counted.
     """
     if not cands:
         return []
@@ -216,7 +219,9 @@ def resolve(cands: list[Candidate], active: list[tuple[float, float]],
     for lo, hi in tails(near, spans, lc.step):
         t = Candidate((lo + hi) / 2, 0.0, 1.0, lo - lc.step, hi + lc.step, -2)
         out.append((t, sw(_grid(lo, hi, lc.step))))
-    return [(c, None if curve is None else sharpen(curve, sw, lc.step, k_guess))
+    k = k_guess if k_final is None else k_final(
+        sum(curve.d.size for _, curve in out if curve is not None))
+    return [(c, None if curve is None else sharpen(curve, sw, lc.step, k))
             for c, curve in out]
 
 
