@@ -69,7 +69,7 @@ class LevelSpec:
 #: coarse pixels and 600 k rays were set by the 10 %-share picture of the tests and the
 #: embedded field's time budget, B's step of a third by the embedded field's four pictures
 #: one depth of field apart, C by the family's tuning seeds 1000-1049; all were checked on
-#: the disjoint seeds 0-99, 100-199, 200-299, 300-399 and then 400-499
+#: the disjoint seeds 0-99, 100-199, 200-299, 300-399, 400-499 and then 500-549
 #: (``docs/lightfield_search.md``).
 LEVELS: tuple[LevelSpec, ...] = (
     LevelSpec("A", 600_000, 600_000, 1000, 24, 24, 1 / 2),
