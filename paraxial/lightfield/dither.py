@@ -23,6 +23,7 @@ signal×noise part depends on the picture, and near a bright picture it correlat
 
 from __future__ import annotations
 
+import functools
 import itertools
 from collections.abc import Sequence
 
@@ -63,9 +64,11 @@ def dithered_images(rays: RayBundle, d: float, window: Window,
             for oy, ox in OFFSETS]
 
 
+@functools.cache
 def _cell_autocorrelation() -> NDArray[np.float64]:
     """Autocorrelation, on the half-pixel cell lattice, of the stencil as a function of
-    where in a pixel a ray lands (each stencil weight spread over its pixel's 2×2 cells)."""
+    where in a pixel a ray lands (each stencil weight spread over its pixel's 2×2 cells;
+    computed once, read-only)."""
     k = np.kron(_STENCIL, np.ones((2, 2)))
     n = k.shape[0]
     out = np.zeros((2 * n - 1, 2 * n - 1))
@@ -73,6 +76,7 @@ def _cell_autocorrelation() -> NDArray[np.float64]:
         a = k[max(0, dy):n + min(0, dy), max(0, dx):n + min(0, dx)]
         b = k[max(0, -dy):n + min(0, -dy), max(0, -dx):n + min(0, -dx)]
         out[dy + n - 1, dx + n - 1] = float(np.vdot(a, b))
+    out.flags.writeable = False
     return out
 
 

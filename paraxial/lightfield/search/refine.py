@@ -280,24 +280,22 @@ def verdict(looked: list[tuple[Candidate, SplitCurve | None]], k: float, lc: Lev
     otherwise."""
     out: list[Candidate] = []
     swept = [(c, curve) for c, curve in looked if curve is not None]
-    shown: set[int] = set()
+    shown: set[int] = set()                     # id() of the candidates a feature lies in
     for run in stretches([curve for _, curve in swept], lc.step):
         for f in features(run, run.noise(), k, lc.depth_of_field):
             # a picture that shows as a dip at detection too sits right at a candidate's dip,
             # so the first stretch holding it names it
-            i, c = next((i, c) for i, (c, curve) in enumerate(swept)
-                        if curve.d[0] - lc.step <= f.distance <= curve.d[-1] + lc.step)
-            shown.update(j for j, (_, curve) in enumerate(swept)
-                         if curve.d[0] <= f.distance <= curve.d[-1])
-            shown.add(i)
+            c = next(c for c, curve in swept
+                     if curve.d[0] - lc.step <= f.distance <= curve.d[-1] + lc.step)
+            shown.update(id(q) for q, curve in swept if curve.d[0] <= f.distance <= curve.d[-1])
+            shown.add(id(c))
             n = Candidate(f.distance, c.prominence, c.noise, c.dip_left, c.dip_right, c.region,
                           f.score, f.noise, lc.depth_of_field, "C",
                           half_widths=c.half_widths, support=c.support)
             n.prominence_final, n.noise_final, n.kind = f.prominence, f.noise, f.kind
             out.append(n)
-    seen = {id(swept[j][0]) for j in shown}
     for c, curve in looked:
-        if id(c) in seen or not c.z_detect > k:
+        if id(c) in shown or not c.z_detect > k:
             continue
         c.depth_of_field, c.level, c.c_blind = lb.depth_of_field, "B", curve is not None
         out.append(c)
