@@ -15,6 +15,7 @@ import skimage.data
 
 from paraxial.bundle import RayBundle
 from paraxial.lightfield import LightField, find_images, plan_search, synthesize
+from paraxial.limits import ResourceLimitError, raised
 
 
 @pytest.fixture(scope="module")
@@ -78,3 +79,16 @@ def test_too_many_passes_are_refused_with_the_reason(two_pictures):
     lf, _ = two_pictures
     with pytest.raises(ValueError, match=r"refocus passes.*d_range"):
         plan_search(lf, d_range=(-1e3, 1e3))
+
+
+def test_an_n_pixels_too_large_for_the_dithered_level_is_refused_at_planning(two_pictures):
+    """Level C bins ``(2n + 2)²`` half-pixel cells: a user's ``n_pixels`` whose binning would
+    pass the memory budget is refused by the plan, before any pass, naming ``n_pixels`` and its
+    value (not the cell count); one that fits is planned."""
+    lf, _ = two_pictures
+    n = 5000                         # 10002² cells × 36 B ≈ 3.6 GB: past a 1 GiB budget
+    with raised(memory_bytes=2**30), pytest.raises(ResourceLimitError,
+                                                   match=rf"n_pixels={n} \("):
+        plan_search(lf, n_pixels=n)
+    with raised(memory_bytes=2**30):
+        assert plan_search(lf, n_pixels=1000).levels[-1].n_pixels == 1000

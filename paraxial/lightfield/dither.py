@@ -31,6 +31,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..bundle import RayBundle
+from ..limits import REFOCUS_BYTES_PER_PIXEL, Limits, check_memory
 from .refocus import Window, refocused_images
 
 #: Offsets of the four grids, in half pixels (rows, columns).
@@ -38,6 +39,16 @@ OFFSETS: tuple[tuple[int, int], ...] = ((0, 0), (0, 1), (1, 0), (1, 1))
 
 #: The 5-point Laplacian of :mod:`paraxial.lightfield.focus`.
 _STENCIL = np.array([[0.0, -1.0, 0.0], [-1.0, 4.0, -1.0], [0.0, -1.0, 0.0]])
+
+
+def check_dithered(n_pixels: int, limits: Limits | None = None) -> None:
+    """Refuse ``n_pixels`` whose dithered binning (:func:`dithered_images`) is past the memory
+    budget: it holds ``(2·n_pixels + 2)``² half-pixel cells and two box-sum arrays of that
+    size (float64), about 4.4 times one plain ``n_pixels``² refocus. The message names
+    ``n_pixels``, the caller's parameter, not the cell count."""
+    cells = 2 * int(n_pixels) + 2
+    check_memory(f"n_pixels={int(n_pixels)} (a dithered level bins {cells}² half-pixel cells)",
+                 float(cells) ** 2 * (REFOCUS_BYTES_PER_PIXEL / 3 + 16), limits)
 
 
 def dithered_images(rays: RayBundle, d: float, window: Window,
@@ -56,6 +67,7 @@ def dithered_images(rays: RayBundle, d: float, window: Window,
         In the order of :data:`OFFSETS`.
     """
     n = int(n_pixels)
+    check_dithered(n)
     wide = Window(window.center_x, window.center_y, window.width * (n + 1) / n)
     (cells,) = refocused_images(rays, d, wide, 2 * n + 2)
     pairs = cells[:, :-1] + cells[:, 1:]

@@ -15,6 +15,7 @@ from numpy.typing import NDArray
 
 from ..._validate import finite_scalar, positive_int
 from ...bundle import RayBundle
+from ..dither import check_dithered
 from ..io import LightField
 from ..refocus import Window
 from ..source import RaySource, as_source
@@ -143,6 +144,8 @@ def _sizes(n_total: int, n_pixels: int | None) -> list[int]:
         if n_c < 16:
             raise ValueError(f"n_pixels must be >= 16, got {n_c}")
         sizes[names.index("C")] = n_c
+        if LEVELS[names.index("C")].dithered:
+            check_dithered(n_c)
     c = sizes[names.index("C")]
     sizes[names.index("B")] = min(sizes[names.index("B")], c)
     sizes[names.index("A")] = min(sizes[names.index("A")], sizes[names.index("B")])
@@ -174,6 +177,8 @@ def plan_search(lf: LightField | RayBundle | RaySource, *, window: Window | None
     ValueError
         Too few rays, no angular spread on an axis, a bad override, or a survey that would
         need more than :data:`MAX_SURVEY_PASSES` refocus passes.
+    paraxial.limits.ResourceLimitError
+        An ``n_pixels`` whose (dithered) level C would not fit the memory budget.
     """
     b = as_source(lf)
     geo = ray_geometry(b)
