@@ -39,7 +39,7 @@ from compare.lightfield_family import (
     write_json,
 )
 from paraxial.lightfield import default_lightfield, naive_curve, search
-from paraxial.lightfield.search import ray_geometry
+from paraxial.lightfield.finder import ray_geometry
 
 HERE = Path(__file__).resolve().parent
 

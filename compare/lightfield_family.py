@@ -1,7 +1,7 @@
 """The finder against the naive full-resolution sweep on the generated light-field family.
 
 For each member (:func:`paraxial.lightfield.family.make_field`): the naive sweep (every ray,
-200 steps, 200² px, over the range :func:`~paraxial.lightfield.search.ray_geometry` derives,
+200 steps, 200² px, over the range :func:`~paraxial.lightfield.finder.ray_geometry` derives,
 detections above a threshold calibrated on pure-noise fields) and the finder, both judged
 against the truth with :func:`paraxial.lightfield.truth.match_depths`. A true picture counts as
 found when a found depth pairs with it within half the gap to its nearest neighbour and within
@@ -26,13 +26,13 @@ import numpy as np
 
 from paraxial.atomic import write_text
 from paraxial.lightfield.family import FamilyField, draw_spec, make_field
+from paraxial.lightfield.finder import FocusCurve, ray_geometry, search
 from paraxial.lightfield.naive import (
     calibrate_noise_scale,
     naive_curve,
     naive_detect,
     threshold,
 )
-from paraxial.lightfield.search import FocusCurve, ray_geometry, search
 from paraxial.lightfield.truth import match_depths, pairing_radius
 
 #: Family-wise false-alarm rate both finders are held to.

@@ -10,8 +10,8 @@ import pytest
 
 from paraxial.lightfield import draw_spec, make_field, noise_lightfield
 from paraxial.lightfield.family import HALF_ANGLE, NEAREST_DEPTH, SEPARATION_DOF, WIDTH
+from paraxial.lightfield.finder import ray_geometry
 from paraxial.lightfield.naive import calibrate_noise_scale, naive_curve, naive_detect, threshold
-from paraxial.lightfield.search import ray_geometry
 from paraxial.lightfield.truth import (
     WINDOW_FRACTION,
     depth_errors,

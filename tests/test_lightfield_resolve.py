@@ -4,7 +4,7 @@ The physics first: a light field that gives every texel a fixed number of rays (
 :func:`paraxial.lightfield.synthesize` and the course's file do) has *sub-Poisson* counts at
 the picture's depth on pixels no smaller than a texel, so the Poisson-corrected score dips
 below zero there; resampling the same rays with replacement (Poisson-like counts) removes the
-dip. Then the pieces of :mod:`paraxial.lightfield.search.refine`, each against a curve or
+dip. Then the pieces of :mod:`paraxial.lightfield.finder.refine`, each against a curve or
 interval set built by hand.
 """
 
@@ -18,11 +18,9 @@ from hypothesis import strategies as st
 
 from paraxial.bundle import RayBundle
 from paraxial.lightfield import synthesize
-from paraxial.lightfield.focus import laplacian_energy, laplacian_energy_std
-from paraxial.lightfield.refocus import Window, refocused_images
-from paraxial.lightfield.search.detect import active_spans, parabola_vertex
-from paraxial.lightfield.search.records import Candidate, Level
-from paraxial.lightfield.search.refine import (
+from paraxial.lightfield.finder.detect import active_spans, parabola_vertex
+from paraxial.lightfield.finder.records import Candidate, Level
+from paraxial.lightfield.finder.refine import (
     FLANK_DOF,
     NOTCH_BELOW_SIGMA,
     NOTCH_DOF,
@@ -35,7 +33,9 @@ from paraxial.lightfield.search.refine import (
     tails,
     verdict,
 )
-from paraxial.lightfield.search.sweep import SplitCurve, noise
+from paraxial.lightfield.finder.sweep import SplitCurve, noise
+from paraxial.lightfield.focus import laplacian_energy, laplacian_energy_std
+from paraxial.lightfield.refocus import Window, refocused_images
 
 
 @pytest.fixture(scope="module")

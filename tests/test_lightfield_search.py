@@ -198,3 +198,16 @@ def test_no_picture_reported_twice():
     assert np.all(np.diff(ds) > min(f.depth_of_field for f in found) / 2), ds
     for f in found:
         assert min(abs(f.distance - t.distance) for t in truth) < 0.25 * f.depth_of_field
+
+
+def test_the_finder_modules_import_by_their_dotted_path() -> None:
+    """``paraxial.lightfield.search`` is the function; the finder's modules live under a name it
+    does not shadow (``import paraxial.lightfield.search.refine`` failed when they did)."""
+    import importlib
+
+    import paraxial.lightfield as plf
+
+    for name in ("plan", "sweep", "detect", "refine", "records", "core"):
+        mod = importlib.import_module(f"paraxial.lightfield.finder.{name}")
+        assert mod.__name__.rsplit(".", 1)[-1] == name
+    assert callable(plf.search) and plf.search is plf.finder.search

@@ -60,7 +60,7 @@ def lightfield_sweep(settings: CostSettings, *, seed: int, progress: bool = Fals
 
     Synthesises the embedded-style light field (:func:`paraxial.lightfield.default_lightfield`,
     four pictures a few millimetres apart at known depths) with ``lightfield_rays`` rays and
-    runs :func:`paraxial.lightfield.search.search` (without the colour renders) on the first
+    runs :func:`paraxial.lightfield.finder.search` (without the colour renders) on the first
     fraction of its shuffled rays, for each finder setting in ``lightfield_settings`` (its
     focus measure and the finest level's resolution; the levels below follow from it).
 
@@ -74,7 +74,7 @@ def lightfield_sweep(settings: CostSettings, *, seed: int, progress: bool = Fals
     from tqdm.auto import tqdm
 
     from paraxial.lightfield import default_lightfield
-    from paraxial.lightfield.search import plan_search, search
+    from paraxial.lightfield.finder import plan_search, search
 
     t0 = time.perf_counter()
     lf, truth = default_lightfield(settings.lightfield_rays, seed=seed)

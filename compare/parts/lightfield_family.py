@@ -46,7 +46,7 @@ class FamilySection:
 def _slice() -> dict[str, Any]:
     """Finder-only results on :data:`SLICE_SEEDS` (no naive sweep: it costs ~200 passes)."""
     from paraxial.lightfield.family import draw_spec, make_field
-    from paraxial.lightfield.search import search
+    from paraxial.lightfield.finder import search
 
     rows = []
     for s in SLICE_SEEDS:

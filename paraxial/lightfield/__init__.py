@@ -6,6 +6,17 @@ sweeps ``d`` coarse to fine and reports every picture it can prove is there.
 """
 
 from .family import FamilyField, FieldSpec, draw_spec, make_field
+from .finder import (
+    DetectionLimit,
+    FocusCurve,
+    FoundImage,
+    SearchPlan,
+    SearchResult,
+    find_images,
+    naive_sweep,
+    plan_search,
+    search,
+)
 from .focus import (
     FOCUS_MEASURES,
     focus_measure,
@@ -18,17 +29,6 @@ from .focus import (
 from .io import LightField, LightFieldFileError, load, save
 from .naive import naive_curve, naive_detect
 from .refocus import Window, refocus
-from .search import (
-    DetectionLimit,
-    FocusCurve,
-    FoundImage,
-    SearchPlan,
-    SearchResult,
-    find_images,
-    naive_sweep,
-    plan_search,
-    search,
-)
 from .synth import (
     Synthesized,
     TruthImage,

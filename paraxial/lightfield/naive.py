@@ -27,7 +27,7 @@ from .io import LightField, as_bundle
 from .refocus import Window, refocused_images
 
 if TYPE_CHECKING:                               # records import this module's package
-    from .search.records import FocusCurve
+    from .finder.records import FocusCurve
 
 #: Steps and pixels per side of the baseline (the issue's "plain 200-step sweep at 200² px").
 NAIVE_STEPS = 200
@@ -48,15 +48,15 @@ def naive_curve(lf: LightField | RayBundle, d_range: tuple[float, float], window
                 progress: Callable[[int, int], None] | None = None) -> FocusCurve:
     """Score every ray at ``n_steps`` equal steps over ``d_range`` (m) on ``n_pixels``² px.
 
-    Returns a :class:`~paraxial.lightfield.search.FocusCurve` of level ``"naive"``: the score
+    Returns a :class:`~paraxial.lightfield.finder.FocusCurve` of level ``"naive"``: the score
     and its Poisson σ. The σ (which costs several binning passes at 200² px) is computed only
     at the local maxima and their bases — all that :func:`naive_detect` reads — by refocusing
     those steps again, NaN elsewhere; ``full_noise`` computes it at every step. Its depth of
     field is the pixel over the robust r.m.s. angle (half the 15.9-84.1 % quantile span,
     pooled over both axes). ``progress(done, total)`` is called after each step.
     """
+    from .finder.records import FocusCurve
     from .focus import FOCUS_NOISE, focus_measure
-    from .search.records import FocusCurve
 
     fm, model = focus_measure(measure), FOCUS_NOISE.get(measure)
     b = as_bundle(lf)
@@ -112,7 +112,7 @@ def threshold(alpha: float, n_samples: int, scale: float = 1.0) -> float:
 def naive_detect(curve: FocusCurve, k: float) -> list[NaivePeak]:
     """Peaks of ``curve`` more than ``k`` σ prominent, each placed at the vertex of the
     parabola through it and its two neighbours."""
-    from .search.detect import parabola_vertex  # the package imports this module
+    from .finder.detect import parabola_vertex  # the package imports this module
 
     peaks, z = peak_z(curve.score, curve.noise)
     return [NaivePeak(parabola_vertex(curve.distance, curve.score, int(p))[0], float(zi))

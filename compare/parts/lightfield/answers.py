@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from compare.parts.lightfield_family import FamilySection
-from paraxial.lightfield.search.records import SearchResult
+from paraxial.lightfield.finder.records import SearchResult
 
 from .compute import LightFieldResult
 

@@ -22,7 +22,7 @@ from paraxial.lightfield import (
     noise_lightfield,
     search,
 )
-from paraxial.lightfield.search.records import Level, SearchPlan, SearchResult
+from paraxial.lightfield.finder.records import Level, SearchPlan, SearchResult
 from paraxial.lightfield.source import RaySource, as_source
 from paraxial.lightfield.stream import open_lightfield
 from paraxial.lightfield.synth import DEFAULT_N_RAYS, DEFAULT_PICTURES, TruthImage

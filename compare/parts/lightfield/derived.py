@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from paraxial.lightfield.search.records import SearchResult
+from paraxial.lightfield.finder.records import SearchResult
 
 #: Wavelength (m) at which the diffraction scale λ/θ_rms is quoted.
 WAVELENGTH = 550e-9

@@ -12,7 +12,7 @@ from typing import Any
 
 from compare.parts import Figure, _jsonable
 from paraxial.atomic import write_text
-from paraxial.lightfield.search.records import FoundImage
+from paraxial.lightfield.finder.records import FoundImage
 from paraxial.plotting.lightfield import CurvePanel, ImageTile, plot_focus_curves, plot_images
 
 from .compute import LightFieldResult

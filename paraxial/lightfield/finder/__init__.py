@@ -32,7 +32,7 @@ The whole search, in pseudocode (every number comes from the rays or from a name
 The noise σ of the corrected Laplacian score is its Poisson model
 (:func:`~paraxial.lightfield.focus.laplacian_energy_std`) at each sample, scaled up by the
 over-dispersion two disjoint halves of the rays show
-(:func:`~paraxial.lightfield.search.sweep.noise`); at level C that of the mean of the four
+(:func:`~paraxial.lightfield.finder.sweep.noise`); at level C that of the mean of the four
 grids (:func:`~paraxial.lightfield.dither.mean_score_sd`).
 Pure noise then yields nothing with probability >= 1 − α.
 """

@@ -1,4 +1,4 @@
-"""The search itself: the stages of :mod:`paraxial.lightfield.search` in order."""
+"""The search itself: the stages of :mod:`paraxial.lightfield.finder` in order."""
 
 from __future__ import annotations
 
@@ -142,7 +142,7 @@ def _detect(run: _Run, regions: list[tuple[float, float]]) -> tuple[list[Candida
 
 def _resolve_all(run: _Run, cands: list[Candidate], m_b: int, alpha: float
                  ) -> list[Candidate]:
-    """Level-C sweeps (:func:`~paraxial.lightfield.search.refine.resolve`), the final
+    """Level-C sweeps (:func:`~paraxial.lightfield.finder.refine.resolve`), the final
     threshold, the verdict, and the faint survey peaks."""
     lb, lc = run.plan.level("B"), run.plan.level("C")
     if run.model is None or not cands:           # no noise model: detection decides
@@ -221,7 +221,7 @@ def search(lf: LightField | RayBundle | RaySource, *, measure: str = "laplacian"
            d_range: tuple[float, float] | None = None,
            n_pixels: int | None = None, render: bool = True,
            progress: bool | Progress = False) -> SearchResult:
-    """Find every hidden picture (see :mod:`paraxial.lightfield.search`).
+    """Find every hidden picture (see :mod:`paraxial.lightfield.finder`).
 
     Parameters
     ----------

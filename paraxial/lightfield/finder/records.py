@@ -137,7 +137,7 @@ class Candidate(HalfWidths):
         Distances (m) of the lowest samples toward the neighbouring peaks (or the bases).
     region : int
         Index of the detection stretch it was found in (-1: a faint survey peak, -2: a
-        level-C tail, :func:`~paraxial.lightfield.search.refine.resolve`).
+        level-C tail, :func:`~paraxial.lightfield.finder.refine.resolve`).
     score, sd : float
         Score and noise at ``distance`` on the level that refined it.
     depth_of_field : float
@@ -153,10 +153,10 @@ class Candidate(HalfWidths):
         its own dips (``width`` and ``asymmetry`` follow from them).
     support : (float, float)
         Distances (m) where the detection peak has fallen to a quarter of its prominence
-        (:data:`~paraxial.lightfield.search.detect.SUPPORT_FRACTION`).
+        (:data:`~paraxial.lightfield.finder.detect.SUPPORT_FRACTION`).
     kind : str
         ``"peak"``, or ``"dip"``/``"notch"`` where level C placed it at a sub-Poisson dip
-        (see :mod:`paraxial.lightfield.search.refine`).
+        (see :mod:`paraxial.lightfield.finder.refine`).
     """
 
     distance: float
@@ -219,7 +219,7 @@ class FoundImage:
         below zero by more than the threshold, the sub-Poisson signature of a stratified
         file at the picture's depth; ``"notch"``: a significant valley between two close
         peaks, the same signature on a picture whose own signal keeps the score above zero
-        (:mod:`paraxial.lightfield.search.refine`).
+        (:mod:`paraxial.lightfield.finder.refine`).
     """
 
     distance: float
@@ -276,7 +276,7 @@ class DetectionLimit:
 
 @dataclass(frozen=True)
 class SearchResult:
-    """Everything :func:`~paraxial.lightfield.search.search` did."""
+    """Everything :func:`~paraxial.lightfield.finder.search` did."""
 
     found: tuple[FoundImage, ...]
     curves: tuple[FocusCurve, ...]
