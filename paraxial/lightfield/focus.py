@@ -44,6 +44,17 @@ def _image(name: str, a: ArrayLike, min_size: int = 3) -> NDArray[np.float64]:
     return arr
 
 
+def _dot(a: NDArray[np.float64], b: NDArray[np.float64]) -> float:
+    """``Σ a·b`` over two equal-shape arrays, without BLAS.
+
+    NumPy's ``vdot`` calls OpenBLAS's multi-threaded ``ddot``: two finders run at once on two
+    cores then spin-wait on each other's threads (family seed 620 took 21 s per field instead
+    of 3.7 s two at a time), and its sum depends on the thread count. ``einsum`` sums in one
+    thread, the same on every machine, and reads strided views without copying.
+    """
+    return float(np.einsum("ij,ij->", a, b))
+
+
 def _laplacian(c: NDArray[np.float64]) -> NDArray[np.float64]:
     """5-point Laplacian on interior pixels only (no padding, so the window edge adds nothing)."""
     lap = 4.0 * c[1:-1, 1:-1]
@@ -81,7 +92,7 @@ def laplacian_energy(counts: ArrayLike, *, corrected: bool = True,
     if total <= 0:
         return 0.0
     lap = _laplacian(c)
-    e = float(np.vdot(lap, lap))
+    e = _dot(lap, lap)
     if corrected:
         v = c if variance is None else _image("variance", variance)
         if v.shape != c.shape:
@@ -124,16 +135,16 @@ def laplacian_energy_variance_terms(counts: ArrayLike) -> tuple[float, float]:
     t1 = 0.0
     for (dy, dx), a in _LAP_AUTOCORR.items():
         if dy == 0 and dx == 0:
-            t1 += a * a * float(np.vdot(c, c) - total)
+            t1 += a * a * (_dot(c, c) - total)
             continue
         s0 = c[max(0, dy):n0 + min(0, dy), max(0, dx):n1 + min(0, dx)]
         s1 = c[max(0, -dy):n0 + min(0, -dy), max(0, -dx):n1 + min(0, -dx)]
-        t1 += a * a * float(np.vdot(s0, s1))
+        t1 += a * a * _dot(s0, s1)
     lap = np.zeros_like(c)
     lap[1:-1, 1:-1] = _laplacian(c)
     pad = np.pad(lap, 1)
     g = 4.0 * lap - pad[:-2, 1:-1] - pad[2:, 1:-1] - pad[1:-1, :-2] - pad[1:-1, 2:]
-    t2 = 4.0 * max(0.0, float(np.vdot(c, g * g)) - _LAP2_NOISE * float(np.vdot(c, c)))
+    t2 = 4.0 * max(0.0, _dot(c, g * g) - _LAP2_NOISE * _dot(c, c))
     return 2.0 * t1 / total**4, t2 / total**4
 
 
@@ -169,7 +180,7 @@ def split_half_laplacian(counts_a: ArrayLike, counts_b: ArrayLike) -> float:
     na, nb = float(a.sum()), float(b.sum())
     if na <= 0 or nb <= 0:
         return 0.0
-    return float(np.vdot(_laplacian(a), _laplacian(b))) / (na * nb)
+    return _dot(_laplacian(a), _laplacian(b)) / (na * nb)
 
 
 def gradient_energy(counts: ArrayLike, *, corrected: bool = True,
@@ -185,7 +196,7 @@ def gradient_energy(counts: ArrayLike, *, corrected: bool = True,
         return 0.0
     gx = np.diff(c, axis=1)
     gy = np.diff(c, axis=0)
-    e = float(np.vdot(gx, gx) + np.vdot(gy, gy))
+    e = _dot(gx, gx) + _dot(gy, gy)
     if corrected:
         v = c if variance is None else _image("variance", variance, 2)
         if v.shape != c.shape:
