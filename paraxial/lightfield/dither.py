@@ -44,8 +44,8 @@ _STENCIL = np.array([[0.0, -1.0, 0.0], [-1.0, 4.0, -1.0], [0.0, -1.0, 0.0]])
 def check_dithered(n_pixels: int, limits: Limits | None = None) -> None:
     """Refuse ``n_pixels`` whose dithered binning (:func:`dithered_images`) is past the memory
     budget: it holds ``(2·n_pixels + 2)``² half-pixel cells and two box-sum arrays of that
-    size (float64), about 4.4 times one plain ``n_pixels``² refocus. The message names
-    ``n_pixels``, the caller's parameter, not the cell count."""
+    size (float64), about 7 times the budget of one plain ``n_pixels``² refocus. The message
+    names ``n_pixels``, the caller's parameter, not the cell count."""
     cells = 2 * int(n_pixels) + 2
     check_memory(f"n_pixels={int(n_pixels)} (a dithered level bins {cells}² half-pixel cells)",
                  float(cells) ** 2 * (REFOCUS_BYTES_PER_PIXEL / 3 + 16), limits)

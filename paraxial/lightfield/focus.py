@@ -48,9 +48,10 @@ def _dot(a: NDArray[np.float64], b: NDArray[np.float64]) -> float:
     """``Σ a·b`` over two equal-shape arrays, without BLAS.
 
     NumPy's ``vdot`` calls OpenBLAS's multi-threaded ``ddot``: two finders run at once on two
-    cores then spin-wait on each other's threads (family seed 620 took 21 s per field instead
-    of 3.7 s two at a time), and its sum depends on the thread count. ``einsum`` sums in one
-    thread, the same on every machine, and reads strided views without copying.
+    cores then spin-wait on each other's threads (family seed 620 took 21.6 s per field two at
+    a time, against 3.5 s with ``einsum``), and its sum depends on the thread count.
+    ``einsum`` sums in one thread, the same on every machine, and reads strided views without
+    copying.
     """
     return float(np.einsum("ij,ij->", a, b))
 
