@@ -224,6 +224,20 @@ def _notched(z0: float, notch: float, others: tuple[float, ...] = ()):
     return sweep
 
 
+class _Textured:
+    """A noise-free sweep with the texture test answering ``difference`` (0: both maxima show
+    one picture, 1: two)."""
+
+    def __init__(self, sweep, difference: float = 0.0) -> None:
+        self.sweep, self.difference = sweep, difference
+
+    def __call__(self, ds):
+        return self.sweep(ds)
+
+    def texture_difference(self, d_a: float, d_b: float) -> float:
+        return self.difference
+
+
 def _at_c(distance: float) -> Candidate:
     return Candidate(distance, 1.0, 0.1, distance - 5.0, distance + 5.0, 0, 1.0, 0.1, _DOF, "C")
 
@@ -235,7 +249,7 @@ def test_place_finds_a_notched_peak_at_its_centre(phase, notch):
     sweep = _notched(z0, notch)
     coarse = sweep(np.arange(10.0, 30.0 + 1e-9, _LC.step))
     top = int(np.argmax(coarse.score))                   # where a vertex search would start
-    (c,) = place([_at_c(float(coarse.d[top]))], [coarse], lambda: sweep, _LC)
+    (c,) = place([_at_c(float(coarse.d[top]))], [coarse], lambda: _Textured(sweep), _LC)
     # well inside the issue's 0.25 (a shallow notch leaves a flat top, whose three-sample
     # vertex at a quarter DoF step can sit up to half a step off); without place: 0.34+
     assert abs(c.distance - z0) < 0.15 * _DOF
@@ -248,7 +262,7 @@ def test_place_corrects_a_vertex_the_notch_pushed_aside():
     top = int(np.argmax(coarse.score))
     start = parabola_vertex(coarse.d, coarse.score, top)[0]
     assert abs(start - z0) > 0.25 * _DOF                  # the vertex alone misses the target
-    (c,) = place([_at_c(start)], [coarse], lambda: sweep, _LC)
+    (c,) = place([_at_c(start)], [coarse], lambda: _Textured(sweep), _LC)
     assert abs(c.distance - z0) < 0.1 * _DOF
 
 
@@ -258,10 +272,29 @@ def test_place_stays_on_its_side_of_a_neighbour_and_leaves_other_levels_alone():
     coarse = sweep(np.arange(10.0, 40.0 + 1e-9, _LC.step))
     b = _at_c(35.0)
     b.level = "B"
-    got = place([_at_c(z0 + 0.3), _at_c(z1 - 0.3), b], [coarse], lambda: sweep, _LC)
+    got = place([_at_c(z0 + 0.3), _at_c(z1 - 0.3), b], [coarse], lambda: _Textured(sweep),
+                _LC)
     assert abs(got[0].distance - z0) < 0.25 * _DOF and abs(got[1].distance - z1) < 0.25 * _DOF
     assert got[0].distance < (z0 + z1) / 2 < got[1].distance
     assert got[2].distance == 35.0
+
+
+def test_place_puts_a_split_peak_of_two_textures_on_its_higher_top():
+    """A peak whose top splits in two at the finer step: one picture's notch (the texture
+    test reads 0) is placed at its centre, an unresolved pair of pictures (it reads 1) on
+    its brighter member, not between the two."""
+    z0, z1 = 20.0, 20.0 + 0.7 * _DOF
+
+    def sweep(ds):
+        d = np.asarray(ds, dtype=float)
+        return _curve(d, 30.0 * np.exp(-0.5 * ((d - z0) / (0.25 * _DOF)) ** 2)
+                      + 22.0 * np.exp(-0.5 * ((d - z1) / (0.25 * _DOF)) ** 2))
+    coarse = sweep(np.arange(10.0, 30.0 + 1e-9, _LC.step))
+    start = float(coarse.d[int(np.argmax(coarse.score))])
+    (one,) = place([_at_c(start)], [coarse], lambda: _Textured(sweep, 0.0), _LC)
+    (two,) = place([_at_c(start)], [coarse], lambda: _Textured(sweep, 1.0), _LC)
+    assert z0 + 0.15 * _DOF < one.distance < z1      # the centroid of both tops
+    assert abs(two.distance - z0) < 0.1 * _DOF        # the brighter top's vertex
 
 
 def test_place_sweeps_nothing_without_a_level_c_picture():

@@ -24,12 +24,11 @@ from paraxial.lightfield.truth import match_depths
 #: each (seed 6 is one picture under a 0.027 rad cone). Seeds 0 and 2 each hold a pair of
 #: pictures one level-C depth of field apart (1.02 and 0.99). Seed 2's pairs are resolved since
 #: level C scores on four dithered grids (at 259.2 and 265.8 mm, and 357.0 and 364.8 mm).
-#: Seed 0's pair is still below what the finder can separate (``NOTCH_DOF``: two maxima closer
-#: than 1.3 DoF are taken for one notched picture): it reports one picture between the two,
-#: a strict expected failure (docs/lightfield_search.md).
-_PAIR = pytest.mark.xfail(strict=True, reason="an unresolved pair one DoF apart, reported "
-                                              "as one picture between its members")
-SLICE = (pytest.param(0, marks=_PAIR), 1, 2, 3, 4, 5, 6, 7, 8, 9, 19)
+#: Seed 0's pair shows as one peak whose top splits in two at the placement sweep; it was
+#: reported between its members (a strict expected failure) until the texture test
+#: (:mod:`paraxial.lightfield.finder.texture`) read the two tops as different pictures, and it
+#: is now reported once, on its brighter member (docs/lightfield_search.md).
+SLICE = (0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 19)
 
 
 @pytest.mark.parametrize("seed", SLICE)

@@ -98,9 +98,16 @@ def laplacian_energy(counts: ArrayLike, *, corrected: bool = True,
         v = c if variance is None else _image("variance", variance)
         if v.shape != c.shape:
             raise ValueError(f"variance must have shape {c.shape}, got {v.shape}")
-        e -= float(16.0 * v[1:-1, 1:-1].sum() + v[:-2, 1:-1].sum() + v[2:, 1:-1].sum()
-                   + v[1:-1, :-2].sum() + v[1:-1, 2:].sum())
+        e -= laplacian_noise_term(v)
     return e / total**2
+
+
+def laplacian_noise_term(variance: NDArray[np.float64]) -> float:
+    """``Σ(16 v_ij + v_up + v_down + v_left + v_right)`` over interior pixels: the expected
+    shot-noise part of the raw ``Σ(∇²n)²`` (unnormalised) for per-pixel variance ``v``."""
+    v = variance
+    return float(16.0 * v[1:-1, 1:-1].sum() + v[:-2, 1:-1].sum() + v[2:, 1:-1].sum()
+                 + v[1:-1, :-2].sum() + v[1:-1, 2:].sum())
 
 
 #: Autocorrelation of the 5-point Laplacian stencil: offset (dy, dx) -> Σ_j h(j)·h(j + o).

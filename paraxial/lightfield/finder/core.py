@@ -161,7 +161,9 @@ def _resolve_all(run: _Run, cands: list[Candidate], m_b: int, alpha: float
                                      lc.n_rays, lc.depth_of_field))
     run.thresholds["C"] = k_final = bonferroni_k(
         alpha, run.m_survey + m_b + N_FINAL_TESTS * m_c)
-    kept = place(verdict(looked, k_final, lc, lb), curves, lambda: run.sweeper("C"), lc)
+    kept = place(verdict(looked, k_final, lc, lb,
+                         lambda a, b: run.sweeper("C").texture_difference(a, b)),
+                 curves, lambda: run.sweeper("C"), lc)
     return sorted(kept + _faint(run, kept, k_final), key=lambda q: q.distance)
 
 

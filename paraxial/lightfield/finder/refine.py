@@ -55,6 +55,11 @@ NOTCH_DOF = 1.3
 #: the tuning seeds' dithered curves such a pair stood 1.49 depths of field apart around one
 #: picture (seed 1039).
 NOTCH_BELOW_SIGMA = 2.0
+#: Two peaks that would make a notch by spacing are two pictures instead when the texture
+#: test (:func:`~paraxial.lightfield.finder.texture.texture_difference`) reads more than this:
+#: about 0 where both peaks show one picture blurred alike either side of its focus, about 1
+#: where each sharpens a different one. Halfway between the two.
+NOTCH_MAX_DIFFERENCE = 0.2
 #: The widest notch with a sub-zero valley: two flanks of one picture (each within
 #: :data:`FLANK_DOF` of it).
 NOTCH_MAX_DOF = 2 * FLANK_DOF
@@ -114,13 +119,20 @@ def span(c: Candidate, lb: Level) -> tuple[float, float]:
     return (max(c.dip_left, lo - pad), min(c.dip_right, hi + pad))
 
 
-def features(curve: SplitCurve, sigma: NDArray, k: float, dof: float) -> list[Feature]:
+def features(curve: SplitCurve, sigma: NDArray, k: float, dof: float,
+             difference: Callable[[float, float], float] | None = None) -> list[Feature]:
     """Significant sub-zero dips and peaks of a level-C curve, features closer than
     :data:`MERGE_DOF` depths of field merged into the more significant.
 
     A peak within :data:`FLANK_DOF` of a significant dip, or between two, is a flank: where
     the pictures show as dips (a stratified file), the score climbs back towards its
-    baseline beside and between them."""
+    baseline beside and between them. Two close significant peaks are one picture's notch
+    (:data:`NOTCH_DOF`, :data:`NOTCH_BELOW_SIGMA`). Where only their spacing says so (the
+    valley between them stays above ``−NOTCH_BELOW_SIGMA·σ``), ``difference(d_a, d_b)``
+    (the texture test, :func:`~paraxial.lightfield.finder.texture.texture_difference`) has
+    the last word: peaks that sharpen different pictures (:data:`NOTCH_MAX_DIFFERENCE`) are
+    two. A valley below zero is one picture's deficit whatever its flanks show (one of them
+    may be a neighbour's peak). Without ``difference``, spacing alone decides."""
     d, s = curve.d, curve.score
     out: list[Feature] = []
     dips, _ = find_peaks(np.concatenate([[-np.inf], -s, [-np.inf]]))
@@ -133,12 +145,16 @@ def features(curve: SplitCurve, sigma: NDArray, k: float, dof: float) -> list[Fe
     for a, b in itertools.pairwise(peaks):
         m = a.index + int(np.argmin(s[a.index:b.index + 1]))
         sep = b.distance - a.distance
-        if sep < NOTCH_DOF * dof or (sep < NOTCH_MAX_DOF * dof
-                                     and s[m] < -NOTCH_BELOW_SIGMA * sigma[m]):
+        below = s[m] < -NOTCH_BELOW_SIGMA * sigma[m]
+        if sep < NOTCH_DOF * dof or (sep < NOTCH_MAX_DOF * dof and below):
             depth = float(min(s[a.index], s[b.index]) - s[m])
             noise = float(np.hypot(sigma[m], sigma[a.index]))
+            # a valley below zero is a deficit whatever the peaks show; spacing alone is
+            # checked against the texture
             if depth > k * noise and all(abs(f.distance - d[m]) > MERGE_DOF * dof
-                                         for f in out):
+                                         for f in out) and (
+                    below or difference is None
+                    or not difference(a.distance, b.distance) > NOTCH_MAX_DIFFERENCE):
                 dist, val = parabola_vertex(d, s, m)
                 out.append(Feature(dist, val, depth, noise, "notch"))
     dip_at = [f.distance for f in out]
@@ -272,17 +288,19 @@ def stretches(curves: list[SplitCurve], step: float) -> list[SplitCurve]:
 
 
 def verdict(looked: list[tuple[Candidate, SplitCurve | None]], k: float, lc: Level,
-            lb: Level) -> list[Candidate]:
+            lb: Level, difference: Callable[[float, float], float] | None = None
+            ) -> list[Candidate]:
     """The pictures: the level-C features significant at ``k`` of every stretch level C swept
     (:func:`stretches`), each with the candidate whose stretch holds it; a candidate whose
     stretch shows nothing (or that level C did not look at) is kept at level B, at its
     detection vertex, when its detection prominence alone exceeds ``k``, and dropped
-    otherwise."""
+    otherwise. ``difference`` is the texture test :func:`features` tells notches from pairs
+    by."""
     out: list[Candidate] = []
     swept = [(c, curve) for c, curve in looked if curve is not None]
     shown: set[int] = set()                     # id() of the candidates a feature lies in
     for run in stretches([curve for _, curve in swept], lc.step):
-        for f in features(run, run.noise(), k, lc.depth_of_field):
+        for f in features(run, run.noise(), k, lc.depth_of_field, difference):
             # a picture that shows as a dip at detection too sits right at a candidate's dip,
             # so the first stretch holding it names it
             c = next(c for c, curve in swept
@@ -315,9 +333,12 @@ def place(kept: list[Candidate], curves: list[SplitCurve],
     they decide no detection) and the picture placed
 
     * at the vertex of the lowest sample, for a dip;
-    * at the vertex of its maximum, for a peak that stays one maximum at the finer step;
-    * for a notch, a peak that splits in two at the finer step or one with a dip beside it
-      (below ``−``:data:`PLACE_FLOOR_SIGMA` σ, too shallow to count), at the centroid
+    * at the vertex of its maximum, for a peak that stays one maximum at the finer step, and
+      at the vertex of its higher maximum for one that splits in two whose maxima sharpen
+      different pictures (the texture test, :data:`NOTCH_MAX_DIFFERENCE`): a pair too
+      close to resolve, reported on its brighter member rather than between the two;
+    * for a notch, a peak that splits in two alike at the finer step or one with a dip
+      beside it (below ``−``:data:`PLACE_FLOOR_SIGMA` σ, too shallow to count), at the centroid
       of ``|score|/σ`` above :data:`PLACE_FLOOR_SIGMA`: refocus blur grows as ``|Δz|`` on
       both sides of focus, so the whole feature (peak, notch, flanks) is symmetric about
       the picture.
@@ -344,6 +365,9 @@ def place(kept: list[Candidate], curves: list[SplitCurve],
         if idx.size < 3:
             continue
         tops, _ = find_peaks(s[idx])          # interior maxima (a rising end is a neighbour)
+        if tops.size > 1 and kept[i].kind == "peak" and _two_pictures(d, s, idx[tops], sweeper):
+            # an unresolved pair: placed on its brighter member, not between the two
+            tops = tops[np.argsort(s[idx[tops]])[-1:]]
         if kept[i].kind == "dip":
             kept[i].distance = parabola_vertex(d, s, int(idx[np.argmin(s[idx])]))[0]
         elif (kept[i].kind == "notch" or tops.size > 1
@@ -352,6 +376,14 @@ def place(kept: list[Candidate], curves: list[SplitCurve],
         elif tops.size == 1:
             kept[i].distance = parabola_vertex(d, s, int(idx[tops[0]]))[0]
     return kept
+
+
+def _two_pictures(d: NDArray, s: NDArray, tops: NDArray,
+                  sweeper: Callable[[], SplitSweeper]) -> bool:
+    """Whether the two highest of a peak's maxima ``tops`` (indices into ``d``, ``s``) sharpen
+    different pictures (the texture test, :data:`NOTCH_MAX_DIFFERENCE`)."""
+    a, b = sorted(float(d[j]) for j in tops[np.argsort(s[tops])[-2:]])
+    return sweeper().texture_difference(a, b) > NOTCH_MAX_DIFFERENCE
 
 
 def _distinct(cands: list[Candidate], gap: float) -> list[Candidate]:

@@ -20,6 +20,7 @@ from ..dither import dithered_images, mean_score_sd
 from ..refocus import Window, refocused_images
 from ..source import RaySource
 from .records import Progress
+from .texture import texture_difference
 
 #: Half-width (samples) of the running r.m.s. of the half-difference (a local noise estimate
 #: over 7 samples: long enough to average, short next to a peak's ~10-sample support).
@@ -127,6 +128,15 @@ class SplitSweeper:
                 full[i], delta[i], sd[i] = self._dithered(float(d), self.terms)
             self.passes.add()
         return SplitCurve(ds, full, delta, sd)
+
+    def texture_difference(self, d_a: float, d_b: float) -> float:
+        """How differently the pictures in focus at ``d_a`` and ``d_b`` (m) are textured, from
+        all of this subset's rays (:func:`~paraxial.lightfield.finder.texture.texture_difference`:
+        about 0 for one picture either side of its focus, about 1 for two). Counted as two
+        refocus passes."""
+        q = texture_difference(self.pair, d_a, d_b, self.window, self.n_pixels)
+        self.passes.add(2)
+        return q
 
     def _one_grid(self, d: float) -> tuple[float, float, float]:
         (ca,) = refocused_images(self.pair[0], d, self.window, self.n_pixels)
