@@ -5,15 +5,16 @@
 Without ``--close`` the fields are family members ``FIRST..LAST-1``; with it they are the
 *close family*: the same draws cut to one picture (odd seeds) or to two pictures 0.9-1.6
 family depths of field apart holding 25-75 % of the rays each (even seeds), the range where
-one picture's notch and a pair look alike by spacing. One JSON line per test: where it was made (``features``: is a notch a
+one picture's notch and a pair look alike by spacing.
+
+One JSON line per test: where it was made (``<lambda>``, from ``features``: is a notch a
 notch; ``_two_pictures``: is a split peak a pair), the two depths' separation in level-C
 depths of field, the texture difference ``q``
 (:func:`paraxial.lightfield.finder.texture.texture_difference`) and how many true pictures
-lie between the two depths (±¼ DoF; 1: one picture, 2: a pair); then, per field, the
-found and true depths. ``--baseline`` runs the finder without the test (spacing alone
-decides), for comparison. ``NOTCH_MAX_DIFFERENCE``
-was chosen on the close family's seeds 2000-2079 and checked on 3000-3079
-(docs/lightfield_search.md).
+lie between the two depths (±¼ DoF; 1: one picture, 2: a pair); then, per field, the found
+and true depths. ``--baseline`` runs the finder without the test (spacing alone decides),
+for comparison. ``NOTCH_MAX_DIFFERENCE`` was chosen on the close family's seeds 2000-2119
+and checked on 3000-3119 (docs/lightfield_search.md).
 """
 
 from __future__ import annotations

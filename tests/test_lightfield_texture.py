@@ -18,7 +18,7 @@ from scipy.signal import find_peaks
 from paraxial.bundle import RayBundle
 from paraxial.lightfield import draw_spec, find_images, make_field, synthesize
 from paraxial.lightfield.family import theta_rms
-from paraxial.lightfield.finder.refine import NOTCH_MAX_DIFFERENCE, features
+from paraxial.lightfield.finder.refine import NOTCH_BELOW_SIGMA, NOTCH_MAX_DIFFERENCE, features
 from paraxial.lightfield.finder.sweep import SplitCurve
 from paraxial.lightfield.finder.texture import texture_difference
 from paraxial.lightfield.focus import laplacian_energy
@@ -133,6 +133,20 @@ def test_features_split_a_notch_whose_peaks_differ_in_texture(difference, kinds)
     assert [f.kind for f in found] == kinds
     if len(found) == 2:
         assert [f.distance for f in found] == pytest.approx([19.4, 20.6], abs=0.1)
+
+
+def test_a_valley_below_zero_stays_a_notch_whatever_the_texture():
+    """Peaks 1.6 DoF apart over a valley 3σ below zero (too shallow to be a dip at k = 5): a
+    Poisson score's mean is never below zero, so the valley is one picture's deficit, even
+    where its flanks differ (one may be a neighbour's peak)."""
+    d = np.arange(0.0, 40.0, 0.1)
+    s = (10 * (np.exp(-0.5 * ((d - 19.2) / 0.3) ** 2) + np.exp(-0.5 * ((d - 20.8) / 0.3) ** 2))
+         - 3.6 * np.exp(-0.5 * ((d - 20.0) / 0.15) ** 2))
+    assert -5.0 < s[200] < -NOTCH_BELOW_SIGMA
+    curve = SplitCurve(d, s, np.zeros_like(d), np.ones_like(d))
+    found = features(curve, np.ones_like(d), 5.0, 1.0, lambda a, b: 1.0)
+    assert [f.kind for f in found] == ["notch"]
+    assert found[0].distance == pytest.approx(20.0, abs=0.05)
 
 
 def test_the_family_pair_spacing_read_as_a_notch_is_two_pictures():

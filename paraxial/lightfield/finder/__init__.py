@@ -17,15 +17,19 @@ The whole search, in pseudocode (every number comes from the rays or from a name
                          there, every candidate's support with all its rays, and the flanks
                          where B still stood above 0 (tails); its features are peaks and,
                          in stratified files, sub-Poisson dips below zero and notches
-                         (two features split a candidate, one places it); a shoulder on a
-                         brighter flank gets its top and valley sampled again at DoF_C/4
+                         (two close peaks are one notch unless their textures differ,
+                         texture.py; two features split a candidate, one places it); a
+                         shoulder on a brighter flank gets its top and valley sampled
+                         again at DoF_C/4
     verdict              keep C features, and B candidates C saw nothing for, whose
                          significance exceeds k_final = Φ⁻¹(1 − α/m) (Bonferroni over the m
                          survey, detection and two-sided C samples); add survey peaks that
                          exceed k_final with nothing kept near them (faint pictures, which
                          coarse pixels show best)
     place   (refine.py)  each C picture swept again ±1 DoF_C at steps of DoF_C/4 and put at
-                         the vertex of its peak or dip, or at the centroid of a notched one
+                         the vertex of its peak or dip, at the centroid of a notched one, or,
+                         where its top splits into two differently textured maxima (an
+                         unresolved pair), at the higher one
     report               found pictures (colour renders), curves, plan, thresholds, and
                          the detection limit reached (the faintest peak that would count)
 

@@ -20,6 +20,7 @@ from ..dither import dithered_images, mean_score_sd
 from ..refocus import Window, refocused_images
 from ..source import RaySource
 from .records import Progress
+from .texture import GRIDS as TEXTURE_GRIDS
 from .texture import texture_difference
 
 #: Half-width (samples) of the running r.m.s. of the half-difference (a local noise estimate
@@ -132,10 +133,10 @@ class SplitSweeper:
     def texture_difference(self, d_a: float, d_b: float) -> float:
         """How differently the pictures in focus at ``d_a`` and ``d_b`` (m) are textured, from
         all of this subset's rays (:func:`~paraxial.lightfield.finder.texture.texture_difference`:
-        about 0 for one picture either side of its focus, about 1 for two). Counted as two
-        refocus passes."""
+        about 0 for one picture either side of its focus, about 1 for two). Counted as
+        eight refocus passes (two depths on each of the four half-pixel grids)."""
         q = texture_difference(self.pair, d_a, d_b, self.window, self.n_pixels)
-        self.passes.add(2)
+        self.passes.add(2 * len(TEXTURE_GRIDS))
         return q
 
     def _one_grid(self, d: float) -> tuple[float, float, float]:

@@ -34,6 +34,7 @@ from numpy.typing import NDArray
 
 from ...binning import flat_index
 from ...bundle import RayBundle
+from ..dither import OFFSETS
 from ..focus import _LAP_AUTOCORR, _dot, _laplacian, laplacian_noise_term
 from ..refocus import CHUNK_RAYS, Window
 
@@ -47,7 +48,7 @@ _ANGLE_SAMPLE = 100_000
 
 #: The four grids, offset by half a pixel (rows, columns), whose sums are pooled: the
 #: dithering of :mod:`paraxial.lightfield.dither`, which lowers the binning noise.
-_GRIDS = ((0, 0), (0, 1), (1, 0), (1, 1))
+GRIDS = OFFSETS
 
 
 def median_angles(bundles: Sequence[RayBundle]) -> tuple[float, float]:
@@ -120,7 +121,7 @@ def texture_difference(bundles: Sequence[RayBundle], d_a: float, d_b: float, win
     tx, ty = median_angles(bundles)
     pitch = window.pixel(n)
     diff = total = 0.0
-    for oy, ox in _GRIDS:
+    for oy, ox in GRIDS:
         cx, cy = window.center_x + ox * pitch / 2, window.center_y - oy * pitch / 2
         wins = tuple(Window(cx + (d - mid) * tx, cy + (d - mid) * ty, window.width)
                      for d in (d_a, d_b))
