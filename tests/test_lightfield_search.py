@@ -15,8 +15,10 @@ import skimage.data
 
 from paraxial.lightfield import (
     LightFieldFileError,
+    draw_spec,
     find_images,
     load,
+    make_field,
     naive_sweep,
     noise_lightfield,
     plan_search,
@@ -107,6 +109,22 @@ def test_eight_pictures():
 @pytest.mark.parametrize(("n_rays", "seed"), [(300_000, 0), (1_000_000, 1), (1_000_000, 2)])
 def test_pure_noise_finds_nothing(n_rays, seed):
     res = search(noise_lightfield(n_rays, rng=seed), render=False)
+    assert res.found == ()
+
+
+@pytest.mark.parametrize("spec", [
+    pytest.param(lambda: draw_spec(650), id="family-650"),
+    pytest.param(lambda: draw_spec(20106, n_pictures=0), id="noise-20106"),
+    pytest.param(lambda: draw_spec(20119, n_pictures=0), id="noise-20119"),
+])
+def test_the_envelope_of_a_structureless_bundle_is_not_a_picture(spec):
+    """Pure-noise family draws (0.6-2.9 M rays) whose survey showed a narrow bump on the
+    envelope of the bundle's own footprint, at its most compact plane, above the final
+    threshold, and which the finder reported as a faint picture before ``FAINT_ENVELOPE_DOF``
+    (at 4.0, 3.9 and 4.7σ)."""
+    f = make_field(spec())
+    assert f.truth == ()
+    res = search(f.lightfield, render=False)
     assert res.found == ()
 
 

@@ -53,6 +53,14 @@ FAINT_NEAR_DOF = 1.0
 #: 2.6-4.7 wide, every picture's survey peak 0.4-2.2 (the 10 %-share picture of the tests:
 #: 0.97); 2.0 lies between.
 FAINT_MAX_WIDTH_DOF = 2.0
+#: A survey peak within this many survey depths of field of the rays' most compact plane is
+#: not reported when nothing else was found: there the smooth envelope of a structureless
+#: bundle peaks, and a narrow noise bump on it passes the width rule. On 120 pure-noise
+#: fields drawn as the family's (seeds 20000-20119) 70 had a survey peak above the final
+#: threshold, all within 1.56 of the most compact plane; 3 passed the width rule (2.5 %, at a
+#: false-alarm rate meant to be 1 %). In family fields (seeds 550-749) no true picture was
+#: found by the survey alone with nothing else kept. 2.0 covers the noise fields' spread.
+FAINT_ENVELOPE_DOF = 2.0
 #: Tests per level-C sample the final threshold is Bonferroni-safe over: its peaks and its
 #: sub-zero dips (the detection samples count once).
 N_FINAL_TESTS = 2
@@ -171,10 +179,14 @@ def _faint(run: _Run, kept: list[Candidate], k: float) -> list[Candidate]:
     """Survey peaks significant at ``k`` on their own, no wider than a picture's
     (:data:`FAINT_MAX_WIDTH_DOF`), that nothing kept lies near (within
     :data:`FAINT_NEAR_DOF` survey depths of field): pictures too faint for the finer levels,
-    which coarse pixels (more rays per pixel) still show."""
+    which coarse pixels (more rays per pixel) still show. With nothing kept, a peak at the
+    rays' most compact plane (:data:`FAINT_ENVELOPE_DOF`) is the bundle's own envelope."""
     la = run.plan.level("A")
+    envelope = FAINT_ENVELOPE_DOF * la.depth_of_field
     out = []
     for p in run.survey_peaks:
+        if not kept and abs(p.distance - run.plan.compact_distance) <= envelope:
+            continue
         if p.prominence > k * p.noise and p.width <= FAINT_MAX_WIDTH_DOF * la.depth_of_field \
                 and all(abs(c.distance - p.distance) > FAINT_NEAR_DOF * la.depth_of_field
                         for c in kept):
