@@ -21,6 +21,7 @@ from paraxial.lightfield import synthesize
 from paraxial.lightfield.finder.detect import active_spans, parabola_vertex
 from paraxial.lightfield.finder.records import Candidate, Level
 from paraxial.lightfield.finder.refine import (
+    FLANK_BETWEEN_DOF,
     FLANK_DOF,
     NOTCH_BELOW_SIGMA,
     NOTCH_DOF,
@@ -146,6 +147,20 @@ def test_a_peak_between_two_dips_is_a_flank():
          + 8.0 * np.exp(-0.5 * ((d - 13.0) / 0.6) ** 2))       # 3 DoF from either dip
     got = features(_curve(d, s), np.ones_like(d), 4.0, dof)
     assert [f.kind for f in got] == ["dip", "dip"]
+
+
+def test_a_picture_between_two_far_dips_is_not_a_flank():
+    """Family check seed 651: level C's joined stretch held dips 127 mm (15 DoF) apart and a
+    15σ picture between them, which the unbounded "between two dips" rule dropped. Only dips
+    within FLANK_BETWEEN_DOF make a flank of what lies between them."""
+    d = np.arange(0.0, 60.0, 0.25)
+    s = (-10.0 * np.exp(-0.5 * ((d - 10.0) / 0.4) ** 2)
+         - 10.0 * np.exp(-0.5 * ((d - 50.0) / 0.4) ** 2)
+         + 12.0 * np.exp(-0.5 * ((d - 30.0) / 0.6) ** 2))      # 20 DoF from either dip
+    got = features(_curve(d, s), np.ones_like(d), 4.0, 1.0)
+    assert [f.kind for f in got] == ["dip", "peak", "dip"]
+    assert got[1].distance == pytest.approx(30.0, abs=0.1)
+    assert 20.0 > FLANK_BETWEEN_DOF * 1.0 > 3.0
 
 
 def test_close_peaks_around_a_valley_are_one_notch_far_ones_two_peaks():
