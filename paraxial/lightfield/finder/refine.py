@@ -66,8 +66,11 @@ NOTCH_DOF = 1.3
 NOTCH_BELOW_SIGMA = 2.0
 #: Two peaks that would make a notch by spacing are two pictures instead when the texture
 #: test (:func:`~paraxial.lightfield.finder.texture.texture_difference`) reads more than this:
-#: about 0 where both peaks show one picture blurred alike either side of its focus, about 1
-#: where each sharpens a different one. Halfway between the two.
+#: about 0 where both peaks show one picture blurred alike either side of its focus, more
+#: where each sharpens a different one (0.15-0.99 seen). Chosen on the close family of
+#: ``bench/probe_notch_texture.py`` (seeds 2000-2119: one picture read at most 0.084 in 19
+#: tests) and checked on seeds 3000-3119 (at most 0.117 in 9; the one pair 0.41). A test
+#: that gives no value (NaN) leaves spacing to decide.
 NOTCH_MAX_DIFFERENCE = 0.2
 #: The widest notch with a sub-zero valley: two flanks of one picture (each within
 #: :data:`FLANK_DOF` of it).
