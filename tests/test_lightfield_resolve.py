@@ -19,6 +19,7 @@ from hypothesis import strategies as st
 from paraxial.bundle import RayBundle
 from paraxial.lightfield import synthesize
 from paraxial.lightfield.finder.detect import active_spans, parabola_vertex
+from paraxial.lightfield.finder.place import place
 from paraxial.lightfield.finder.records import Candidate, Level
 from paraxial.lightfield.finder.refine import (
     FLANK_BETWEEN_DOF,
@@ -27,7 +28,6 @@ from paraxial.lightfield.finder.refine import (
     NOTCH_DOF,
     NOTCH_MAX_DOF,
     features,
-    place,
     resolve,
     sharpen,
     stretches,

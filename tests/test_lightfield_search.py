@@ -225,7 +225,7 @@ def test_the_finder_modules_import_by_their_dotted_path() -> None:
 
     import paraxial.lightfield as plf
 
-    for name in ("plan", "sweep", "detect", "refine", "records", "core"):
+    for name in ("plan", "sweep", "detect", "refine", "place", "texture", "records", "core"):
         mod = importlib.import_module(f"paraxial.lightfield.finder.{name}")
         assert mod.__name__.rsplit(".", 1)[-1] == name
     assert callable(plf.search) and plf.search is plf.finder.search

@@ -26,7 +26,7 @@ The whole search, in pseudocode (every number comes from the rays or from a name
                          survey, detection and two-sided C samples); add survey peaks that
                          exceed k_final with nothing kept near them (faint pictures, which
                          coarse pixels show best)
-    place   (refine.py)  each C picture swept again ±1 DoF_C at steps of DoF_C/4 and put at
+    place   (place.py)   each C picture swept again ±1 DoF_C at steps of DoF_C/4 and put at
                          the vertex of its peak or dip, at the centroid of a notched one, or,
                          where its top splits into two differently textured maxima (an
                          unresolved pair), at the higher one

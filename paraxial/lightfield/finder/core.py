@@ -23,6 +23,7 @@ from .detect import (
     significant,
     sweep_regions,
 )
+from .place import place
 from .plan import plan_search
 from .records import (
     Candidate,
@@ -33,7 +34,7 @@ from .records import (
     SearchPlan,
     SearchResult,
 )
-from .refine import place, resolve, verdict
+from .refine import resolve, verdict
 from .sweep import Passes, SplitSweeper, halves, robust_sigma
 
 #: Default family-wise false-alarm probability of the final test.

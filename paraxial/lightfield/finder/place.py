@@ -1,0 +1,98 @@
+"""Placement: each level-C picture put at its depth on a sweep twice as fine around it.
+
+Level C's grid (half a depth of field) finds pictures; this places them. The finer sweep
+decides no detection.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.signal import find_peaks
+
+from .detect import joined, parabola_vertex
+from .records import Candidate, Level
+from .refine import NOTCH_MAX_DIFFERENCE, grid, with_samples
+from .sweep import SplitCurve, SplitSweeper
+
+#: Half-width (level-C depths of field) of the stretch a level-C picture is placed again on
+#: (:func:`place`), and of the finer sweep made there. On the tuning seeds (82 level-C
+#: pictures) 1.0 gave a median depth error of 0.014 DoF and at most 0.15 (level C's vertex
+#: alone: 0.052, 0.245); 0.75 let one notch be placed by its higher side (0.38).
+PLACE_HALF_DOF = 1.0
+#: A sample of that stretch weighs in a notch's centroid by how far ``|score|`` exceeds this
+#: many σ (pure-noise samples weigh nothing). 2 and 3 did equally on the tuning seeds (at most
+#: 0.15 DoF either way).
+PLACE_FLOOR_SIGMA = 2.0
+#: The placement sweep's step, as a fraction of level C's: a quarter of a depth of field
+#: resolves the ~0.4-DoF-wide dip and notch, which at level C's own step (a half) left four
+#: of 19 pictures of eight hard family members more than 0.25 DoF off.
+PLACE_STEP_FRACTION = 0.5
+
+
+def place(kept: list[Candidate], curves: list[SplitCurve],
+          sweeper: Callable[[], SplitSweeper], lc: Level) -> list[Candidate]:
+    """Each level-C picture placed again on a sweep twice as fine around it.
+
+    A vertex through three samples half a depth of field apart is coarse for a dip (about
+    0.4 DoF wide), and biased where a picture shows as a peak with a notch (the sub-Poisson
+    deficit of :mod:`.refine` cutting into the peak's top): its highest sample sits beside
+    the picture, not on it. So around each level-C picture, over :data:`PLACE_HALF_DOF`
+    either side (never past half the gap to a neighbouring picture), the curve is sampled at
+    :data:`PLACE_STEP_FRACTION` of level C's step (extra passes of ``sweeper()``, level C's;
+    they decide no detection) and the picture placed
+
+    * at the vertex of the lowest sample, for a dip;
+    * at the vertex of its maximum, for a peak that stays one maximum at the finer step, and
+      at the vertex of its higher maximum for one that splits in two whose maxima sharpen
+      different pictures (the texture test, :data:`NOTCH_MAX_DIFFERENCE`): a pair too
+      close to resolve, reported on its brighter member rather than between the two;
+    * for a notch, a peak that splits in two alike at the finer step or one with a dip
+      beside it (below ``−``:data:`PLACE_FLOOR_SIGMA` σ, too shallow to count), at the centroid
+      of ``|score|/σ`` above :data:`PLACE_FLOOR_SIGMA`: refocus blur grows as ``|Δz|`` on
+      both sides of focus, so the whole feature (peak, notch, flanks) is symmetric about
+      the picture.
+    """
+    at = [i for i, c in enumerate(kept) if c.level == "C"]
+    if not at or not curves:
+        return kept
+    dof, step = lc.depth_of_field, lc.step * PLACE_STEP_FRACTION
+    xs = [c.distance for c in kept]
+    bounds = []
+    for i in at:
+        lo = max(xs[i] - PLACE_HALF_DOF * dof, (xs[i - 1] + xs[i]) / 2 if i > 0 else -np.inf)
+        hi = min(xs[i] + PLACE_HALF_DOF * dof,
+                 (xs[i + 1] + xs[i]) / 2 if i + 1 < len(xs) else np.inf)
+        bounds.append((lo, hi))
+    want = np.concatenate([np.round(grid(lo, hi, step) / step).astype(np.int64)
+                           for lo, hi in bounds])
+    dense = with_samples(joined(curves), want, step, lambda ds: sweeper()(ds))
+    keep = np.concatenate([[True], np.diff(dense.d) > step / 4])
+    d, s, sig = dense.d[keep], dense.score[keep], dense.noise()[keep]
+    weight = np.clip(np.abs(s) / np.where(sig > 0, sig, np.inf) - PLACE_FLOOR_SIGMA, 0, None)
+    for i, (lo, hi) in zip(at, bounds, strict=True):
+        idx = np.flatnonzero((d >= lo) & (d <= hi))
+        if idx.size < 3:
+            continue
+        tops, _ = find_peaks(s[idx])          # interior maxima (a rising end is a neighbour)
+        if tops.size > 1 and kept[i].kind == "peak" and _two_pictures(d, s, idx[tops], sweeper):
+            # an unresolved pair: placed on its brighter member, not between the two
+            tops = tops[np.argsort(s[idx[tops]])[-1:]]
+        if kept[i].kind == "dip":
+            kept[i].distance = parabola_vertex(d, s, int(idx[np.argmin(s[idx])]))[0]
+        elif (kept[i].kind == "notch" or tops.size > 1
+              or np.any(s[idx] < -PLACE_FLOOR_SIGMA * sig[idx])) and weight[idx].sum() > 0:
+            kept[i].distance = float((weight[idx] * d[idx]).sum() / weight[idx].sum())
+        elif tops.size == 1:
+            kept[i].distance = parabola_vertex(d, s, int(idx[tops[0]]))[0]
+    return kept
+
+
+def _two_pictures(d: NDArray, s: NDArray, tops: NDArray,
+                  sweeper: Callable[[], SplitSweeper]) -> bool:
+    """Whether the two highest of a peak's maxima ``tops`` (indices into ``d``, ``s``) sharpen
+    different pictures (the texture test, :data:`NOTCH_MAX_DIFFERENCE`)."""
+    a, b = sorted(float(d[j]) for j in tops[np.argsort(s[tops])[-2:]])
+    return sweeper().texture_difference(a, b) > NOTCH_MAX_DIFFERENCE
