@@ -10,7 +10,7 @@ Image orientation as everywhere (docs/design.md, "Orientation"): row 0 is +y, co
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -75,9 +75,21 @@ def refocused_images(rays: RayBundle, d: float, window: Window, n_pixels: int,
     """
     n = positive_int("n_pixels", n_pixels)
     check_image("n_pixels", n, REFOCUS_BYTES_PER_PIXEL / 3 * max(len(weights), 1), limits)
+    out = [np.zeros((n, n)) for _ in weights]
+    for sl, flat in refocus_indices(rays, d, window, n):
+        for img, w in zip(out, weights, strict=True):
+            accumulate(flat, n, None if w is None else w[sl], out=img)
+    return out
+
+
+def refocus_indices(rays: RayBundle, d: float, window: Window, n_pixels: int
+                    ) -> Iterator[tuple[slice, NDArray[np.intp]]]:
+    """Each chunk of :data:`CHUNK_RAYS` rays and their pixels after propagating by ``d`` (m):
+    ``(slice, flat index)`` pairs (:func:`paraxial.binning.flat_index`; ``n_pixels**2`` off
+    the grid). The index pass of :func:`refocused_images`, for callers that need each ray's
+    pixel rather than the image."""
     dt = rays.x.dtype.type
     dd, cx, cy = dt(d), dt(window.center_x), dt(window.center_y)
-    out = [np.zeros((n, n)) for _ in weights]
     for i in range(0, len(rays), CHUNK_RAYS):
         sl = slice(i, i + CHUNK_RAYS)
         xs, ys = rays.x[sl], rays.y[sl]
@@ -89,10 +101,7 @@ def refocused_images(rays: RayBundle, d: float, window: Window, n_pixels: int,
             xd -= cx
         if cy:
             yd -= cy
-        flat = flat_index(xd, yd, window.width, n)
-        for img, w in zip(out, weights, strict=True):
-            accumulate(flat, n, None if w is None else w[sl], out=img)
-    return out
+        yield sl, flat_index(xd, yd, window.width, n_pixels)
 
 
 def refocus(lf: LightField | RayBundle, d: float, width: float, n_pixels: int, *,

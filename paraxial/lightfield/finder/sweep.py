@@ -16,11 +16,10 @@ from numpy.typing import NDArray
 from scipy.ndimage import uniform_filter1d
 
 from ...bundle import RayBundle
-from ..dither import dithered_images, mean_score_sd
+from ..dither import OFFSETS, dithered_images, mean_score_sd
 from ..refocus import Window, refocused_images
 from ..source import RaySource
 from .records import Progress
-from .texture import GRIDS as TEXTURE_GRIDS
 from .texture import texture_difference
 
 #: Half-width (samples) of the running r.m.s. of the half-difference (a local noise estimate
@@ -136,7 +135,7 @@ class SplitSweeper:
         about 0 for one picture either side of its focus, about 1 for two). Counted as
         eight refocus passes (two depths on each of the four half-pixel grids)."""
         q = texture_difference(self.pair, d_a, d_b, self.window, self.n_pixels)
-        self.passes.add(2 * len(TEXTURE_GRIDS))
+        self.passes.add(2 * len(OFFSETS))
         return q
 
     def _one_grid(self, d: float) -> tuple[float, float, float]:

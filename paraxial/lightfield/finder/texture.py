@@ -32,11 +32,11 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from ...binning import flat_index
+from ...binning import accumulate
 from ...bundle import RayBundle
 from ..dither import OFFSETS
 from ..focus import _LAP_AUTOCORR, _dot, _laplacian, laplacian_noise_term
-from ..refocus import CHUNK_RAYS, Window
+from ..refocus import Window, refocus_indices
 
 #: The stencil autocorrelation as a 5×5 table, indexed by ``(Δrow + 2, Δcol + 2)``.
 _A = np.zeros((5, 5))
@@ -45,10 +45,6 @@ for (_dy, _dx), _v in _LAP_AUTOCORR.items():
 
 #: Rays drawn (evenly spread) to estimate the median angle.
 _ANGLE_SAMPLE = 100_000
-
-#: The four grids, offset by half a pixel (rows, columns), whose sums are pooled: the
-#: dithering of :mod:`paraxial.lightfield.dither`, which lowers the binning noise.
-GRIDS = OFFSETS
 
 
 def median_angles(bundles: Sequence[RayBundle]) -> tuple[float, float]:
@@ -69,28 +65,21 @@ def _grid_sums(bundles: Sequence[RayBundle], depths: tuple[float, float],
                windows: tuple[Window, Window], n: int
                ) -> tuple[NDArray[np.float64], NDArray[np.float64], float]:
     """Counts at both depths on their windows, and ``X = Σ_rays A(p_b − p_a)`` over the rays
-    on both grids."""
-    counts = [np.zeros(n * n + 1) for _ in depths]
+    on both grids (each ray's pixel from the refocus index pass,
+    :func:`~paraxial.lightfield.refocus.refocus_indices`)."""
+    images = (np.zeros((n, n)), np.zeros((n, n)))
     cross = 0.0
     for b in bundles:
-        dt = b.x.dtype.type
-        for i in range(0, len(b), CHUNK_RAYS):
-            sl = slice(i, i + CHUNK_RAYS)
-            flats = []
-            for d, w, img in zip(depths, windows, counts, strict=True):
-                x = b.x[sl] + dt(d) * b.theta_x[sl] - dt(w.center_x)
-                y = b.y[sl] + dt(d) * b.theta_y[sl] - dt(w.center_y)
-                f = flat_index(x, y, w.width, n)
-                img += np.bincount(f, minlength=n * n + 1)
-                flats.append(f)
-            fa, fb = flats
+        passes = (refocus_indices(b, d, w, n) for d, w in zip(depths, windows, strict=True))
+        for (_, fa), (_, fb) in zip(*passes, strict=True):
+            accumulate(fa, n, out=images[0])
+            accumulate(fb, n, out=images[1])
             both = (fa < n * n) & (fb < n * n)
             dy = fb[both] // n - fa[both] // n
             dx = fb[both] % n - fa[both] % n
             near = (np.abs(dy) <= 2) & (np.abs(dx) <= 2)
             cross += float(_A[dy[near] + 2, dx[near] + 2].sum())
-    a, b_ = (c[:n * n].reshape(n, n) for c in counts)
-    return a, b_, cross
+    return images[0], images[1], cross
 
 
 def texture_difference(bundles: Sequence[RayBundle], d_a: float, d_b: float, window: Window,
@@ -121,7 +110,7 @@ def texture_difference(bundles: Sequence[RayBundle], d_a: float, d_b: float, win
     tx, ty = median_angles(bundles)
     pitch = window.pixel(n)
     diff = total = 0.0
-    for oy, ox in GRIDS:
+    for oy, ox in OFFSETS:            # the dithered grids, which lower the binning noise
         cx, cy = window.center_x + ox * pitch / 2, window.center_y - oy * pitch / 2
         wins = tuple(Window(cx + (d - mid) * tx, cy + (d - mid) * ty, window.width)
                      for d in (d_a, d_b))
