@@ -281,6 +281,26 @@ def test_place_corrects_a_vertex_the_notch_pushed_aside():
     assert abs(c.distance - z0) < 0.1 * _DOF
 
 
+@settings(max_examples=20, deadline=None)
+@given(st.floats(0.0, 1.0))
+def test_place_reaches_a_notched_peaks_far_flank_beyond_its_stretch(phase):
+    """A wide peak with a deep notch (flanks about 1.2 DoF apart): the level-C vertex sits on
+    one flank, and the other's top is the last sample of the ±PLACE_HALF_DOF stretch, no
+    interior maximum. Still rising there, the stretch is widened (PLACE_REACH_DOF) and the
+    notch placed at its centre; without the widening, on the near flank 0.5 DoF off."""
+    z0 = 20.0 + phase * _LC.step
+
+    def sweep(ds):
+        d = np.asarray(ds, dtype=float)
+        return _curve(d, 30.0 * (np.exp(-0.5 * ((d - z0) / (0.6 * _DOF)) ** 2)
+                                 - 0.8 * np.exp(-0.5 * ((d - z0) / (0.3 * _DOF)) ** 2)))
+    coarse = sweep(np.arange(10.0, 30.0 + 1e-9, _LC.step))
+    start = parabola_vertex(coarse.d, coarse.score, int(np.argmax(coarse.score)))[0]
+    assert abs(start - z0) > 0.4 * _DOF
+    (c,) = place([_at_c(start)], [coarse], lambda: _Textured(sweep), _LC)
+    assert abs(c.distance - z0) < 0.1 * _DOF
+
+
 def test_place_stays_on_its_side_of_a_neighbour_and_leaves_other_levels_alone():
     z0, z1 = 20.0, 20.0 + 2.0 * _DOF
     sweep = _notched(z0, 0.5, (z1,))

@@ -30,6 +30,14 @@ PLACE_FLOOR_SIGMA = 2.0
 #: resolves the ~0.4-DoF-wide dip and notch, which at level C's own step (a half) left four
 #: of 19 pictures of eight hard family members more than 0.25 DoF off.
 PLACE_STEP_FRACTION = 0.5
+#: How far (level-C depths of field) that stretch is widened on a side where the peak is
+#: still rising at its end (:func:`place`), so that a notched peak with its flanks up to
+#: ``2·(PLACE_HALF_DOF + PLACE_REACH_DOF)`` apart has both in view. Tuning seed 1025 showed
+#: the case (a notch 0.8 DoF from the level-C vertex, its far flank just past the stretch,
+#: placed on the near flank 0.39 DoF off); 0.5 and 1.0 both fixed it (0.14) and changed
+#: nothing else on the tuning seeds; on development seeds 738, 842 and 860 (errors 0.40,
+#: 0.40, 0.42 before) 1.0 gave 0.15, 0.11 and 0.04, 0.5 gave 0.17, 0.11 and 0.13.
+PLACE_REACH_DOF = 1.0
 
 
 def place(kept: list[Candidate], curves: list[SplitCurve],
@@ -42,7 +50,9 @@ def place(kept: list[Candidate], curves: list[SplitCurve],
     the picture, not on it. So around each level-C picture, over :data:`PLACE_HALF_DOF`
     either side (never past half the gap to a neighbouring picture), the curve is sampled at
     :data:`PLACE_STEP_FRACTION` of level C's step (extra passes of ``sweeper()``, level C's;
-    they decide no detection) and the picture placed
+    they decide no detection); where a peak is still rising at the stretch's end (its other
+    flank lies beyond), that side is widened by :data:`PLACE_REACH_DOF` and sampled too.
+    The picture is placed
 
     * at the vertex of the lowest sample, for a dip;
     * at the vertex of its maximum, for a peak that stays one maximum at the finer step, and
@@ -60,17 +70,21 @@ def place(kept: list[Candidate], curves: list[SplitCurve],
         return kept
     dof, step = lc.depth_of_field, lc.step * PLACE_STEP_FRACTION
     xs = [c.distance for c in kept]
-    bounds = []
-    for i in at:
-        lo = max(xs[i] - PLACE_HALF_DOF * dof, (xs[i - 1] + xs[i]) / 2 if i > 0 else -np.inf)
-        hi = min(xs[i] + PLACE_HALF_DOF * dof,
-                 (xs[i + 1] + xs[i]) / 2 if i + 1 < len(xs) else np.inf)
-        bounds.append((lo, hi))
-    want = np.concatenate([np.round(grid(lo, hi, step) / step).astype(np.int64)
-                           for lo, hi in bounds])
-    dense = with_samples(joined(curves), want, step, lambda ds: sweeper()(ds))
-    keep = np.concatenate([[True], np.diff(dense.d) > step / 4])
-    d, s, sig = dense.d[keep], dense.score[keep], dense.noise()[keep]
+    half_gaps = [((xs[i - 1] + xs[i]) / 2 if i > 0 else -np.inf,
+                  (xs[i + 1] + xs[i]) / 2 if i + 1 < len(xs) else np.inf) for i in at]
+
+    def within(i: int, g: tuple[float, float], half: float) -> tuple[float, float]:
+        return max(xs[i] - half * dof, g[0]), min(xs[i] + half * dof, g[1])
+
+    bounds = [within(i, g, PLACE_HALF_DOF) for i, g in zip(at, half_gaps, strict=True)]
+    dense = _dense(joined(curves), bounds, step, sweeper)
+    # a peak still rising where its stretch ends has a maximum beyond: reach for it
+    wider = [b if kept[i].kind == "dip" else
+             _reach(_unique(dense, step), b, within(i, g, PLACE_HALF_DOF + PLACE_REACH_DOF))
+             for i, g, b in zip(at, half_gaps, bounds, strict=True)]
+    if wider != bounds:
+        dense, bounds = _dense(dense, wider, step, sweeper), wider
+    d, s, sig = _unique(dense, step)
     weight = np.clip(np.abs(s) / np.where(sig > 0, sig, np.inf) - PLACE_FLOOR_SIGMA, 0, None)
     for i, (lo, hi) in zip(at, bounds, strict=True):
         idx = np.flatnonzero((d >= lo) & (d <= hi))
@@ -88,6 +102,35 @@ def place(kept: list[Candidate], curves: list[SplitCurve],
         elif tops.size == 1:
             kept[i].distance = parabola_vertex(d, s, int(idx[tops[0]]))[0]
     return kept
+
+
+def _dense(curve: SplitCurve, bounds: list[tuple[float, float]], step: float,
+           sweeper: Callable[[], SplitSweeper]) -> SplitCurve:
+    """``curve`` with every multiple of ``step`` (m) within ``bounds`` it lacks swept."""
+    want = np.concatenate([np.round(grid(lo, hi, step) / step).astype(np.int64)
+                           for lo, hi in bounds])
+    return with_samples(curve, want, step, lambda ds: sweeper()(ds))
+
+
+def _unique(curve: SplitCurve, step: float) -> tuple[NDArray, NDArray, NDArray]:
+    """Distances (m), scores and σ of ``curve``, a depth that joined stretches share once."""
+    keep = np.concatenate([[True], np.diff(curve.d) > step / 4])
+    return curve.d[keep], curve.score[keep], curve.noise()[keep]
+
+
+def _reach(samples: tuple[NDArray, NDArray, NDArray], bounds: tuple[float, float],
+           limit: tuple[float, float]) -> tuple[float, float]:
+    """``bounds`` (m) widened to ``limit`` on each side where the last of ``samples``
+    (distances, scores, σ) within them stands above :data:`PLACE_FLOOR_SIGMA` σ and above
+    the sample before it: a maximum lies beyond."""
+    d, s, sig = samples
+    idx = np.flatnonzero((d >= bounds[0]) & (d <= bounds[1]))
+    if idx.size < 2:
+        return bounds
+    a, b = int(idx[0]), int(idx[-1])
+    lo = limit[0] if s[a] > PLACE_FLOOR_SIGMA * sig[a] and s[a] > s[a + 1] else bounds[0]
+    hi = limit[1] if s[b] > PLACE_FLOOR_SIGMA * sig[b] and s[b] > s[b - 1] else bounds[1]
+    return lo, hi
 
 
 def _two_pictures(d: NDArray, s: NDArray, tops: NDArray,
