@@ -375,6 +375,21 @@ def test_sharpen_sweeps_nothing_for_a_lone_peak_or_a_clear_pair():
         assert sharpen(c, refuse, _LC.step, 4.0) is c
 
 
+def test_sharpen_finds_the_bottom_of_a_dip_the_grid_straddles():
+    """A sub-Poisson dip 0.4 DoF wide (Gaussian σ 0.17 DoF, 9σ deep) between two grid
+    samples reads about 3σ: its neighbours a quarter DoF away are sampled and show it."""
+    k = 4.0
+
+    def sweep(ds):
+        d = np.asarray(ds, dtype=float)
+        return _curve(d, -9.0 * np.exp(-0.5 * ((d - 20.0) / (0.17 * _DOF)) ** 2))
+    c = sweep(np.arange(10.0, 30.0, _LC.step) + 0.5 * _LC.step)   # straddling its bottom
+    assert not features(c, c.noise(), k, _DOF)
+    s = sharpen(c, sweep, _LC.step, k)
+    assert s.d.size - c.d.size <= 4                     # the two minima's neighbours only
+    assert [f.kind for f in features(s, s.noise(), k, _DOF)] == ["dip"]
+
+
 # ---- the verdict: features of the stretches level C swept, joined where they meet ---------
 
 def test_verdict_finds_a_picture_where_two_stretches_meet():

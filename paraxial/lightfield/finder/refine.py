@@ -91,6 +91,11 @@ PROBE_RAYS = 2_000_000
 #: fall between samples. Set a priori (a rise of 1σ is barely a maximum); on the tuning
 #: seeds it added three pictures and no spurious one.
 SHOULDER_MIN_SIGMA = 1.0
+#: A level-C sample this many σ below zero, a local minimum, has its neighbours half a step
+#: away sampled too (:func:`sharpen`): a picture's sub-Poisson dip is
+#: about 0.4 level-C depths of field wide, narrower than the step, so the grid can straddle
+#: its bottom.
+DIP_SHARPEN_SIGMA = 2.0
 
 
 @dataclass(frozen=True)
@@ -248,8 +253,11 @@ def sharpen(curve: SplitCurve, sweep: SplitSweeper, step: float, k: float) -> Sp
     """``curve`` with the top and the valley of each shoulder (:data:`SHOULDER_MIN_SIGMA`)
     sampled again half a ``step`` (m) either side: a fainter picture on a brighter one's
     flank is judged by its prominence over the valley between them, and where the coarse
-    grid straddles that valley the prominence reads low. The new samples count in the final
-    threshold like any other."""
+    grid straddles that valley the prominence reads low. Likewise each local minimum more
+    than :data:`DIP_SHARPEN_SIGMA` σ below zero: a sub-Poisson dip is narrower than the
+    step, and where the grid straddles its bottom it reads shallow (a dip just past ``k``
+    there can fall short of the final threshold, which these samples raise). The new samples
+    count in the final threshold like any other."""
     s, d, sig = curve.score, curve.d, curve.noise()
     tops, props = find_peaks(s, prominence=0.0)
     half = step / 2
@@ -264,6 +272,11 @@ def sharpen(curve: SplitCurve, sweep: SplitSweeper, step: float, k: float) -> Sp
         a, b = sorted((int(p), high))
         valley = a + int(np.argmin(s[a:b + 1]))
         extra.update(round(d[i] / half) + side for i in (int(p), valley) for side in (-1, 1))
+    # a dip's bottom (narrower than the step) may lie between samples
+    lows, _ = find_peaks(np.concatenate([[-np.inf], -s, [-np.inf]]))
+    for p in lows - 1:
+        if -s[p] > DIP_SHARPEN_SIGMA * sig[p]:
+            extra.update(round(d[p] / half) + side for side in (-1, 1))
     return with_samples(curve, np.array(sorted(extra), dtype=np.int64), half, sweep)
 
 
