@@ -27,6 +27,7 @@ from paraxial.lightfield.finder.refine import (
     NOTCH_BELOW_SIGMA,
     NOTCH_DOF,
     NOTCH_MAX_DOF,
+    PROBE_RAYS,
     features,
     resolve,
     sharpen,
@@ -443,3 +444,25 @@ def test_resolve_sharpens_a_shoulder_that_only_the_final_threshold_rejects():
     half = _LC.step / 2
     assert not np.any(np.isclose(alone.d % _LC.step, half))
     assert np.any(np.isclose(final.d, 13.0 - half)) and np.any(np.isclose(final.d, 13.0 + half))
+
+
+def test_resolve_probes_again_with_every_ray_where_the_probe_hints():
+    """Significance grows about as the rays: a peak 5.5 above a flat base (σ = 1 at every
+    sample: a prominence of 5.5/√2 = 3.9σ) in a probe of half the rays, short of k = 5 and
+    past the hint 5·√½ = 3.5, stands at 7.8σ with all of them. The probe is made again with
+    every ray, and level C goes on; at 3 (2.1σ) it is let be."""
+    lb = Level("B", 50, 1000, 2 * _DOF, 4 * _DOF)
+    lc = Level("C", 200, 2 * PROBE_RAYS, _DOF / 2, _DOF)
+    cand = Candidate(10.0, 30.0, 1.0, 0.0, 20.0, 0, 30.0, support=(8.0, 12.0))
+    for z_probe, swept_again in ((5.5, True), (3.0, False)):
+        made = []
+
+        def sweeper(n, z_probe=z_probe, made=made):
+            n_rays = 2 * PROBE_RAYS if n is None else min(n, 2 * PROBE_RAYS)
+            made.append(n_rays)
+            at = {float(v): 0.0 for v in range(-5, 30)}
+            at[10.0] = z_probe * n_rays / PROBE_RAYS       # σ = 1 at any ray count
+            return _Sweeper(at, n_rays)
+        ((_, curve),) = resolve([cand], [], sweeper, lb, lc, 5.0)
+        assert (curve.score.max() > 5.0) == swept_again
+        assert (2 * PROBE_RAYS in made) == swept_again

@@ -209,7 +209,10 @@ def resolve(cands: list[Candidate], active: list[tuple[float, float]],
     1. A probe: the strongest candidate's :func:`span` with :data:`PROBE_RAYS` rays. If
        level C shows no feature there at ``k_guess`` it is blind on this light field (too
        few rays per pixel for its pixels: its noise grows with the pixel count) and nothing
-       else is swept.
+       else is swept, unless the probe shows one at ``k_guess·√(n_probe / n_all)`` (a
+       feature's significance grows about as the rays: such a one would clear ``k_guess``
+       with all ``n_all`` rays by that factor to spare). Then the probe is made again with
+       every ray, and that decides.
     2. Otherwise, with all of level C's rays (``sweeper(None)``), the span of every
        candidate (a peak no wider than one picture's can
        still hold two that detection's coarser pixels merge), and the :func:`tails`:
@@ -228,10 +231,20 @@ def resolve(cands: list[Candidate], active: list[tuple[float, float]],
     first = order[0]
     out: list[tuple[Candidate, SplitCurve | None]] = [(c, None) for c in cands]
     small = sweeper(PROBE_RAYS)
-    probe = small(grid(*span(cands[first], lb), lc.step))
+    at = grid(*span(cands[first], lb), lc.step)
+    probe = small(at)
     out[first] = (cands[first], probe)
     if not features(probe, probe.noise(), k_guess, lc.depth_of_field):
-        return out
+        n_all = lc.n_rays
+        hint = k_guess * np.sqrt(small.n_rays / n_all)
+        if n_all <= small.n_rays or not features(probe, probe.noise(), hint,
+                                                 lc.depth_of_field):
+            return out
+        small = sweeper(None)                   # a hint: the probe again, with every ray
+        probe = small(at)
+        out[first] = (cands[first], probe)
+        if not features(probe, probe.noise(), k_guess, lc.depth_of_field):
+            return out
     spans = [span(c, lb) for c in cands]
     sw = sweeper(None)
     for i in order if sw.n_rays > small.n_rays else order[1:]:   # the probe had them all
