@@ -22,7 +22,6 @@ from paraxial.lightfield.finder.detect import active_spans, parabola_vertex
 from paraxial.lightfield.finder.place import place
 from paraxial.lightfield.finder.records import Candidate, Level
 from paraxial.lightfield.finder.refine import (
-    FLANK_BETWEEN_DOF,
     FLANK_DOF,
     NOTCH_BELOW_SIGMA,
     NOTCH_DOF,
@@ -140,20 +139,25 @@ def test_noise_follows_the_model_and_scales_with_overdispersion():
     assert 2.7 < wild[0] / model[0] < 3.3
 
 
-def test_a_peak_between_two_dips_is_a_flank():
+@pytest.mark.parametrize(("left", "right"), [(1.1, 2.7), (3.0, 3.0), (1.5, 3.5)])
+def test_a_peak_between_two_dips_beyond_their_flanks_is_a_picture(left, right):
+    """A dip's flanks climb back within FLANK_DOF; a peak farther from both its neighbouring
+    dips is a picture (family seed 1062: a 37 %-share picture 1.05 and 2.7 level-C DoF from
+    two dipped ones, which a former "between two dips" rule dropped)."""
     d = np.arange(0.0, 40.0, 0.25)
     dof = 1.0
-    s = (-10.0 * np.exp(-0.5 * ((d - 10.0) / 0.4) ** 2)
-         - 10.0 * np.exp(-0.5 * ((d - 16.0) / 0.4) ** 2)
-         + 8.0 * np.exp(-0.5 * ((d - 13.0) / 0.6) ** 2))       # 3 DoF from either dip
+    s = (-10.0 * np.exp(-0.5 * ((d - 13.0 + left) / 0.4) ** 2)
+         - 10.0 * np.exp(-0.5 * ((d - 13.0 - right) / 0.4) ** 2)
+         + 8.0 * np.exp(-0.5 * ((d - 13.0) / 0.6) ** 2))
     got = features(_curve(d, s), np.ones_like(d), 4.0, dof)
-    assert [f.kind for f in got] == ["dip", "dip"]
+    assert [f.kind for f in got] == ["dip", "peak", "dip"]
+    assert got[1].distance == pytest.approx(13.0, abs=0.1)
+    assert left > FLANK_DOF * dof
 
 
 def test_a_picture_between_two_far_dips_is_not_a_flank():
     """Family check seed 651: level C's joined stretch held dips 127 mm (15 DoF) apart and a
-    15σ picture between them, which the unbounded "between two dips" rule dropped. Only dips
-    within FLANK_BETWEEN_DOF make a flank of what lies between them."""
+    15σ picture between them, which a former "between two dips" rule dropped."""
     d = np.arange(0.0, 60.0, 0.25)
     s = (-10.0 * np.exp(-0.5 * ((d - 10.0) / 0.4) ** 2)
          - 10.0 * np.exp(-0.5 * ((d - 50.0) / 0.4) ** 2)
@@ -161,7 +165,6 @@ def test_a_picture_between_two_far_dips_is_not_a_flank():
     got = features(_curve(d, s), np.ones_like(d), 4.0, 1.0)
     assert [f.kind for f in got] == ["dip", "peak", "dip"]
     assert got[1].distance == pytest.approx(30.0, abs=0.1)
-    assert 20.0 > FLANK_BETWEEN_DOF * 1.0 > 3.0
 
 
 def test_close_peaks_around_a_valley_are_one_notch_far_ones_two_peaks():

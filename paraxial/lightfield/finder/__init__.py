@@ -13,20 +13,22 @@ The whole search, in pseudocode (every number comes from the rays or from a name
     resolve (refine.py)  C: the finest pixels (the naive sweep's 200²), steps of DoF_C/2, each
                          score the mean of four grids half a pixel apart (dither.py: one
                          binning pass, 0.6 of one grid's noise where noise dominates): a
-                         probe of the strongest candidate on a subset; if C sees anything
-                         there, every candidate's support with all its rays, and the flanks
+                         probe of the strongest candidate on a subset (again with every ray
+                         where it hints at a feature); if C sees anything there, every
+                         candidate's support with all its rays, and the flanks
                          where B still stood above 0 (tails); its features are peaks and,
                          in stratified files, sub-Poisson dips below zero and notches
                          (two close peaks are one notch unless their textures differ,
                          texture.py; two features split a candidate, one places it); a
                          shoulder on a brighter flank gets its top and valley sampled
-                         again at DoF_C/4
+                         again at DoF_C/4, a dip below −2σ its bottom
     verdict              keep C features, and B candidates C saw nothing for, whose
                          significance exceeds k_final = Φ⁻¹(1 − α/m) (Bonferroni over the m
                          survey, detection and two-sided C samples); add survey peaks that
                          exceed k_final with nothing kept near them (faint pictures, which
                          coarse pixels show best)
-    place   (place.py)   each C picture swept again ±1 DoF_C at steps of DoF_C/4 and put at
+    place   (place.py)   each C picture swept again ±1 DoF_C (2 on a side where its peak
+                         still rises) at steps of DoF_C/4 and put at
                          the vertex of its peak or dip, at the centroid of a notched one, or,
                          where its top splits into two differently textured maxima (an
                          unresolved pair), at the higher one

@@ -17,8 +17,7 @@ At level C a picture in focus shows in one of two ways, and both are looked for:
   sharply.
 
 Two pictures that detection merged show as two such features; a peak within
-:data:`FLANK_DOF` of a dip, or between two dips within :data:`FLANK_BETWEEN_DOF`, is a
-flank, not a picture.
+:data:`FLANK_DOF` of a dip is a flank, not a picture.
 """
 
 from __future__ import annotations
@@ -41,14 +40,6 @@ SPAN_MARGIN_DOF = 0.5
 #: A level-C peak closer than this many level-C depths of field to a significant dip is the
 #: dip's flank (the score climbs back towards its baseline beside a dip).
 FLANK_DOF = 1.0
-#: A peak between two significant dips, each at most this many level-C depths of field
-#: away, is a flank too (the score of two dipped pictures climbs back between them). The
-#: rule was written for dips a few depths of field apart within one candidate's stretch;
-#: once stretches were joined (:func:`stretches`) it reached dips 15 apart and dropped a
-#: 15σ picture between them (family check seed 651). Set a priori at four FLANK_DOF: past
-#: the hand-built case the rule was made for (dips 6 apart, the peak 3 from each), far
-#: short of seed 651's 15.
-FLANK_BETWEEN_DOF = 4 * FLANK_DOF
 #: Two level-C features closer than this many level-C depths of field are one picture.
 MERGE_DOF = 0.5
 #: Two significant level-C peaks closer than this many level-C depths of field with a
@@ -92,9 +83,11 @@ PROBE_RAYS = 2_000_000
 #: seeds it added three pictures and no spurious one.
 SHOULDER_MIN_SIGMA = 1.0
 #: A level-C sample this many σ below zero, a local minimum, has its neighbours half a step
-#: away sampled too (:func:`sharpen`): a picture's sub-Poisson dip is
-#: about 0.4 level-C depths of field wide, narrower than the step, so the grid can straddle
-#: its bottom.
+#: away sampled too (:func:`sharpen`): a picture's sub-Poisson dip is about 0.4 level-C
+#: depths of field wide, narrower than the step, so the grid can straddle its bottom. Set a
+#: priori, as :data:`~.place.PLACE_FLOOR_SIGMA`; on the tuning seeds it added two pictures
+#: and lost none (development seed 863 showed the case: a dip at −3.0σ, 0.2 DoF from its
+#: picture).
 DIP_SHARPEN_SIGMA = 2.0
 
 
@@ -128,9 +121,9 @@ def features(curve: SplitCurve, sigma: NDArray, k: float, dof: float,
     """Significant sub-zero dips and peaks of a level-C curve, features closer than
     :data:`MERGE_DOF` depths of field merged into the more significant.
 
-    A peak within :data:`FLANK_DOF` of a significant dip, or between two within
-    :data:`FLANK_BETWEEN_DOF`, is a flank: where the pictures show as dips (a stratified
-    file), the score climbs back towards its baseline beside and between them. Two close
+    A peak within :data:`FLANK_DOF` of a significant dip is a flank: where the pictures
+    show as dips (a stratified file), the score climbs back towards its baseline beside
+    them; a peak farther from every dip is a picture of its own. Two close
     significant peaks are one picture's notch (:data:`NOTCH_DOF`,
     :data:`NOTCH_BELOW_SIGMA`). Where only their spacing says so (the valley between them
     stays above ``−NOTCH_BELOW_SIGMA·σ``), ``difference(d_a, d_b)``
@@ -163,12 +156,8 @@ def features(curve: SplitCurve, sigma: NDArray, k: float, dof: float,
                 dist, val = parabola_vertex(d, s, m)
                 out.append(Feature(dist, val, depth, noise, "notch"))
     dip_at = [f.distance for f in out]
-    reach = FLANK_BETWEEN_DOF * dof
     for q in peaks:
-        near = any(abs(q.distance - x) <= FLANK_DOF * dof for x in dip_at)
-        between = (any(q.distance - reach <= x < q.distance for x in dip_at)
-                   and any(q.distance < x <= q.distance + reach for x in dip_at))
-        if not (near or between):
+        if not any(abs(q.distance - x) <= FLANK_DOF * dof for x in dip_at):
             out.append(Feature(q.distance, float(s[q.index]), q.prominence, q.noise, "peak"))
     out.sort(key=lambda f: -f.z)
     kept: list[Feature] = []
