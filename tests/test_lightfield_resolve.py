@@ -222,6 +222,19 @@ def test_a_peak_counts_its_prominence_from_zero_not_from_a_base_below_it():
     assert [f.kind for f in features(_curve(d, s), np.ones_like(d), 4.0, 1.0)] == ["peak"]
 
 
+def test_a_peak_counted_from_zero_carries_only_its_own_noise():
+    """Where a peak's base lies below zero, its prominence counts from the constant 0, so its
+    noise is its own σ, not hypot(σ, σ_base): a 4.6σ peak (family seed 1239's 17 %-share
+    picture, 3.5 DoF from a dipped neighbour) clears k = 4 beside a sub-zero base, and a 3.5σ
+    one does not."""
+    d = np.arange(0.0, 20.0, 0.5)
+    for height, found in ((4.6, True), (3.5, False)):
+        s = np.zeros_like(d)
+        s[18:23] = -2.0, 1.0, height, -1.0, 0.0     # both its bases (−2, −1) lie below 0
+        got = features(_curve(d, s), np.ones_like(d), 4.0, 1.0)
+        assert [f.kind for f in got] == (["peak"] if found else [])
+
+
 # ---- placement: the centroid of a level-C feature on a sweep twice as fine ----------------
 
 _DOF = 2.0

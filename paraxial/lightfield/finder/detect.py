@@ -68,15 +68,17 @@ def _support(d: NDArray, score: NDArray, p: int, prom: float,
 def significant(d: NDArray, score: NDArray, sigma: NDArray, k: float,
                 floor: float = -np.inf) -> list[Peak]:
     """Local maxima whose prominence exceeds ``k·hypot(σ_peak, σ_base)``, base = higher of the
-    two bases, counted from no lower than ``floor``; each placed at the vertex of the
-    parabola through it and its neighbours."""
+    two bases, counted from no lower than ``floor`` (a base below it is the constant
+    ``floor``, and the noise ``σ_peak`` alone); each placed at the vertex of the parabola
+    through it and its neighbours."""
     peaks, props = find_peaks(score, prominence=0.0)
     out = []
     for j, p in enumerate(peaks):
         lb, rb = int(props["left_bases"][j]), int(props["right_bases"][j])
         base = lb if score[lb] >= score[rb] else rb
-        prom = float(min(props["prominences"][j], score[p] - floor))
-        noise = float(np.hypot(sigma[p], sigma[base]))
+        floored = score[p] - floor < props["prominences"][j]
+        prom = float(score[p] - floor if floored else props["prominences"][j])
+        noise = float(sigma[p] if floored else np.hypot(sigma[p], sigma[base]))
         if not prom > k * noise:
             continue
         level = score[p] - 0.5 * prom
