@@ -78,13 +78,15 @@ def place(kept: list[Candidate], curves: list[SplitCurve],
 
     bounds = [within(i, g, PLACE_HALF_DOF) for i, g in zip(at, half_gaps, strict=True)]
     dense = _dense(joined(curves), bounds, step, sweeper)
+    samples = _unique(dense, step)
     # a peak still rising where its stretch ends has a maximum beyond: reach for it
     wider = [b if kept[i].kind == "dip" else
-             _reach(_unique(dense, step), b, within(i, g, PLACE_HALF_DOF + PLACE_REACH_DOF))
+             _reach(samples, b, within(i, g, PLACE_HALF_DOF + PLACE_REACH_DOF))
              for i, g, b in zip(at, half_gaps, bounds, strict=True)]
     if wider != bounds:
         dense, bounds = _dense(dense, wider, step, sweeper), wider
-    d, s, sig = _unique(dense, step)
+        samples = _unique(dense, step)
+    d, s, sig = samples
     weight = np.clip(np.abs(s) / np.where(sig > 0, sig, np.inf) - PLACE_FLOOR_SIGMA, 0, None)
     for i, (lo, hi) in zip(at, bounds, strict=True):
         idx = np.flatnonzero((d >= lo) & (d <= hi))

@@ -107,6 +107,13 @@ class Feature:
         return self.prominence / self.noise if self.noise > 0 else float("inf")
 
 
+def local_minima(s: NDArray) -> NDArray[np.intp]:
+    """Indices of the local minima of ``s``, its first and last sample included when lower
+    than their one neighbour (a dip at the end of a swept stretch)."""
+    lows, _ = find_peaks(np.concatenate([[-np.inf], -s, [-np.inf]]))
+    return lows - 1
+
+
 def span(c: Candidate, lb: Level) -> tuple[float, float]:
     """The stretch (m) level C sweeps for candidate ``c``: its support (down to a quarter of
     its prominence) plus :data:`SPAN_MARGIN_DOF` detection depths of field, within its own
@@ -133,8 +140,7 @@ def features(curve: SplitCurve, sigma: NDArray, k: float, dof: float,
     may be a neighbour's peak). Without ``difference``, spacing alone decides."""
     d, s = curve.d, curve.score
     out: list[Feature] = []
-    dips, _ = find_peaks(np.concatenate([[-np.inf], -s, [-np.inf]]))
-    for p in dips - 1:
+    for p in local_minima(s):
         if -s[p] > k * sigma[p]:
             dist, val = parabola_vertex(d, s, int(p))
             out.append(Feature(dist, val, -val, float(sigma[p]), "dip"))
@@ -275,8 +281,7 @@ def sharpen(curve: SplitCurve, sweep: SplitSweeper, step: float, k: float) -> Sp
         valley = a + int(np.argmin(s[a:b + 1]))
         extra.update(round(d[i] / half) + side for i in (int(p), valley) for side in (-1, 1))
     # a dip's bottom (narrower than the step) may lie between samples
-    lows, _ = find_peaks(np.concatenate([[-np.inf], -s, [-np.inf]]))
-    for p in lows - 1:
+    for p in local_minima(s):
         if -s[p] > DIP_SHARPEN_SIGMA * sig[p]:
             extra.update(round(d[p] / half) + side for side in (-1, 1))
     return with_samples(curve, np.array(sorted(extra), dtype=np.int64), half, sweep)
