@@ -182,6 +182,22 @@ def test_close_peaks_around_a_valley_are_one_notch_far_ones_two_peaks():
 
 
 
+@pytest.mark.parametrize("difference, kinds", [(0.0, ["notch"]), (1.0, ["peak", "peak"])])
+def test_close_peaks_over_a_shallow_valley_below_zero_are_one_notch(difference, kinds):
+    """Two peaks 0.8 DoF apart, 4.7σ and 4.6σ over a −1σ valley, their outer bases below
+    zero too (development seeds 1081 and 1192, each then reported as two pictures): both
+    count from zero and pass k = 4.2, while the valley, 5.6σ under the lower (short of
+    k·√2 = 5.9σ), shows them no more apart than noise does. One picture at the valley, as
+    significant as its stronger flank, unless the texture test says they differ."""
+    d = np.arange(0.0, 20.0, 0.25)
+    s = np.full_like(d, -0.5)
+    s[37:44] = 2.0, 4.7, 3.0, -1.0, 3.0, 4.6, 2.0         # tops at 9.5 and 10.5
+    got = features(_curve(d, s), np.ones_like(d), 4.2, 1.25, lambda a, b: difference)
+    assert [f.kind for f in got] == kinds
+    if kinds == ["notch"]:
+        assert abs(got[0].distance - 10.0) < 0.05 and got[0].z == pytest.approx(4.7)
+
+
 def _with_valley(d: np.ndarray, s: np.ndarray, valley: float) -> np.ndarray:
     """``s`` with a narrow Gaussian dip cut in at d = 20 so that it reads ``valley`` there."""
     at = float(np.interp(20.0, d, s))
@@ -318,6 +334,66 @@ def test_place_reaches_a_notched_peaks_far_flank_beyond_its_stretch(phase):
     assert abs(c.distance - z0) < 0.1 * _DOF
 
 
+def _bump(d: np.ndarray, z: float, width_dof: float) -> np.ndarray:
+    return np.exp(-0.5 * ((d - z) / (width_dof * _DOF)) ** 2)
+
+
+@pytest.mark.parametrize("phase", np.linspace(0.0, 1.0, 6))
+def test_place_puts_a_notch_below_zero_at_its_bottom_whatever_its_flanks(phase):
+    """A notch below −2σ between flanks of unlike height (6σ and 2.6σ, as family seeds 1314
+    and 1341 showed: 4.7σ/2.1σ, 5.1σ/3.1σ around −3.3σ, −3.7σ): the notch is the picture's
+    deficit and places it. The centroid of the feature, pulled to the higher flank, put it up
+    to 0.37 DoF off."""
+    z0 = 20.0 + phase * _LC.step
+
+    def sweep(ds):
+        d = np.asarray(ds, dtype=float)
+        return _curve(d, 6.0 * _bump(d, z0 - 0.5 * _DOF, 0.25) - 6.5 * _bump(d, z0, 0.15)
+                      + 2.6 * _bump(d, z0 + 0.5 * _DOF, 0.25))
+    coarse = sweep(np.arange(10.0, 30.0 + 1e-9, _LC.step))
+    start = float(coarse.d[int(np.argmax(coarse.score))])
+    (c,) = place([_at_c(start)], [coarse], lambda: _Textured(sweep), _LC)
+    assert abs(c.distance - z0) < 0.1 * _DOF
+
+
+@pytest.mark.parametrize("phase", np.linspace(0.0, 1.0, 6))
+def test_place_puts_a_notch_between_its_tops_over_a_neighbours_tail(phase):
+    """A notched peak 4 DoF from a brighter picture whose tail lies under its near flank
+    (family seed 1277: about 4σ over two DoF): midway between the two tops, where the
+    centroid of the feature, tail and all, lay up to one DoF toward the neighbour."""
+    z0 = 20.0 + phase * _LC.step
+    zn = z0 - 4.0 * _DOF
+
+    def sweep(ds):
+        d = np.asarray(ds, dtype=float)
+        return _curve(d, 40.0 * _bump(d, zn, 1.2)
+                      + 12.0 * (_bump(d, z0, 0.5) - 0.6 * _bump(d, z0, 0.15)))
+    coarse = sweep(np.arange(0.0, 30.0 + 1e-9, _LC.step))
+    near = np.abs(coarse.d - z0) < 1.2 * _DOF
+    start = float(coarse.d[near][int(np.argmax(coarse.score[near]))])
+    _, c = place([_at_c(zn), _at_c(start)], [coarse], lambda: _Textured(sweep), _LC)
+    assert abs(c.distance - z0) < 0.1 * _DOF
+
+
+@pytest.mark.parametrize("phase", np.linspace(0.0, 1.0, 6))
+def test_place_puts_a_flat_topped_notch_at_its_centroid(phase):
+    """A notch (two level-C peaks of one picture) that the finer sweep shows as one tilted
+    plateau, a single maximum at its higher edge: neither notch rule applies, and the
+    centroid of the whole feature places it, where the vertex of its maximum lay ~0.5 DoF
+    off."""
+    z0 = 20.0 + phase * _LC.step
+
+    def sweep(ds):
+        d = np.asarray(ds, dtype=float)
+        u = (d - z0) / _DOF
+        return _curve(d, (10.0 + 2.0 * u) * np.exp(-((u / 0.6) ** 8)))
+    coarse = sweep(np.arange(10.0, 30.0 + 1e-9, _LC.step))
+    c = _at_c(z0)
+    c.kind = "notch"
+    (c,) = place([c], [coarse], lambda: _Textured(sweep), _LC)
+    assert abs(c.distance - z0) < 0.1 * _DOF
+
+
 def test_place_stays_on_its_side_of_a_neighbour_and_leaves_other_levels_alone():
     z0, z1 = 20.0, 20.0 + 2.0 * _DOF
     sweep = _notched(z0, 0.5, (z1,))
@@ -345,7 +421,7 @@ def test_place_puts_a_split_peak_of_two_textures_on_its_higher_top():
     start = float(coarse.d[int(np.argmax(coarse.score))])
     (one,) = place([_at_c(start)], [coarse], lambda: _Textured(sweep, 0.0), _LC)
     (two,) = place([_at_c(start)], [coarse], lambda: _Textured(sweep, 1.0), _LC)
-    assert z0 + 0.15 * _DOF < one.distance < z1      # the centroid of both tops
+    assert z0 + 0.15 * _DOF < one.distance < z1      # between both tops
     assert abs(two.distance - z0) < 0.1 * _DOF        # the brighter top's vertex
 
 

@@ -38,6 +38,12 @@ PLACE_STEP_FRACTION = 0.5
 #: nothing else on the tuning seeds; on development seeds 738, 842 and 860 (errors 0.40,
 #: 0.40, 0.42 before) 1.0 gave 0.15, 0.11 and 0.04, 0.5 gave 0.17, 0.11 and 0.13.
 PLACE_REACH_DOF = 1.0
+#: A sample below ``-PLACE_FLOOR_SIGMA`` σ within this many level-C depths of field of a
+#: peak's highest sample is the bottom of its notch, the picture's own deficit, and places it
+#: (:func:`_notch_centre`). Set a priori: the notch is about 0.4 DoF wide and each flank's
+#: top about half a DoF from it (seeds 1314 and 1341: 0.50 and 0.50), so 0.75 leaves one
+#: quarter-DoF step of slack; no tuning seed has such a sample, so it moved nothing there.
+PLACE_DIP_NEAR_DOF = 0.75
 
 
 def place(kept: list[Candidate], curves: list[SplitCurve],
@@ -55,15 +61,23 @@ def place(kept: list[Candidate], curves: list[SplitCurve],
     The picture is placed
 
     * at the vertex of the lowest sample, for a dip;
-    * at the vertex of its maximum, for a peak that stays one maximum at the finer step, and
-      at the vertex of its higher maximum for one that splits in two whose maxima sharpen
-      different pictures (the texture test, :data:`NOTCH_MAX_DIFFERENCE`): a pair too
-      close to resolve, reported on its brighter member rather than between the two;
-    * for a notch, a peak that splits in two alike at the finer step or one with a dip
-      beside it (below ``−``:data:`PLACE_FLOOR_SIGMA` σ, too shallow to count), at the centroid
-      of ``|score|/σ`` above :data:`PLACE_FLOOR_SIGMA`: refocus blur grows as ``|Δz|`` on
-      both sides of focus, so the whole feature (peak, notch, flanks) is symmetric about
-      the picture.
+    * for a peak notched below ``−``:data:`PLACE_FLOOR_SIGMA` σ within
+      :data:`PLACE_DIP_NEAR_DOF` of its top, at the notch's vertex: that is the picture's own
+      deficit, wherever the flanks' heights would put a centroid;
+    * for a peak that splits in two at the finer step, midway between the vertices of its
+      two highest maxima where they sharpen the same picture (a notch: refocus blur grows
+      as ``|Δz|`` on both sides of focus, so each flank's top lies as far from the picture,
+      whatever its height), and at the vertex of the higher where they sharpen different
+      pictures (the texture test, :data:`NOTCH_MAX_DIFFERENCE`): a pair too close to
+      resolve, reported on its brighter member rather than between the two;
+    * at the vertex of its maximum, for a peak that stays one maximum;
+    * otherwise (a notch that shows one maximum at the finer step, or a dip far from the
+      top), at the centroid of ``|score|/σ`` above :data:`PLACE_FLOOR_SIGMA`, the whole
+      feature being symmetric about the picture.
+
+    The centroid was once the rule for every notch; a neighbour's tail under one flank, or
+    flanks of unlike height (the shot noise of either), pulled it up to 0.47 DoF aside
+    (fresh check seeds 1277, 1314, 1341).
     """
     at = [i for i, c in enumerate(kept) if c.level == "C"]
     if not at or not curves:
@@ -98,12 +112,34 @@ def place(kept: list[Candidate], curves: list[SplitCurve],
             tops = tops[np.argsort(s[idx[tops]])[-1:]]
         if kept[i].kind == "dip":
             kept[i].distance = parabola_vertex(d, s, int(idx[np.argmin(s[idx])]))[0]
-        elif (kept[i].kind == "notch" or tops.size > 1
-              or np.any(s[idx] < -PLACE_FLOOR_SIGMA * sig[idx])) and weight[idx].sum() > 0:
+        elif (x := _notch_centre(d, s, sig, idx, tops, dof)) is not None:
+            kept[i].distance = x
+        elif (kept[i].kind == "notch" or np.any(s[idx] < -PLACE_FLOOR_SIGMA * sig[idx])) \
+                and weight[idx].sum() > 0:
             kept[i].distance = float((weight[idx] * d[idx]).sum() / weight[idx].sum())
         elif tops.size == 1:
             kept[i].distance = parabola_vertex(d, s, int(idx[tops[0]]))[0]
     return kept
+
+
+def _notch_centre(d: NDArray, s: NDArray, sig: NDArray, idx: NDArray, tops: NDArray,
+                  dof: float) -> float | None:
+    """Where a notched peak's picture lies, read from its notch (m), or None.
+
+    The samples ``idx`` of ``d``, ``s``, ``sig`` are the peak's stretch and ``tops`` its
+    interior maxima (indices into ``idx``). Where the stretch's lowest sample is below
+    ``-PLACE_FLOOR_SIGMA`` σ within :data:`PLACE_DIP_NEAR_DOF` ``· dof`` of its highest, the
+    picture is at that notch's vertex, however unlike its flanks; else, with two maxima or
+    more, midway between the vertices of the two highest (each flank's top lies as far from
+    the picture, whatever its height or a neighbour's tail under it).
+    """
+    top, low = int(idx[np.argmax(s[idx])]), int(idx[np.argmin(s[idx])])
+    if s[low] < -PLACE_FLOOR_SIGMA * sig[low] and abs(d[low] - d[top]) <= PLACE_DIP_NEAR_DOF * dof:
+        return parabola_vertex(d, s, low)[0]
+    if tops.size < 2:
+        return None
+    two = idx[tops[np.argsort(s[idx[tops]])[-2:]]]
+    return 0.5 * sum(parabola_vertex(d, s, int(j))[0] for j in two)
 
 
 def _dense(curve: SplitCurve, bounds: list[tuple[float, float]], step: float,

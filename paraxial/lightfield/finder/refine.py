@@ -43,8 +43,11 @@ FLANK_DOF = 1.0
 #: Two level-C features closer than this many level-C depths of field are one picture.
 MERGE_DOF = 0.5
 #: Two significant level-C peaks closer than this many level-C depths of field with a
-#: significant valley between them are one picture at the valley (a *notch*: the sub-Poisson
-#: deficit cutting into a peak without reaching below zero). On the tuning seeds' single-grid
+#: significant valley between them, or one below zero, are one picture at the valley (a
+#: *notch*: the sub-Poisson deficit cutting into a peak). A shallow valley below zero lets
+#: each peak count from zero, so both pass though nothing shows them apart (development
+#: seeds 1081, 1192: flanks 0.8-1.0 DoF apart over a −1σ valley, each reported as a
+#: picture). On the tuning seeds' single-grid
 #: curves such peak pairs were 1.08 apart around one picture, and 1.49-5.8 apart around two
 #: (or more).
 NOTCH_DOF = 1.3
@@ -155,12 +158,18 @@ def features(curve: SplitCurve, sigma: NDArray, k: float, dof: float,
             noise = float(np.hypot(sigma[m], sigma[a.index]))
             # a valley below zero is a deficit whatever the peaks show; spacing alone is
             # checked against the texture
-            if depth > k * noise and all(abs(f.distance - d[m]) > MERGE_DOF * dof
-                                         for f in out) and (
+            # a valley below zero, however shallow, shows the peaks no more apart than noise
+            # does (each peak counts from zero): the texture decides, the stronger is the
+            # evidence
+            deep = depth > k * noise
+            if (deep or s[m] < 0) and all(abs(f.distance - d[m]) > MERGE_DOF * dof
+                                          for f in out) and (
                     below or difference is None
                     or not difference(a.distance, b.distance) > NOTCH_MAX_DIFFERENCE):
                 dist, val = parabola_vertex(d, s, m)
-                out.append(Feature(dist, val, depth, noise, "notch"))
+                top = max(a, b, key=lambda q: q.prominence / q.noise)
+                out.append(Feature(dist, val, depth if deep else top.prominence,
+                                   noise if deep else top.noise, "notch"))
     dip_at = [f.distance for f in out]
     for q in peaks:
         if not any(abs(q.distance - x) <= FLANK_DOF * dof for x in dip_at):
