@@ -460,6 +460,28 @@ def test_sharpen_recovers_a_shoulder_the_coarse_grid_straddles():
     assert sharp_both >= 0.9 * phases.size
 
 
+def test_sharpen_samples_a_flank_that_flattens_and_steepens_again():
+    """A narrow fainter picture (a third of the brighter's height, 1.5 DoF out on its
+    flank, both far above the noise as in the signal regime) often shows no maximum on
+    level C's grid, only a flank that flattens and then steepens again (family seed 1395).
+    Sampling such a flattening at half the step finds both pictures at 18 of 21 grid
+    phases; the top-and-valley sharpening alone at 9."""
+    k = 4.0
+
+    def sweep(ds):
+        d = np.asarray(ds, dtype=float)
+        return _curve(d, 180.0 * np.exp(-0.5 * (d / (0.7 * _DOF)) ** 2)
+                      + 60.0 * np.exp(-0.5 * ((d - 1.5 * _DOF) / (0.2 * _DOF)) ** 2))
+    phases = np.linspace(0.0, 1.0, 21)
+    both = 0
+    for phase in phases:
+        c = sweep(np.arange(-10.0, 14.0, _LC.step) + phase * _LC.step)
+        s = sharpen(c, sweep, _LC.step, k)
+        both += len(features(s, s.noise(), k, _DOF)) == 2
+        assert s.d.size - c.d.size <= 8                     # a few samples, not the flank
+    assert both >= 16
+
+
 def test_sharpen_sweeps_nothing_for_a_lone_peak_or_a_clear_pair():
     def refuse(ds):
         raise AssertionError("nothing to sharpen")

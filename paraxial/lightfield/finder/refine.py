@@ -273,8 +273,10 @@ def sharpen(curve: SplitCurve, sweep: SplitSweeper, step: float, k: float) -> Sp
     grid straddles that valley the prominence reads low. Likewise each local minimum more
     than :data:`DIP_SHARPEN_SIGMA` σ below zero: a sub-Poisson dip is narrower than the
     step, and where the grid straddles its bottom it reads shallow (a dip just past ``k``
-    there can fall short of the final threshold, which these samples raise). The new samples
-    count in the final threshold like any other."""
+    there can fall short of the final threshold, which these samples raise). And each
+    flattening of a significant flank (:func:`flattenings`), where a fainter picture's top
+    lies between samples with no maximum on the grid. The new samples count in the final
+    threshold like any other."""
     s, d, sig = curve.score, curve.d, curve.noise()
     tops, props = find_peaks(s, prominence=0.0)
     half = step / 2
@@ -293,7 +295,30 @@ def sharpen(curve: SplitCurve, sweep: SplitSweeper, step: float, k: float) -> Sp
     for p in local_minima(s):
         if -s[p] > DIP_SHARPEN_SIGMA * sig[p]:
             extra.update(round(d[p] / half) + side for side in (-1, 1))
+    # a flank that flattens and steepens again hides a fainter picture's top between samples
+    for j in flattenings(s, sig, k):
+        extra.update(round(d[i] / half) + side for i in (j, j + 1) for side in (-1, 1))
     return with_samples(curve, np.array(sorted(extra), dtype=np.int64), half, sweep)
+
+
+def flattenings(s: NDArray, sigma: NDArray, k: float) -> NDArray[np.intp]:
+    """Indices ``j`` where ``s`` runs one way from ``j - 1`` to ``j + 2`` and its step from
+    ``j`` to ``j + 1`` is smaller than both steps beside it, each by more than ``k`` times
+    the noise of that difference (a second difference: ``√6·σ``), with ``s[j]`` and
+    ``s[j + 1]`` above ``k·σ``: a shoulder with no maximum on the grid. A single picture's
+    flank steepens, then flattens only into its tail; flattening and steepening again is a
+    second, fainter picture on it (family seed 1395: a 12 %-share picture 1.6 DoF from a
+    29 % one, read as 86σ, 83σ between 100σ and 49σ)."""
+    g = np.diff(s)
+    if g.size < 3:
+        return np.zeros(0, dtype=np.intp)
+    a, b, c = g[:-2], g[1:-1], g[2:]
+    j = np.arange(1, g.size - 1)
+    noise = np.sqrt(6.0) * np.maximum.reduce([sigma[j - 1], sigma[j], sigma[j + 1], sigma[j + 2]])
+    run = (np.sign(a) == np.sign(b)) & (np.sign(b) == np.sign(c)) & (b != 0)
+    flat = (np.abs(a) - np.abs(b) > k * noise) & (np.abs(c) - np.abs(b) > k * noise)
+    high = (s[j] > k * sigma[j]) & (s[j + 1] > k * sigma[j + 1])
+    return j[run & flat & high]
 
 
 def with_samples(curve: SplitCurve, want: NDArray[np.int64], step: float,
