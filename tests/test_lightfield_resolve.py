@@ -470,8 +470,7 @@ def test_sharpen_samples_a_flank_that_flattens_and_steepens_again():
 
     def sweep(ds):
         d = np.asarray(ds, dtype=float)
-        return _curve(d, 180.0 * np.exp(-0.5 * (d / (0.7 * _DOF)) ** 2)
-                      + 60.0 * np.exp(-0.5 * ((d - 1.5 * _DOF) / (0.2 * _DOF)) ** 2))
+        return _curve(d, 180.0 * _bump(d, 0.0, 0.7) + 60.0 * _bump(d, 1.5 * _DOF, 0.2))
     phases = np.linspace(0.0, 1.0, 21)
     both = 0
     for phase in phases:

@@ -138,8 +138,7 @@ def _notch_centre(d: NDArray, s: NDArray, sig: NDArray, idx: NDArray, tops: NDAr
         return parabola_vertex(d, s, low)[0]
     if tops.size < 2:
         return None
-    two = idx[tops[np.argsort(s[idx[tops]])[-2:]]]
-    return 0.5 * sum(parabola_vertex(d, s, int(j))[0] for j in two)
+    return 0.5 * sum(parabola_vertex(d, s, j)[0] for j in _highest_two(s, idx[tops]))
 
 
 def _dense(curve: SplitCurve, bounds: list[tuple[float, float]], step: float,
@@ -175,5 +174,10 @@ def _two_pictures(d: NDArray, s: NDArray, tops: NDArray,
                   sweeper: Callable[[], SplitSweeper]) -> bool:
     """Whether the two highest of a peak's maxima ``tops`` (indices into ``d``, ``s``) sharpen
     different pictures (the texture test, :data:`NOTCH_MAX_DIFFERENCE`)."""
-    a, b = sorted(float(d[j]) for j in tops[np.argsort(s[tops])[-2:]])
+    a, b = sorted(float(d[j]) for j in _highest_two(s, tops))
     return sweeper().texture_difference(a, b) > NOTCH_MAX_DIFFERENCE
+
+
+def _highest_two(s: NDArray, tops: NDArray) -> list[int]:
+    """The two of the maxima ``tops`` (indices into ``s``) with the highest scores."""
+    return [int(j) for j in tops[np.argsort(s[tops])[-2:]]]

@@ -47,9 +47,8 @@ MERGE_DOF = 0.5
 #: *notch*: the sub-Poisson deficit cutting into a peak). A shallow valley below zero lets
 #: each peak count from zero, so both pass though nothing shows them apart (development
 #: seeds 1081, 1192: flanks 0.8-1.0 DoF apart over a −1σ valley, each reported as a
-#: picture). On the tuning seeds' single-grid
-#: curves such peak pairs were 1.08 apart around one picture, and 1.49-5.8 apart around two
-#: (or more).
+#: picture). On the tuning seeds' single-grid curves such peak pairs were 1.08 apart around
+#: one picture, and 1.49-5.8 apart around two (or more).
 NOTCH_DOF = 1.3
 #: Two significant level-C peaks up to :data:`NOTCH_MAX_DOF` apart are a notch too when the
 #: valley between them lies more than this many σ below zero: a Poisson score has a mean of
@@ -156,20 +155,19 @@ def features(curve: SplitCurve, sigma: NDArray, k: float, dof: float,
         if sep < NOTCH_DOF * dof or (sep < NOTCH_MAX_DOF * dof and below):
             depth = float(min(s[a.index], s[b.index]) - s[m])
             noise = float(np.hypot(sigma[m], sigma[a.index]))
-            # a valley below zero is a deficit whatever the peaks show; spacing alone is
-            # checked against the texture
-            # a valley below zero, however shallow, shows the peaks no more apart than noise
-            # does (each peak counts from zero): the texture decides, the stronger is the
-            # evidence
+            # a valley below -NOTCH_BELOW_SIGMA·σ is a deficit whatever the peaks show;
+            # spacing alone is checked against the texture. One below zero, however shallow,
+            # shows the peaks no more apart than noise does (each counts from zero): then
+            # the stronger peak is the notch's evidence
             deep = depth > k * noise
             if (deep or s[m] < 0) and all(abs(f.distance - d[m]) > MERGE_DOF * dof
                                           for f in out) and (
                     below or difference is None
                     or not difference(a.distance, b.distance) > NOTCH_MAX_DIFFERENCE):
                 dist, val = parabola_vertex(d, s, m)
-                top = max(a, b, key=lambda q: q.prominence / q.noise)
-                out.append(Feature(dist, val, depth if deep else top.prominence,
-                                   noise if deep else top.noise, "notch"))
+                top = None if deep else max(a, b, key=lambda q: q.prominence / q.noise)
+                out.append(Feature(dist, val, depth if top is None else top.prominence,
+                                   noise if top is None else top.noise, "notch"))
     dip_at = [f.distance for f in out]
     for q in peaks:
         if not any(abs(q.distance - x) <= FLANK_DOF * dof for x in dip_at):
