@@ -376,6 +376,26 @@ def test_place_puts_a_notch_between_its_tops_over_a_neighbours_tail(phase):
 
 
 @pytest.mark.parametrize("phase", np.linspace(0.0, 1.0, 6))
+def test_place_puts_a_notch_between_its_own_flanks_not_a_neighbours_top(phase):
+    """A notched picture with an unresolved neighbour 1.2 DoF away, whose top stands higher
+    than the picture's far flank (family seed 1540: three maxima, the texture test reading
+    the two highest as one picture). The notch is the deeper valley beside the highest top,
+    and the picture is placed midway between its own flanks; midway between the two highest
+    maxima it lay up to 0.75 DoF off."""
+    z0 = 20.0 + phase * _LC.step
+
+    def sweep(ds):
+        d = np.asarray(ds, dtype=float)
+        return _curve(d, 30.0 * (_bump(d, z0, 0.5) - 0.5 * _bump(d, z0, 0.15))
+                      + 21.0 * _bump(d, z0 + 1.2 * _DOF, 0.4))
+    coarse = sweep(np.arange(10.0, 30.0 + 1e-9, _LC.step))
+    near = np.abs(coarse.d - z0) < _DOF
+    start = float(coarse.d[near][int(np.argmax(coarse.score[near]))])
+    (c,) = place([_at_c(start)], [coarse], lambda: _Textured(sweep), _LC)
+    assert abs(c.distance - z0) < 0.1 * _DOF
+
+
+@pytest.mark.parametrize("phase", np.linspace(0.0, 1.0, 6))
 def test_place_puts_a_flat_topped_notch_at_its_centroid(phase):
     """A notch (two level-C peaks of one picture) that the finer sweep shows as one tilted
     plateau, a single maximum at its higher edge: neither notch rule applies, and the

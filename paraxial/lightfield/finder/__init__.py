@@ -30,9 +30,9 @@ The whole search, in pseudocode (every number comes from the rays or from a name
     place   (place.py)   each C picture swept again ±1 DoF_C (2 on a side where its peak
                          still rises) at steps of DoF_C/4 and put at the vertex of its
                          peak or dip; a notched one at its notch's bottom where that is
-                         below −2σ, else midway between its two tops (the centroid if it
-                         shows one); where its top splits into two differently textured
-                         maxima (an unresolved pair), at the higher one
+                         below −2σ, else midway between the two tops that flank its
+                         deepest valley (the centroid if it shows one top); where those
+                         two are differently textured (an unresolved pair), at the higher
     report               found pictures (colour renders), curves, plan, thresholds, and
                          the detection limit reached (the faintest peak that would count)
 

@@ -39,10 +39,11 @@ PLACE_STEP_FRACTION = 0.5
 #: 0.40, 0.42 before) 1.0 gave 0.15, 0.11 and 0.04, 0.5 gave 0.17, 0.11 and 0.13.
 PLACE_REACH_DOF = 1.0
 #: A sample below ``-PLACE_FLOOR_SIGMA`` σ within this many level-C depths of field of a
-#: peak's highest sample is the bottom of its notch, the picture's own deficit, and places it
-#: (:func:`_notch_centre`). Set a priori: the notch is about 0.4 DoF wide and each flank's
-#: top about half a DoF from it (seeds 1314 and 1341: 0.50 and 0.50), so 0.75 leaves one
-#: quarter-DoF step of slack; no tuning seed has such a sample, so it moved nothing there.
+#: peak's most significant sample is the bottom of its notch, the picture's own deficit,
+#: and places it (:func:`_notch_centre`). Set a priori: the notch is about 0.4 DoF wide and
+#: each flank's top about half a DoF from it (seeds 1314 and 1341: 0.50 and 0.50), so 0.75
+#: leaves one quarter-DoF step of slack; no tuning seed has such a sample, so it moved
+#: nothing there.
 PLACE_DIP_NEAR_DOF = 0.75
 
 
@@ -64,12 +65,13 @@ def place(kept: list[Candidate], curves: list[SplitCurve],
     * for a peak notched below ``−``:data:`PLACE_FLOOR_SIGMA` σ within
       :data:`PLACE_DIP_NEAR_DOF` of its top, at the notch's vertex: that is the picture's own
       deficit, wherever the flanks' heights would put a centroid;
-    * for a peak that splits in two at the finer step, midway between the vertices of its
-      two highest maxima where they sharpen the same picture (a notch: refocus blur grows
-      as ``|Δz|`` on both sides of focus, so each flank's top lies as far from the picture,
-      whatever its height), and at the vertex of the higher where they sharpen different
-      pictures (the texture test, :data:`NOTCH_MAX_DIFFERENCE`): a pair too close to
-      resolve, reported on its brighter member rather than between the two;
+    * for a peak that splits in two at the finer step, midway between the vertices of the
+      two maxima flanking its notch (its top and the neighbour across the deeper valley
+      beside it, :func:`_notch_pair`) where they sharpen the same picture (refocus blur
+      grows as ``|Δz|`` on both sides of focus, so each flank's top lies as far from the
+      picture, whatever its height), and at the vertex of the top where they sharpen
+      different pictures (the texture test, :data:`NOTCH_MAX_DIFFERENCE`): a pair too close
+      to resolve, reported on its brighter member rather than between the two;
     * at the vertex of its maximum, for a peak that stays one maximum;
     * otherwise (a notch that shows one maximum at the finer step, or a dip far from the
       top), at the centroid of ``|score|/σ`` above :data:`PLACE_FLOOR_SIGMA`, the whole
@@ -101,18 +103,19 @@ def place(kept: list[Candidate], curves: list[SplitCurve],
         dense, bounds = _dense(dense, wider, step, sweeper), wider
         samples = _unique(dense, step)
     d, s, sig = samples
-    weight = np.clip(np.abs(s) / np.where(sig > 0, sig, np.inf) - PLACE_FLOOR_SIGMA, 0, None)
+    z = s / np.where(sig > 0, sig, np.inf)
+    weight = np.clip(np.abs(z) - PLACE_FLOOR_SIGMA, 0, None)
     for i, (lo, hi) in zip(at, bounds, strict=True):
         idx = np.flatnonzero((d >= lo) & (d <= hi))
         if idx.size < 3:
             continue
         tops, _ = find_peaks(s[idx])          # interior maxima (a rising end is a neighbour)
-        if tops.size > 1 and kept[i].kind == "peak" and _two_pictures(d, s, idx[tops], sweeper):
+        if tops.size > 1 and kept[i].kind == "peak" and _two_pictures(d, z, idx[tops], sweeper):
             # an unresolved pair: placed on its brighter member, not between the two
-            tops = tops[np.argsort(s[idx[tops]])[-1:]]
+            tops = tops[np.argsort(z[idx[tops]])[-1:]]
         if kept[i].kind == "dip":
             kept[i].distance = parabola_vertex(d, s, int(idx[np.argmin(s[idx])]))[0]
-        elif (x := _notch_centre(d, s, sig, idx, tops, dof)) is not None:
+        elif (x := _notch_centre(d, s, z, idx, tops, dof)) is not None:
             kept[i].distance = x
         elif (kept[i].kind == "notch" or np.any(s[idx] < -PLACE_FLOOR_SIGMA * sig[idx])) \
                 and weight[idx].sum() > 0:
@@ -122,23 +125,24 @@ def place(kept: list[Candidate], curves: list[SplitCurve],
     return kept
 
 
-def _notch_centre(d: NDArray, s: NDArray, sig: NDArray, idx: NDArray, tops: NDArray,
+def _notch_centre(d: NDArray, s: NDArray, z: NDArray, idx: NDArray, tops: NDArray,
                   dof: float) -> float | None:
     """Where a notched peak's picture lies, read from its notch (m), or None.
 
-    The samples ``idx`` of ``d``, ``s``, ``sig`` are the peak's stretch and ``tops`` its
-    interior maxima (indices into ``idx``). Where the stretch's lowest sample is below
-    ``-PLACE_FLOOR_SIGMA`` σ within :data:`PLACE_DIP_NEAR_DOF` ``· dof`` of its highest, the
-    picture is at that notch's vertex, however unlike its flanks; else, with two maxima or
-    more, midway between the vertices of the two highest (each flank's top lies as far from
-    the picture, whatever its height or a neighbour's tail under it).
+    The samples ``idx`` of ``d``, ``s`` (scores) and ``z`` (their significance) are the
+    peak's stretch and ``tops`` its interior maxima (indices into ``idx``). Where the
+    stretch's least significant sample is below ``-PLACE_FLOOR_SIGMA`` σ within
+    :data:`PLACE_DIP_NEAR_DOF` ``· dof`` of its most significant, the picture is at that
+    notch's vertex, however unlike its flanks; else, with two maxima or more, midway between
+    the vertices of the two that flank its notch (:func:`_notch_pair`; each flank's top lies
+    as far from the picture, whatever its height or a neighbour's tail under it).
     """
-    top, low = int(idx[np.argmax(s[idx])]), int(idx[np.argmin(s[idx])])
-    if s[low] < -PLACE_FLOOR_SIGMA * sig[low] and abs(d[low] - d[top]) <= PLACE_DIP_NEAR_DOF * dof:
+    top, low = int(idx[np.argmax(z[idx])]), int(idx[np.argmin(z[idx])])
+    if z[low] < -PLACE_FLOOR_SIGMA and abs(d[low] - d[top]) <= PLACE_DIP_NEAR_DOF * dof:
         return parabola_vertex(d, s, low)[0]
     if tops.size < 2:
         return None
-    return 0.5 * sum(parabola_vertex(d, s, j)[0] for j in _highest_two(s, idx[tops]))
+    return 0.5 * sum(parabola_vertex(d, s, j)[0] for j in _notch_pair(z, idx[tops]))
 
 
 def _dense(curve: SplitCurve, bounds: list[tuple[float, float]], step: float,
@@ -170,14 +174,29 @@ def _reach(samples: tuple[NDArray, NDArray, NDArray], bounds: tuple[float, float
     return lo, hi
 
 
-def _two_pictures(d: NDArray, s: NDArray, tops: NDArray,
+def _two_pictures(d: NDArray, z: NDArray, tops: NDArray,
                   sweeper: Callable[[], SplitSweeper]) -> bool:
-    """Whether the two highest of a peak's maxima ``tops`` (indices into ``d``, ``s``) sharpen
-    different pictures (the texture test, :data:`NOTCH_MAX_DIFFERENCE`)."""
-    a, b = sorted(float(d[j]) for j in _highest_two(s, tops))
+    """Whether the two maxima ``tops`` (indices into ``d``, ``z``) that flank a peak's notch
+    (:func:`_notch_pair`) sharpen different pictures (the texture test,
+    :data:`NOTCH_MAX_DIFFERENCE`)."""
+    a, b = sorted(float(d[j]) for j in _notch_pair(z, tops))
     return sweeper().texture_difference(a, b) > NOTCH_MAX_DIFFERENCE
 
 
-def _highest_two(s: NDArray, tops: NDArray) -> list[int]:
-    """The two of the maxima ``tops`` (indices into ``s``) with the highest scores."""
-    return [int(j) for j in tops[np.argsort(s[tops])[-2:]]]
+def _notch_pair(z: NDArray, tops: NDArray) -> list[int]:
+    """The two of a peak's maxima ``tops`` (ascending indices into the significances ``z``)
+    that flank its notch: the most significant, and the neighbour across the deeper of the
+    valleys beside it (each valley's depth counted below the lower of its two maxima).
+
+    A picture's notch is its deepest valley, and its higher flank the peak's top. A shallower
+    valley on the top's other side is a neighbour's flank or noise on a plateau: taking the
+    two highest maxima there, as once, placed family seed 1540's picture between the two
+    flanks of an unresolved pair (0.69 DoF off) rather than at its own notch.
+    """
+    k = int(np.argmax(z[tops]))
+
+    def depth(a: int, b: int) -> float:
+        return min(z[tops[a]], z[tops[b]]) - float(z[tops[a]:tops[b] + 1].min())
+    sides = [(depth(k - 1, k), k - 1)] if k > 0 else []
+    sides += [(depth(k, k + 1), k + 1)] if k + 1 < tops.size else []
+    return [int(tops[k]), int(tops[max(sides)[1]])]
