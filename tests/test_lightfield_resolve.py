@@ -545,6 +545,29 @@ def test_verdict_finds_a_picture_where_two_stretches_meet():
     assert [c.level for c in got] == ["C"] and abs(got[0].distance - 10.0) < 0.05
 
 
+@pytest.mark.parametrize(("dip_at", "right_dip", "levels"), [
+    (18.0, 30.0, ["B", "C"]),       # a neighbour's, 1 detection DoF off: the detection kept
+    (11.0, 30.0, ["C"]),            # at the vertex: the candidate's own picture
+    (18.0, 18.5, ["C"]),            # at the candidate's dip: the picture it flanks
+])
+def test_verdict_keeps_a_detection_whose_stretch_holds_only_a_neighbours_feature(
+        dip_at, right_dip, levels):
+    """A 50σ detection whose own picture level C cannot show (an unresolved notch) and whose
+    stretch holds a neighbour's significant dip one detection depth of field away (check
+    seeds 1365 and 1598: 55σ and 43σ detections, neighbours 0.9 and 1.2 DoF off): the
+    neighbour's feature is not its picture, and the detection is kept at its own depth."""
+    lb = Level("B", 50, 1_000_000, 2 * _DOF, 4 * _DOF)            # detection DoF: 8
+    d = np.arange(0.0, 24.0 + 1e-9, _LC.step)
+    curve = _curve(d, -12.0 * _bump(d, dip_at, 0.15))
+    cand = Candidate(10.0, 50.0, 1.0, -10.0, right_dip, 0, 50.0, half_widths=(3.0, 3.0),
+                     support=(6.0, 14.0))
+    got = verdict([(cand, curve)], 4.0, _LC, lb)
+    assert [c.level for c in got] == levels
+    assert abs(got[levels.index("C")].distance - dip_at) < 0.1
+    if "B" in levels:
+        assert got[0].distance == 10.0
+
+
 def test_stretches_more_than_a_step_apart_stay_apart():
     step = _LC.step
     a = _curve(np.arange(0.0, 5.0, step), np.zeros(5))

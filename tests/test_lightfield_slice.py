@@ -67,3 +67,19 @@ def test_a_picture_with_ten_percent_of_the_rays():
     found = find_images(lf, render=False)
     assert len(match_depths([f.distance for f in found], [t.distance for t in truth],
                             0.002)) == 3
+
+
+def test_a_picture_at_the_bound_of_the_range_is_found():
+    """Family seed 1583 (at 200 k rays): a picture at −255 mm, under a 0.022 rad cone
+    narrower than the bundle's, lies 1.4 mm inside the bound its rays set (the range
+    :func:`~paraxial.lightfield.finder.plan.ray_geometry` derives). At the survey's 20 mm
+    step the bound's sample was the highest, a rising end and no maximum, and the picture
+    was missed; the derived range now reaches one survey depth of field past the bound."""
+    from paraxial.lightfield.finder.plan import ray_geometry
+
+    f = make_field(draw_spec(1583, n_rays_range=(150_000, 300_000)))
+    far = min(t.distance for t in f.truth)
+    bound = ray_geometry(f.lightfield).d_range[0]
+    assert 0 < far - bound < 0.005                          # the case: at the bound
+    found = [x.distance for x in find_images(f.lightfield, render=False)]
+    assert any(abs(x - far) < 0.002 for x in found), found
