@@ -3,7 +3,8 @@
 The whole search, in pseudocode (every number comes from the rays or from a named constant)::
 
     plan    (plan.py)    from a pilot subset, by quantiles: d* where the rays are most compact,
-                         the window holding 99 % of them there, θ_rms, the range ±(|d*| + reach);
+                         the window holding 99 % of them there, θ_rms, the range
+                         ±(|d*| + reach + one survey DoF);
                          levels A B C, each: pixels from a rays-per-pixel budget, depth of
                          field DoF = pixel/θ_rms, step = a fraction of its DoF
     survey  (core.py)    A: coarse pixels (many rays per pixel), whole range; curve ± σ; the
@@ -22,7 +23,8 @@ The whole search, in pseudocode (every number comes from the rays or from a name
                          texture.py; two features split a candidate, one places it); a
                          shoulder on a brighter flank gets its top and valley sampled
                          again at DoF_C/4, a dip below −2σ its bottom
-    verdict              keep C features, and B candidates C saw nothing for, whose
+    verdict              keep C features, and B candidates no C feature lies near (their
+                         vertex ±0.75 DoF_B, or at their dips), whose
                          significance exceeds k_final = Φ⁻¹(1 − α/m) (Bonferroni over the m
                          survey, detection and two-sided C samples); add survey peaks that
                          exceed k_final with nothing kept near them (faint pictures, which
