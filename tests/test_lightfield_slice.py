@@ -74,7 +74,8 @@ def test_a_picture_at_the_bound_of_the_range_is_found():
     narrower than the bundle's, lies 1.4 mm inside the bound its rays set (the range
     :func:`~paraxial.lightfield.finder.plan.ray_geometry` derives). At the survey's 20 mm
     step the bound's sample was the highest, a rising end and no maximum, and the picture
-    was missed; the derived range now reaches one survey depth of field past the bound."""
+    was missed; detection now reaches one survey depth of field past the range where its
+    curve still stands high at the end."""
     from paraxial.lightfield.finder.plan import ray_geometry
 
     f = make_field(draw_spec(1583, n_rays_range=(150_000, 300_000)))

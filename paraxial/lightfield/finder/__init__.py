@@ -3,13 +3,13 @@
 The whole search, in pseudocode (every number comes from the rays or from a named constant)::
 
     plan    (plan.py)    from a pilot subset, by quantiles: d* where the rays are most compact,
-                         the window holding 99 % of them there, θ_rms, the range
-                         ±(|d*| + reach + one survey DoF);
+                         the window holding 99 % of them there, θ_rms, the range ±(|d*| + reach);
                          levels A B C, each: pixels from a rays-per-pixel budget, depth of
                          field DoF = pixel/θ_rms, step = a fraction of its DoF
     survey  (core.py)    A: coarse pixels (many rays per pixel), whole range; curve ± σ; the
                          stretches standing above 0 by k·σ, padded, merged; its peaks kept
-    detect  (detect.py)  B: sweep the stretches, extend any still high at its end; peaks whose
+    detect  (detect.py)  B: sweep the stretches, extend any still high at its end (up to one
+                         survey DoF past the range); peaks whose
                          prominence over the higher dip exceeds k_screen·σ are candidates
     resolve (refine.py)  C: the finest pixels (the naive sweep's 200²), steps of DoF_C/2, each
                          score the mean of four grids half a pixel apart (dither.py: one

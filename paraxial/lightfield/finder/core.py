@@ -45,6 +45,16 @@ ALPHA = 0.01
 ALPHA_SURVEY = 0.2
 #: Padding of each survey stretch handed to detection, in survey depths of field.
 PAD = 0.25
+#: Survey depths of field detection may extend a stretch past the search range, where its
+#: curve still stands high at the range's end, so that a picture at the range's bound shows
+#: as a maximum, not as the rising end of the sweep. Set a priori (a focus peak falls within
+#: one depth of field either side of its picture). Check seed 1583 showed the case: a
+#: picture 2 mm inside the −257 mm bound, under a cone narrower than the bundle's, was the
+#: rising end of the survey and of detection, and missed. Widening the range itself (a
+#: first version) moved the survey's grid everywhere and gave 1-2 of the 120 noise fields
+#: 20000-20119 a detection; reaching past it only where detection is still high leaves
+#: every sweep inside the range as it was.
+EDGE_PAD_DOF = 1.0
 #: A survey peak within this many survey depths of field of a kept picture is that picture.
 FAINT_NEAR_DOF = 1.0
 #: A survey peak wider at half prominence than this many survey depths of field is the
@@ -124,7 +134,8 @@ def _survey(run: _Run, name: str) -> list[tuple[float, float]]:
 
 
 def _detect(run: _Run, regions: list[tuple[float, float]]) -> tuple[list[Candidate], int]:
-    """Detection sweeps of the stretches (extended while still significant at their ends);
+    """Detection sweeps of the stretches (extended while still significant at their ends,
+    up to :data:`EDGE_PAD_DOF` past the search range);
     the candidate peaks at the screening threshold, and the number of samples swept."""
     la, lb = run.plan.level("A"), run.plan.level("B")
     if not regions:
@@ -134,7 +145,9 @@ def _detect(run: _Run, regions: list[tuple[float, float]]) -> tuple[list[Candida
     m0 = int(sum(np.ceil((b - a) / lb.step) + 1 for a, b in regions))
     run.passes.expect(m0)
     n_ext = int(np.ceil(la.depth_of_field / 2 / lb.step))
-    runs = sweep_regions(regions, sweeper, lb.step, run.plan.d_range, n_ext,
+    pad = EDGE_PAD_DOF * la.depth_of_field
+    reach = (run.plan.d_range[0] - pad, run.plan.d_range[1] + pad)
+    runs = sweep_regions(regions, sweeper, lb.step, reach, n_ext,
                          bonferroni_k(ALPHA_SURVEY, max(m0, 1)))
     m_b = int(sum(r.d.size for r in runs))
     run.thresholds["B"] = k_screen = bonferroni_k(ALPHA_SURVEY, max(m_b, 1))

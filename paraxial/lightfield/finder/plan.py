@@ -38,12 +38,6 @@ OUTLIER_IQR = 10.0
 REACH = 1.25
 #: Smallest half-range in survey depths of field (a field with all its pictures near d*).
 MIN_HALF_RANGE_DOF = 6.0
-#: Survey depths of field a derived range reaches past that bound on each side, so that a
-#: picture at the bound shows as a maximum, not as the rising end of the sweep. Set a
-#: priori (a focus peak falls within one depth of field either side of its picture). Check
-#: seed 1583 showed the case: a picture 2 mm inside the −257 mm bound, under a cone
-#: narrower than the bundle's, was the rising end of the survey's 20 mm steps, and missed.
-EDGE_PAD_DOF = 1.0
 #: Most survey passes a plan may ask for. A derived plan needs about 2·REACH·32·θ_rms/Δθ
 #: + 2|d*|/DoF_A (~100 on the embedded field) whatever the spread; only an explicit range can
 #: exceed it, and the search refuses rather than run for hours.
@@ -170,9 +164,7 @@ def plan_search(lf: LightField | RayBundle | RaySource, *, window: Window | None
     window : Window, optional
         Override the derived window.
     d_range : (float, float), optional
-        Override the derived range of refocus distances (m): the bound the rays set
-        (:func:`ray_geometry`), at least :data:`MIN_HALF_RANGE_DOF` survey depths of field
-        either side, widened by :data:`EDGE_PAD_DOF` of them.
+        Override the derived range of refocus distances (m).
     n_pixels : int, optional
         Pixels per side at the refinement level C (default from the ray count).
 
@@ -198,8 +190,7 @@ def plan_search(lf: LightField | RayBundle | RaySource, *, window: Window | None
         levels.append(Level(spec.name, npx, min(spec.n_rays, n_total), dof * spec.step_fraction,
                             dof, spec.dithered))
     if d_range is None:
-        dof_a = levels[0].depth_of_field
-        d_max = max(geo.d_range[1], MIN_HALF_RANGE_DOF * dof_a) + EDGE_PAD_DOF * dof_a
+        d_max = max(geo.d_range[1], MIN_HALF_RANGE_DOF * levels[0].depth_of_field)
         d_range = (-d_max, d_max)
     else:
         lo, hi = (finite_scalar("d_range", v) for v in d_range)
