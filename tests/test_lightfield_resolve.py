@@ -395,6 +395,22 @@ def test_place_puts_a_notch_between_its_own_flanks_not_a_neighbours_top(phase):
     assert abs(c.distance - z0) < 0.1 * _DOF
 
 
+@pytest.mark.parametrize(("valley", "placed"), [(4.2, 20.0), (3.2, 19.25)])
+def test_place_reads_a_ripple_on_a_flank_as_no_second_maximum(valley, placed):
+    """A faint picture's peak (top 14σ at 20) with a ripple on its flank: a local maximum
+    of 4.4σ at 18.5 over a valley 0.2σ deep. The ripple is noise, not a notch's other
+    flank: the picture is placed at its top (check seeds 1661, 1728: midway, 0.51 and 0.30
+    DoF off). A valley 1.2σ deep (past PLACE_VALLEY_SIGMA) splits the top as a notch does,
+    and the picture is placed midway between the two maxima."""
+    at = {float(v): 0.0 for v in range(0, 40)}
+    at.update({18.0: 3.0, 18.5: 4.4, 19.0: valley, 19.5: 8.0, 20.0: 14.0, 20.5: 8.0,
+               21.0: 4.0})
+    sweep = _Sweeper(at, 1_000_000)
+    coarse = sweep(np.arange(10.0, 30.0 + 1e-9, _LC.step))
+    (c,) = place([_at_c(20.0)], [coarse], lambda: _Textured(sweep), _LC)
+    assert abs(c.distance - placed) < 0.05 * _DOF
+
+
 @pytest.mark.parametrize("phase", np.linspace(0.0, 1.0, 6))
 def test_place_puts_a_flat_topped_notch_at_its_centroid(phase):
     """A notch (two level-C peaks of one picture) that the finer sweep shows as one tilted

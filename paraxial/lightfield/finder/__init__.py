@@ -33,7 +33,8 @@ The whole search, in pseudocode (every number comes from the rays or from a name
                          still rises) at steps of DoF_C/4 and put at the vertex of its
                          peak or dip; a notched one at its notch's bottom where that is
                          below −2σ, else midway between the two tops that flank its
-                         deepest valley (the centroid if it shows one top); where those
+                         deepest valley, if ≥ 0.5σ deep (the centroid if it shows one
+                         top); where those
                          two are differently textured (an unresolved pair), at the higher
     report               found pictures (colour renders), curves, plan, thresholds, and
                          the detection limit reached (the faintest peak that would count)
