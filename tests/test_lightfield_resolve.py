@@ -30,11 +30,10 @@ from paraxial.lightfield.finder.refine import (
     features,
     resolve,
     sharpen,
-    stretches,
     tails,
-    verdict,
 )
 from paraxial.lightfield.finder.sweep import SplitCurve, noise
+from paraxial.lightfield.finder.verdict import stretches, verdict
 from paraxial.lightfield.focus import laplacian_energy, laplacian_energy_std
 from paraxial.lightfield.refocus import Window, refocused_images
 

@@ -23,7 +23,7 @@ The whole search, in pseudocode (every number comes from the rays or from a name
                          texture.py; two features split a candidate, one places it); a
                          shoulder on a brighter flank gets its top and valley sampled
                          again at DoF_C/4, a dip below −2σ its bottom
-    verdict              keep C features, and B candidates no C feature lies near (their
+    verdict (verdict.py) keep C features, and B candidates no C feature lies near (their
                          vertex ±0.75 DoF_B, or at their dips), whose
                          significance exceeds k_final = Φ⁻¹(1 − α/m) (Bonferroni over the m
                          survey, detection and two-sided C samples); add survey peaks that

@@ -34,8 +34,9 @@ from .records import (
     SearchPlan,
     SearchResult,
 )
-from .refine import resolve, verdict
+from .refine import resolve
 from .sweep import Passes, SplitSweeper, halves, robust_sigma
+from .verdict import verdict
 
 #: Default family-wise false-alarm probability of the final test.
 ALPHA = 0.01
