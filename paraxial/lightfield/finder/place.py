@@ -118,14 +118,15 @@ def place(kept: list[Candidate], curves: list[SplitCurve],
         if idx.size < 3:
             continue
         tops, _ = find_peaks(s[idx])          # interior maxima (a rising end is a neighbour)
-        if tops.size > 1 and _valley(z, *sorted(_notch_pair(z, idx[tops]))) < PLACE_VALLEY_SIGMA:
-            tops = tops[np.argsort(z[idx[tops]])[-1:]]          # a ripple: one maximum
-        if tops.size > 1 and kept[i].kind == "peak" and _two_pictures(d, z, idx[tops], sweeper):
-            # an unresolved pair: placed on its brighter member, not between the two
-            tops = tops[np.argsort(z[idx[tops]])[-1:]]
+        pair = _notch_pair(z, idx[tops]) if tops.size > 1 else None
+        if pair is not None and (_valley(z, *pair) < PLACE_VALLEY_SIGMA or (
+                kept[i].kind == "peak" and _two_pictures(d, pair, sweeper))):
+            # a ripple on one peak, or an unresolved pair placed on its brighter member rather
+            # than between the two: its top alone
+            tops, pair = tops[np.argsort(z[idx[tops]])[-1:]], None
         if kept[i].kind == "dip":
             kept[i].distance = parabola_vertex(d, s, int(idx[np.argmin(s[idx])]))[0]
-        elif (x := _notch_centre(d, s, z, idx, tops, dof)) is not None:
+        elif (x := _notch_centre(d, s, z, idx, pair, dof)) is not None:
             kept[i].distance = x
         elif (kept[i].kind == "notch" or np.any(s[idx] < -PLACE_FLOOR_SIGMA * sig[idx])) \
                 and weight[idx].sum() > 0:
@@ -135,24 +136,24 @@ def place(kept: list[Candidate], curves: list[SplitCurve],
     return kept
 
 
-def _notch_centre(d: NDArray, s: NDArray, z: NDArray, idx: NDArray, tops: NDArray,
+def _notch_centre(d: NDArray, s: NDArray, z: NDArray, idx: NDArray, pair: list[int] | None,
                   dof: float) -> float | None:
     """Where a notched peak's picture lies, read from its notch (m), or None.
 
     The samples ``idx`` of ``d``, ``s`` (scores) and ``z`` (their significance) are the
-    peak's stretch and ``tops`` its interior maxima (indices into ``idx``). Where the
-    stretch's least significant sample is below ``-PLACE_FLOOR_SIGMA`` σ within
-    :data:`PLACE_DIP_NEAR_DOF` ``· dof`` of its most significant, the picture is at that
-    notch's vertex, however unlike its flanks; else, with two maxima or more, midway between
-    the vertices of the two that flank its notch (:func:`_notch_pair`; each flank's top lies
-    as far from the picture, whatever its height or a neighbour's tail under it).
+    peak's stretch and ``pair`` the two maxima that flank its notch (:func:`_notch_pair`,
+    indices into ``d``), or None where it shows one. Where the stretch's least significant
+    sample is below ``-PLACE_FLOOR_SIGMA`` σ within :data:`PLACE_DIP_NEAR_DOF` ``· dof`` of
+    its most significant, the picture is at that notch's vertex, however unlike its flanks;
+    else midway between the vertices of ``pair`` (each flank's top lies as far from the
+    picture, whatever its height or a neighbour's tail under it).
     """
     top, low = int(idx[np.argmax(z[idx])]), int(idx[np.argmin(z[idx])])
     if z[low] < -PLACE_FLOOR_SIGMA and abs(d[low] - d[top]) <= PLACE_DIP_NEAR_DOF * dof:
         return parabola_vertex(d, s, low)[0]
-    if tops.size < 2:
+    if pair is None:
         return None
-    return 0.5 * sum(parabola_vertex(d, s, j)[0] for j in _notch_pair(z, idx[tops]))
+    return 0.5 * sum(parabola_vertex(d, s, j)[0] for j in pair)
 
 
 def _dense(curve: SplitCurve, bounds: list[tuple[float, float]], step: float,
@@ -184,19 +185,19 @@ def _reach(samples: tuple[NDArray, NDArray, NDArray], bounds: tuple[float, float
     return lo, hi
 
 
-def _two_pictures(d: NDArray, z: NDArray, tops: NDArray,
-                  sweeper: Callable[[], SplitSweeper]) -> bool:
-    """Whether the two maxima ``tops`` (indices into ``d``, ``z``) that flank a peak's notch
-    (:func:`_notch_pair`) sharpen different pictures (the texture test,
+def _two_pictures(d: NDArray, pair: list[int], sweeper: Callable[[], SplitSweeper]) -> bool:
+    """Whether the two maxima ``pair`` (ascending indices into ``d``) that flank a peak's
+    notch (:func:`_notch_pair`) sharpen different pictures (the texture test,
     :data:`NOTCH_MAX_DIFFERENCE`)."""
-    a, b = sorted(float(d[j]) for j in _notch_pair(z, tops))
+    a, b = (float(d[j]) for j in pair)
     return sweeper().texture_difference(a, b) > NOTCH_MAX_DIFFERENCE
 
 
 def _notch_pair(z: NDArray, tops: NDArray) -> list[int]:
     """The two of a peak's maxima ``tops`` (ascending indices into the significances ``z``)
-    that flank its notch: the most significant, and the neighbour across the deeper of the
-    valleys beside it (each valley's depth counted below the lower of its two maxima).
+    that flank its notch, in ascending order: the most significant, and the neighbour across
+    the deeper of the valleys beside it (each valley's depth counted below the lower of its
+    two maxima).
 
     A picture's notch is its deepest valley, and its higher flank the peak's top. A shallower
     valley on the top's other side is a neighbour's flank or noise on a plateau: taking the
@@ -206,7 +207,7 @@ def _notch_pair(z: NDArray, tops: NDArray) -> list[int]:
     k = int(np.argmax(z[tops]))
     sides = [(_valley(z, int(tops[k - 1]), int(tops[k])), k - 1)] if k > 0 else []
     sides += [(_valley(z, int(tops[k]), int(tops[k + 1])), k + 1)] if k + 1 < tops.size else []
-    return [int(tops[k]), int(tops[max(sides)[1]])]
+    return sorted([int(tops[k]), int(tops[max(sides)[1]])])
 
 
 def _valley(z: NDArray, a: int, b: int) -> float:
