@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import skimage.data
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from paraxial.bundle import RayBundle
@@ -291,6 +291,7 @@ def _at_c(distance: float) -> Candidate:
 
 @settings(max_examples=60, deadline=None)
 @given(st.floats(0.0, 1.0), st.floats(0.2, 1.5))        # 1.5: the centre dips below 0
+@example(0.25, 0.325)     # a valley under PLACE_VALLEY_SIGMA: at one top's vertex, 0.25 off
 def test_place_finds_a_notched_peak_at_its_centre(phase, notch):
     z0 = 20.0 + phase * _LC.step
     sweep = _notched(z0, notch)
@@ -300,6 +301,25 @@ def test_place_finds_a_notched_peak_at_its_centre(phase, notch):
     # well inside the issue's 0.25 (a shallow notch leaves a flat top, whose three-sample
     # vertex at a quarter DoF step can sit up to half a step off); without place: 0.34+
     assert abs(c.distance - z0) < 0.15 * _DOF
+
+
+@pytest.mark.parametrize("tilt", [-0.04, 0.04])
+@pytest.mark.parametrize("phase", [0.0, 0.3, 0.6, 0.9])
+def test_place_puts_a_flat_top_at_its_centre_not_at_its_highest_sample(tilt, phase):
+    """A faint picture's flat top with steep sides (a 4σ plateau about 1.5 DoF wide, like
+    family seed 1772's), tilted so that its highest sample is at one end: placed within 0.1
+    DoF of the plateau's centre (within 0.02, midway between its half-height depths); at
+    that sample's three-point vertex 0.23-0.33 DoF off, at the vertex of a least-squares
+    parabola through the top up to 0.12."""
+    z0 = 20.0 + phase * _LC.step
+
+    def sweep(ds):
+        d = np.asarray(ds, dtype=float)
+        u = (d - z0) / _DOF
+        return _curve(d, 4.0 * np.exp(-0.5 * (u / 0.75) ** 8) * (1 + tilt * u))
+    coarse = sweep(np.arange(10.0, 30.0 + 1e-9, _LC.step))
+    (c,) = place([_at_c(z0)], [coarse], lambda: _Textured(sweep), _LC)
+    assert abs(c.distance - z0) < 0.1 * _DOF
 
 
 def test_place_corrects_a_vertex_the_notch_pushed_aside():

@@ -53,6 +53,16 @@ PLACE_DIP_NEAR_DOF = 0.75
 #: 0.146; on check seeds 1459, 1661 and 1728 a ripple 0-0.3σ deep beside a faint picture's
 #: top put it 0.29-0.51 DoF off midway, 0.01-0.09 at the vertex. 0.5 lies between.
 PLACE_VALLEY_SIGMA = 0.5
+#: A peak that shows one maximum (or a ripple on one) is placed midway between the depths
+#: where it falls through this fraction of its top's score (:func:`_top_centre`). Set a
+#: priori (the half maximum): within a depth of field of focus the blur is under a pixel,
+#: so a picture's top is flat and its sides steep, and the sides place it. On the tuning
+#: seeds max 0.146 -> 0.114 DoF, p95 0.078 -> 0.062 against the top's three-sample vertex;
+#: on 26 hard development seeds (check-set errors over 0.12) max 0.48 -> 0.39, p95 0.18 ->
+#: 0.09 (1772's 4σ plateau 0.48 -> 0.09, 1786 0.25 -> 0.01). A least-squares parabola
+#: through the top's samples above half its score did worse there (max 0.56: a flat top
+#: with one high end puts its vertex at that end).
+PLACE_TOP_FRACTION = 0.5
 
 
 def place(kept: list[Candidate], curves: list[SplitCurve],
@@ -80,7 +90,9 @@ def place(kept: list[Candidate], curves: list[SplitCurve],
       picture, whatever its height), and at the vertex of the top where they sharpen
       different pictures (the texture test, :data:`NOTCH_MAX_DIFFERENCE`): a pair too close
       to resolve, reported on its brighter member rather than between the two;
-    * at the vertex of its maximum, for a peak that stays one maximum;
+    * for a peak that stays one maximum (or whose second is a ripple), midway between the
+      depths where it falls through half its top (:func:`_top_centre`): its top is flat
+      and noisy, its sides steep;
     * otherwise (a notch that shows one maximum at the finer step, or a dip far from the
       top), at the centroid of ``|score|/σ`` above :data:`PLACE_FLOOR_SIGMA`, the whole
       feature being symmetric about the picture.
@@ -119,8 +131,9 @@ def place(kept: list[Candidate], curves: list[SplitCurve],
             continue
         tops, _ = find_peaks(s[idx])          # interior maxima (a rising end is a neighbour)
         pair = _notch_pair(z, idx[tops]) if tops.size > 1 else None
+        unresolved = False
         if pair is not None and (_valley(z, *pair) < PLACE_VALLEY_SIGMA or (
-                kept[i].kind == "peak" and _two_pictures(d, pair, sweeper))):
+                unresolved := kept[i].kind == "peak" and _two_pictures(d, pair, sweeper))):
             # a ripple on one peak, or an unresolved pair placed on its brighter member rather
             # than between the two: its top alone
             tops, pair = tops[np.argsort(z[idx[tops]])[-1:]], None
@@ -131,9 +144,45 @@ def place(kept: list[Candidate], curves: list[SplitCurve],
         elif (kept[i].kind == "notch" or np.any(s[idx] < -PLACE_FLOOR_SIGMA * sig[idx])) \
                 and weight[idx].sum() > 0:
             kept[i].distance = float((weight[idx] * d[idx]).sum() / weight[idx].sum())
-        elif tops.size == 1:
+        elif tops.size == 1 and unresolved:
             kept[i].distance = parabola_vertex(d, s, int(idx[tops[0]]))[0]
+        elif tops.size == 1:
+            kept[i].distance = _top_centre(d, s, idx, int(idx[tops[0]]))
     return kept
+
+
+def _top_centre(d: NDArray, s: NDArray, idx: NDArray, top: int) -> float:
+    """Where a one-maximum peak's picture lies (m): midway between the two depths, one on
+    each side of ``top``, where the scores ``s`` of the stretch ``idx`` fall through
+    :data:`PLACE_TOP_FRACTION` of ``s[top]`` (:func:`_half_crossing`); the three-sample
+    vertex of ``top`` where a side gives none (or the top is not above 0)."""
+    if not s[top] > 0:
+        return parabola_vertex(d, s, top)[0]
+    level = PLACE_TOP_FRACTION * s[top]
+    k = int(np.searchsorted(idx, top))
+    left = _half_crossing(d, s, idx[k::-1], level)
+    right = _half_crossing(d, s, idx[k:], level)
+    if left is None or right is None:
+        return parabola_vertex(d, s, top)[0]
+    return 0.5 * (left + right)
+
+
+def _half_crossing(d: NDArray, s: NDArray, out: NDArray, level: float) -> float | None:
+    """The depth (m) where the scores ``s`` along ``out`` (indices from a peak's top
+    outwards) first fall below ``level``, linear between the samples either side of it; past
+    the last sample, on the line through the last two, where they fall outwards and it lies
+    within half a step (further, a shallow side is a neighbour's tail holding it up); else
+    None."""
+    below = np.flatnonzero(s[out] < level)
+    if below.size:
+        j = int(below[0])
+        a, b = int(out[j - 1]), int(out[j])
+    elif out.size >= 2 and s[out[-1]] < s[out[-2]]:
+        a, b = int(out[-2]), int(out[-1])
+    else:
+        return None
+    x = d[a] + (level - s[a]) / (s[b] - s[a]) * (d[b] - d[a])
+    return float(x) if abs(x - d[a]) <= 1.5 * abs(d[b] - d[a]) else None
 
 
 def _notch_centre(d: NDArray, s: NDArray, z: NDArray, idx: NDArray, pair: list[int] | None,
