@@ -322,6 +322,21 @@ def test_place_puts_a_flat_top_at_its_centre_not_at_its_highest_sample(tilt, pha
     assert abs(c.distance - z0) < 0.1 * _DOF
 
 
+@pytest.mark.parametrize("phase", [0.0, 0.25, 0.5, 0.75])
+def test_place_finds_a_notch_whose_near_flank_lies_past_its_stretch(phase):
+    """A deeply notched peak (centre at 3σ between ~20σ flanks) 1.3 DoF from a neighbour,
+    placed from a level-C vertex on its far flank (like fresh check seed 1926): its stretch
+    ends at the half gap, before the near flank's top, so the far flank is its one maximum.
+    The notch beside that top places it within 0.1 DoF; by the far flank alone (between its
+    half-height depths) 0.42-0.43 DoF off."""
+    z0 = 20.0 + phase * _LC.step
+    sweep = _notched(z0, 0.9, others=(z0 - 1.3 * _DOF,))
+    coarse = sweep(np.arange(10.0, 30.0 + 1e-9, _LC.step))
+    kept = [_at_c(z0 - 1.3 * _DOF), _at_c(z0 + 0.3 * _DOF)]
+    placed = place(kept, [coarse], lambda: _Textured(sweep), _LC)
+    assert abs(placed[1].distance - z0) < 0.1 * _DOF
+
+
 def test_place_corrects_a_vertex_the_notch_pushed_aside():
     z0, notch = 20.0 + 0.1 * _LC.step, 0.6
     sweep = _notched(z0, notch)

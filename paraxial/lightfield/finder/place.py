@@ -63,6 +63,11 @@ PLACE_VALLEY_SIGMA = 0.5
 #: through the top's samples above half its score did worse there (max 0.56: a flat top
 #: with one high end puts its vertex at that end).
 PLACE_TOP_FRACTION = 0.5
+#: A peak's top with a sample this many σ below it and below a sample on its other side,
+#: within :data:`PLACE_DIP_NEAR_DOF`, has a notch there even where that other side shows no
+#: maximum (:func:`_notch_beside_top`). Set a priori (the level a sample counts as real,
+#: :data:`PLACE_FLOOR_SIGMA`); fresh check seed 1926 showed the case.
+PLACE_NOTCH_SIGMA = 2.0
 
 
 def place(kept: list[Candidate], curves: list[SplitCurve],
@@ -141,6 +146,10 @@ def place(kept: list[Candidate], curves: list[SplitCurve],
             kept[i].distance = parabola_vertex(d, s, int(idx[np.argmin(s[idx])]))[0]
         elif (x := _notch_centre(d, s, z, idx, pair, dof)) is not None:
             kept[i].distance = x
+        elif kept[i].kind == "peak" and tops.size == 1 and not unresolved and (
+                x := _notch_beside_top(d, s, z, idx, int(idx[tops[0]]), dof,
+                                       sweeper)) is not None:
+            kept[i].distance = x
         elif (kept[i].kind == "notch" or np.any(s[idx] < -PLACE_FLOOR_SIGMA * sig[idx])) \
                 and weight[idx].sum() > 0:
             kept[i].distance = float((weight[idx] * d[idx]).sum() / weight[idx].sum())
@@ -149,6 +158,34 @@ def place(kept: list[Candidate], curves: list[SplitCurve],
         elif tops.size == 1:
             kept[i].distance = _top_centre(d, s, idx, int(idx[tops[0]]))
     return kept
+
+
+def _notch_beside_top(d: NDArray, s: NDArray, z: NDArray, idx: NDArray, top: int,
+                      dof: float, sweeper: Callable[[], SplitSweeper]) -> float | None:
+    """The vertex (m) of a notch beside a peak's one maximum ``top`` whose other flank shows
+    no maximum of its own (it is the stretch's end, or still rising there), or None.
+
+    On each side of ``top``, over the samples ``idx`` within :data:`PLACE_DIP_NEAR_DOF`
+    ``· dof`` of it, the most significant sample past the first is such a flank, and the
+    least significant between the two its notch, where both flanks stand at least
+    :data:`PLACE_NOTCH_SIGMA` σ above it (``z`` the significances, ``s`` the scores) and
+    sharpen the same picture (the texture test; a neighbour's flank rising there does not).
+    The deeper side's notch counts.
+    """
+    near = idx[np.abs(d[idx] - d[top]) <= PLACE_DIP_NEAR_DOF * dof]
+    k = int(np.searchsorted(near, top))
+    best: tuple[float, int, int] | None = None
+    for out in (near[:k][::-1], near[k + 1:]):          # from the top outwards
+        j = int(np.argmax(z[out])) if out.size else 0
+        if j == 0:
+            continue
+        low = int(out[np.argmin(z[out[:j]])])
+        depth = min(z[top], z[out[j]]) - z[low]
+        if depth >= PLACE_NOTCH_SIGMA and (best is None or depth > best[0]):
+            best = (depth, low, int(out[j]))
+    if best is None or _two_pictures(d, sorted([top, best[2]]), sweeper):
+        return None
+    return parabola_vertex(d, s, best[1])[0]
 
 
 def _top_centre(d: NDArray, s: NDArray, idx: NDArray, top: int) -> float:
