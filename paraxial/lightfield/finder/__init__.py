@@ -31,7 +31,8 @@ The whole search, in pseudocode (every number comes from the rays or from a name
                          coarse pixels show best)
     place   (place.py)   each C picture swept again ±1 DoF_C (2 on a side where its peak
                          still rises) at steps of DoF_C/4 and put at the vertex of its
-                         dip, midway between the half-height depths of a one-top peak;
+                         dip, midway between the half-height depths of a one-top peak
+                         (at a notch beside that top, ≥ 2σ deep, where one is);
                          a notched one at its notch's bottom where that is
                          below −2σ, else midway between the two tops that flank its
                          deepest valley, if ≥ 0.5σ deep (the centroid if it shows one

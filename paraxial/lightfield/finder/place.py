@@ -61,7 +61,9 @@ PLACE_VALLEY_SIGMA = 0.5
 #: on 26 hard development seeds (check-set errors over 0.12) max 0.48 -> 0.39, p95 0.18 ->
 #: 0.09 (1772's 4σ plateau 0.48 -> 0.09, 1786 0.25 -> 0.01). A least-squares parabola
 #: through the top's samples above half its score did worse there (max 0.56: a flat top
-#: with one high end puts its vertex at that end).
+#: with one high end puts its vertex at that end). Known weakness: an unresolved
+#: neighbour's shoulder holding one side above half the top pulls the midpoint toward it
+#: (fresh check seed 2027: 0.40 DoF; its vertex 0.006).
 PLACE_TOP_FRACTION = 0.5
 #: A peak's top with a sample this many σ below it and below a sample on its other side,
 #: within :data:`PLACE_DIP_NEAR_DOF`, has a notch there even where that other side shows no
@@ -95,6 +97,9 @@ def place(kept: list[Candidate], curves: list[SplitCurve],
       picture, whatever its height), and at the vertex of the top where they sharpen
       different pictures (the texture test, :data:`NOTCH_MAX_DIFFERENCE`): a pair too close
       to resolve, reported on its brighter member rather than between the two;
+    * for a peak that stays one maximum with a notch beside its top whose other flank shows
+      no maximum of its own (cut off by the stretch's end), at that notch's vertex
+      (:func:`_notch_beside_top`);
     * for a peak that stays one maximum (or whose second is a ripple), midway between the
       depths where it falls through half its top (:func:`_top_centre`): its top is flat
       and noisy, its sides steep;
