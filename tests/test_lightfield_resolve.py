@@ -337,6 +337,24 @@ def test_place_finds_a_notch_whose_near_flank_lies_past_its_stretch(phase):
     assert abs(placed[1].distance - z0) < 0.1 * _DOF
 
 
+@pytest.mark.parametrize("phase", [0.0, 0.25, 0.5, 0.75])
+def test_place_reads_no_notch_into_a_valley_before_a_neighbours_rising_flank(phase):
+    """A picture whose stretch ends on an undetected neighbour's rising flank (1.2 DoF
+    away, its candidate put 2 DoF away, like tuning seed 1042's): the valley between is not
+    the picture's notch, since the texture test reads the two sides as two pictures. Placed
+    within 0.1 DoF; read as a notch without that test, 0.6 DoF off at two of four phases."""
+    z0 = 20.0 + phase * _LC.step
+
+    def sweep(ds):
+        d = np.asarray(ds, dtype=float)
+        return _curve(d, sum(90.0 * np.exp(-0.5 * ((d - z) / (0.3 * _DOF)) ** 2)
+                             for z in (z0, z0 + 1.2 * _DOF)))
+    coarse = sweep(np.arange(10.0, 30.0 + 1e-9, _LC.step))
+    kept = [_at_c(z0), _at_c(z0 + 2.0 * _DOF)]
+    placed = place(kept, [coarse], lambda: _Textured(sweep, 1.0), _LC)
+    assert abs(placed[0].distance - z0) < 0.1 * _DOF
+
+
 def test_place_corrects_a_vertex_the_notch_pushed_aside():
     z0, notch = 20.0 + 0.1 * _LC.step, 0.6
     sweep = _notched(z0, notch)
