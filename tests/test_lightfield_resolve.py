@@ -256,19 +256,23 @@ _DOF = 2.0
 _LC = Level("C", 200, 1_000_000, _DOF / 2, _DOF)
 
 
+def _noise_free(score):
+    """A sweep returning ``score(d)`` at each distance ``d``, with σ = 1."""
+    def sweep(ds: np.ndarray) -> SplitCurve:
+        d = np.asarray(ds, dtype=float)
+        return _curve(d, score(d))
+    return sweep
+
+
 def _notched(z0: float, notch: float, others: tuple[float, ...] = ()):
     """A peak at each of ``z0, *others`` with a narrow sub-Poisson notch of relative depth
     ``notch`` cut into its top (Gaussian σ of half a DoF and of 0.15 DoF: level C's features
     on the family reach about one DoF either side, the dip is ~0.4 DoF wide), as a
     noise-free sweep."""
-    def score(d: np.ndarray) -> np.ndarray:
-        return sum(30.0 * (np.exp(-0.5 * ((d - z) / (0.5 * _DOF)) ** 2)
-                           - notch * np.exp(-0.5 * ((d - z) / (0.15 * _DOF)) ** 2))
-                   for z in (z0, *others))
-
-    def sweep(ds: np.ndarray) -> SplitCurve:
-        return _curve(np.asarray(ds, dtype=float), score(np.asarray(ds, dtype=float)))
-    return sweep
+    return _noise_free(lambda d: sum(
+        30.0 * (np.exp(-0.5 * ((d - z) / (0.5 * _DOF)) ** 2)
+                - notch * np.exp(-0.5 * ((d - z) / (0.15 * _DOF)) ** 2))
+        for z in (z0, *others)))
 
 
 class _Textured:
@@ -312,11 +316,8 @@ def test_place_puts_a_flat_top_at_its_centre_not_at_its_highest_sample(tilt, pha
     that sample's three-point vertex 0.23-0.33 DoF off, at the vertex of a least-squares
     parabola through the top up to 0.12."""
     z0 = 20.0 + phase * _LC.step
-
-    def sweep(ds):
-        d = np.asarray(ds, dtype=float)
-        u = (d - z0) / _DOF
-        return _curve(d, 4.0 * np.exp(-0.5 * (u / 0.75) ** 8) * (1 + tilt * u))
+    sweep = _noise_free(lambda d: 4.0 * np.exp(-0.5 * ((d - z0) / _DOF / 0.75) ** 8)
+                        * (1 + tilt * (d - z0) / _DOF))
     coarse = sweep(np.arange(10.0, 30.0 + 1e-9, _LC.step))
     (c,) = place([_at_c(z0)], [coarse], lambda: _Textured(sweep), _LC)
     assert abs(c.distance - z0) < 0.1 * _DOF
@@ -344,11 +345,8 @@ def test_place_reads_no_notch_into_a_valley_before_a_neighbours_rising_flank(pha
     the picture's notch, since the texture test reads the two sides as two pictures. Placed
     within 0.1 DoF; read as a notch without that test, 0.6 DoF off at two of four phases."""
     z0 = 20.0 + phase * _LC.step
-
-    def sweep(ds):
-        d = np.asarray(ds, dtype=float)
-        return _curve(d, sum(90.0 * np.exp(-0.5 * ((d - z) / (0.3 * _DOF)) ** 2)
-                             for z in (z0, z0 + 1.2 * _DOF)))
+    sweep = _noise_free(lambda d: sum(90.0 * np.exp(-0.5 * ((d - z) / (0.3 * _DOF)) ** 2)
+                                      for z in (z0, z0 + 1.2 * _DOF)))
     coarse = sweep(np.arange(10.0, 30.0 + 1e-9, _LC.step))
     kept = [_at_c(z0), _at_c(z0 + 2.0 * _DOF)]
     placed = place(kept, [coarse], lambda: _Textured(sweep, 1.0), _LC)
@@ -374,11 +372,8 @@ def test_place_reaches_a_notched_peaks_far_flank_beyond_its_stretch(phase):
     interior maximum. Still rising there, the stretch is widened (PLACE_REACH_DOF) and the
     notch placed at its centre; without the widening, on the near flank 0.5 DoF off."""
     z0 = 20.0 + phase * _LC.step
-
-    def sweep(ds):
-        d = np.asarray(ds, dtype=float)
-        return _curve(d, 30.0 * (np.exp(-0.5 * ((d - z0) / (0.6 * _DOF)) ** 2)
-                                 - 0.8 * np.exp(-0.5 * ((d - z0) / (0.3 * _DOF)) ** 2)))
+    sweep = _noise_free(lambda d: 30.0 * (np.exp(-0.5 * ((d - z0) / (0.6 * _DOF)) ** 2)
+                                          - 0.8 * np.exp(-0.5 * ((d - z0) / (0.3 * _DOF)) ** 2)))
     coarse = sweep(np.arange(10.0, 30.0 + 1e-9, _LC.step))
     start = parabola_vertex(coarse.d, coarse.score, int(np.argmax(coarse.score)))[0]
     assert abs(start - z0) > 0.4 * _DOF
@@ -397,11 +392,8 @@ def test_place_puts_a_notch_below_zero_at_its_bottom_whatever_its_flanks(phase):
     deficit and places it. The centroid of the feature, pulled to the higher flank, put it up
     to 0.37 DoF off."""
     z0 = 20.0 + phase * _LC.step
-
-    def sweep(ds):
-        d = np.asarray(ds, dtype=float)
-        return _curve(d, 6.0 * _bump(d, z0 - 0.5 * _DOF, 0.25) - 6.5 * _bump(d, z0, 0.15)
-                      + 2.6 * _bump(d, z0 + 0.5 * _DOF, 0.25))
+    sweep = _noise_free(lambda d: 6.0 * _bump(d, z0 - 0.5 * _DOF, 0.25) - 6.5 * _bump(d, z0, 0.15)
+                                  + 2.6 * _bump(d, z0 + 0.5 * _DOF, 0.25))
     coarse = sweep(np.arange(10.0, 30.0 + 1e-9, _LC.step))
     start = float(coarse.d[int(np.argmax(coarse.score))])
     (c,) = place([_at_c(start)], [coarse], lambda: _Textured(sweep), _LC)
@@ -415,11 +407,8 @@ def test_place_puts_a_notch_between_its_tops_over_a_neighbours_tail(phase):
     centroid of the feature, tail and all, lay up to one DoF toward the neighbour."""
     z0 = 20.0 + phase * _LC.step
     zn = z0 - 4.0 * _DOF
-
-    def sweep(ds):
-        d = np.asarray(ds, dtype=float)
-        return _curve(d, 40.0 * _bump(d, zn, 1.2)
-                      + 12.0 * (_bump(d, z0, 0.5) - 0.6 * _bump(d, z0, 0.15)))
+    sweep = _noise_free(lambda d: 40.0 * _bump(d, zn, 1.2)
+                                  + 12.0 * (_bump(d, z0, 0.5) - 0.6 * _bump(d, z0, 0.15)))
     coarse = sweep(np.arange(0.0, 30.0 + 1e-9, _LC.step))
     near = np.abs(coarse.d - z0) < 1.2 * _DOF
     start = float(coarse.d[near][int(np.argmax(coarse.score[near]))])
@@ -435,11 +424,8 @@ def test_place_puts_a_notch_between_its_own_flanks_not_a_neighbours_top(phase):
     and the picture is placed midway between its own flanks; midway between the two highest
     maxima it lay up to 0.75 DoF off."""
     z0 = 20.0 + phase * _LC.step
-
-    def sweep(ds):
-        d = np.asarray(ds, dtype=float)
-        return _curve(d, 30.0 * (_bump(d, z0, 0.5) - 0.5 * _bump(d, z0, 0.15))
-                      + 21.0 * _bump(d, z0 + 1.2 * _DOF, 0.4))
+    sweep = _noise_free(lambda d: 30.0 * (_bump(d, z0, 0.5) - 0.5 * _bump(d, z0, 0.15))
+                                  + 21.0 * _bump(d, z0 + 1.2 * _DOF, 0.4))
     coarse = sweep(np.arange(10.0, 30.0 + 1e-9, _LC.step))
     near = np.abs(coarse.d - z0) < _DOF
     start = float(coarse.d[near][int(np.argmax(coarse.score[near]))])
@@ -500,11 +486,8 @@ def test_place_puts_a_split_peak_of_two_textures_on_its_higher_top():
     test reads 0) is placed at its centre, an unresolved pair of pictures (it reads 1) on
     its brighter member, not between the two."""
     z0, z1 = 20.0, 20.0 + 0.7 * _DOF
-
-    def sweep(ds):
-        d = np.asarray(ds, dtype=float)
-        return _curve(d, 30.0 * np.exp(-0.5 * ((d - z0) / (0.25 * _DOF)) ** 2)
-                      + 22.0 * np.exp(-0.5 * ((d - z1) / (0.25 * _DOF)) ** 2))
+    sweep = _noise_free(lambda d: 30.0 * np.exp(-0.5 * ((d - z0) / (0.25 * _DOF)) ** 2)
+                                  + 22.0 * np.exp(-0.5 * ((d - z1) / (0.25 * _DOF)) ** 2))
     coarse = sweep(np.arange(10.0, 30.0 + 1e-9, _LC.step))
     start = float(coarse.d[int(np.argmax(coarse.score))])
     (one,) = place([_at_c(start)], [coarse], lambda: _Textured(sweep, 0.0), _LC)
@@ -555,10 +538,7 @@ def test_sharpen_samples_a_flank_that_flattens_and_steepens_again():
     Sampling such a flattening at half the step finds both pictures at 18 of 21 grid
     phases; the top-and-valley sharpening alone at 9."""
     k = 4.0
-
-    def sweep(ds):
-        d = np.asarray(ds, dtype=float)
-        return _curve(d, 180.0 * _bump(d, 0.0, 0.7) + 60.0 * _bump(d, 1.5 * _DOF, 0.2))
+    sweep = _noise_free(lambda d: 180.0 * _bump(d, 0.0, 0.7) + 60.0 * _bump(d, 1.5 * _DOF, 0.2))
     phases = np.linspace(0.0, 1.0, 21)
     both = 0
     for phase in phases:
@@ -581,10 +561,7 @@ def test_sharpen_finds_the_bottom_of_a_dip_the_grid_straddles():
     """A sub-Poisson dip 0.4 DoF wide (Gaussian σ 0.17 DoF, 9σ deep) between two grid
     samples reads about 3σ: its neighbours a quarter DoF away are sampled and show it."""
     k = 4.0
-
-    def sweep(ds):
-        d = np.asarray(ds, dtype=float)
-        return _curve(d, -9.0 * np.exp(-0.5 * ((d - 20.0) / (0.17 * _DOF)) ** 2))
+    sweep = _noise_free(lambda d: -9.0 * np.exp(-0.5 * ((d - 20.0) / (0.17 * _DOF)) ** 2))
     c = sweep(np.arange(10.0, 30.0, _LC.step) + 0.5 * _LC.step)   # straddling its bottom
     assert not features(c, c.noise(), k, _DOF)
     s = sharpen(c, sweep, _LC.step, k)

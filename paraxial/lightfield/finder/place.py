@@ -141,9 +141,10 @@ def place(kept: list[Candidate], curves: list[SplitCurve],
             continue
         tops, _ = find_peaks(s[idx])          # interior maxima (a rising end is a neighbour)
         pair = _notch_pair(z, idx[tops]) if tops.size > 1 else None
-        unresolved = False
-        if pair is not None and (_valley(z, *pair) < PLACE_VALLEY_SIGMA or (
-                unresolved := kept[i].kind == "peak" and _two_pictures(d, pair, sweeper))):
+        ripple = pair is not None and _valley(z, *pair) < PLACE_VALLEY_SIGMA
+        unresolved = (pair is not None and not ripple and kept[i].kind == "peak"
+                      and _two_pictures(d, pair, sweeper))
+        if ripple or unresolved:
             # a ripple on one peak, or an unresolved pair placed on its brighter member rather
             # than between the two: its top alone
             tops, pair = tops[np.argsort(z[idx[tops]])[-1:]], None
@@ -185,7 +186,7 @@ def _notch_beside_top(d: NDArray, s: NDArray, z: NDArray, idx: NDArray, top: int
         if j == 0:
             continue
         low = int(out[np.argmin(z[out[:j]])])
-        depth = min(z[top], z[out[j]]) - z[low]
+        depth = _valley(z, *sorted((top, int(out[j]))))
         if depth >= PLACE_NOTCH_SIGMA and (best is None or depth > best[0]):
             best = (depth, low, int(out[j]))
     if best is None or _two_pictures(d, sorted([top, best[2]]), sweeper):
@@ -257,7 +258,7 @@ def _dense(curve: SplitCurve, bounds: list[tuple[float, float]], step: float,
 
 def _unique(curve: SplitCurve, step: float) -> tuple[NDArray, NDArray, NDArray]:
     """Distances (m), scores and σ of ``curve``, a depth that joined stretches share once."""
-    keep = np.concatenate([[True], np.diff(curve.d) > step / 4])
+    keep = curve.distinct(step / 4)
     return curve.d[keep], curve.score[keep], curve.noise()[keep]
 
 

@@ -88,6 +88,11 @@ class SplitCurve:
         order = np.argsort(parts[0], kind="stable")
         return SplitCurve(*(p[order] for p in parts))
 
+    def distinct(self, tol: float) -> NDArray[np.bool_]:
+        """Which samples to keep so that each depth counts once: the first, and each more
+        than ``tol`` (m) past the one before (joined sweeps share their end samples)."""
+        return np.concatenate([[True], np.diff(self.d) > tol])
+
     def noise(self, floor: float | None = None) -> NDArray[np.float64]:
         """Noise σ of the score at each sample (:func:`noise`)."""
         return noise(self.delta, self.model_sd,

@@ -10,8 +10,6 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-import numpy as np
-
 from .records import Candidate, Level
 from .refine import MERGE_DOF, features
 from .sweep import SplitCurve
@@ -34,7 +32,7 @@ def stretches(curves: list[SplitCurve], step: float) -> list[SplitCurve]:
     for c in sorted(curves, key=lambda q: float(q.d[0])):
         if out and c.d[0] <= out[-1].d[-1] + step * (1 + 1e-6):
             both = out[-1].join(c)
-            keep = np.concatenate([[True], np.diff(both.d) > step / 8])
+            keep = both.distinct(step / 8)
             out[-1] = SplitCurve(both.d[keep], both.score[keep], both.delta[keep],
                                  both.model_sd[keep])
         else:
