@@ -338,6 +338,33 @@ def test_place_finds_a_notch_whose_near_flank_lies_past_its_stretch(phase):
     assert abs(placed[1].distance - z0) < 0.1 * _DOF
 
 
+_DOF_2044 = 1.8044521821292917e-4      # fresh check seed 2044's level-C depth of field (m)
+
+
+@pytest.mark.parametrize("k", range(150, 174, 2))
+def test_place_counts_a_flank_exactly_three_steps_from_the_top(k):
+    """A notch beside a one-top peak whose far flank, the stretch's end (cut at the half gap
+    to a neighbour 1.55 DoF away), lies exactly 0.75 DoF (three quarter-DoF steps) from
+    the top, at fresh check seed 2044's depth of field and depths (m): the flank counts
+    whatever the rounding of the two depths, and the picture is placed at the notch. With
+    the bound compared bare, 9 of these 12 depths lost the flank (0.45 DoF off)."""
+    lc = Level("C", 200, 1_000_000, _DOF_2044 / 2, _DOF_2044)
+    z0 = (k + 0.5) * _DOF_2044 / 4                     # the flanks' tops on the place grid
+    sweep = _noise_free(lambda d: 30.0 * np.exp(-0.5 * ((d - z0) / (0.45 * _DOF_2044)) ** 2)
+                        * (1 + 0.02 * (d < z0))
+                        - 27.0 * np.exp(-0.5 * ((d - z0) / (0.2 * _DOF_2044)) ** 2))
+    base = np.floor(z0 / lc.step)
+    coarse = sweep(np.arange(base - 20, base + 21) * lc.step)     # level C's own grid
+
+    def at(x: float) -> Candidate:
+        return Candidate(x, 1.0, 0.1, x - 5 * _DOF_2044, x + 5 * _DOF_2044, 0, 1.0, 0.1,
+                         _DOF_2044, "C")
+
+    kept = [at(z0 - 0.375 * _DOF_2044), at(z0 + 1.55 * _DOF_2044)]
+    placed = place(kept, [coarse], lambda: _Textured(sweep), lc)
+    assert abs(placed[0].distance - z0) < 0.1 * _DOF_2044
+
+
 @pytest.mark.parametrize("phase", [0.0, 0.25, 0.5, 0.75])
 def test_place_reads_no_notch_into_a_valley_before_a_neighbours_rising_flank(phase):
     """A picture whose stretch ends on an undetected neighbour's rising flank (1.2 DoF

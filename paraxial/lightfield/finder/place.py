@@ -178,7 +178,7 @@ def _notch_beside_top(d: NDArray, s: NDArray, z: NDArray, idx: NDArray, top: int
     sharpen the same picture (the texture test; a neighbour's flank rising there does not).
     The deeper side's notch counts.
     """
-    near = idx[np.abs(d[idx] - d[top]) <= PLACE_DIP_NEAR_DOF * dof]
+    near = idx[np.abs(d[idx] - d[top]) <= _near(dof)]
     k = int(np.searchsorted(near, top))
     best: tuple[float, int, int] | None = None
     for out in (near[:k][::-1], near[k + 1:]):          # from the top outwards
@@ -192,6 +192,14 @@ def _notch_beside_top(d: NDArray, s: NDArray, z: NDArray, idx: NDArray, top: int
     if best is None or _two_pictures(d, sorted([top, best[2]]), sweeper):
         return None
     return parabola_vertex(d, s, best[1])[0]
+
+
+def _near(dof: float) -> float:
+    """:data:`PLACE_DIP_NEAR_DOF` ``· dof`` (m), a sample on that bound included: samples lie
+    on multiples of a quarter DoF, and 0.75 DoF is three of them, so without the slack a
+    sample there counts or not by the rounding of its depth (fresh check seed 2044's far
+    flank did not)."""
+    return PLACE_DIP_NEAR_DOF * dof * (1 + 1e-6)
 
 
 def _top_centre(d: NDArray, s: NDArray, idx: NDArray, top: int) -> float:
@@ -241,7 +249,7 @@ def _notch_centre(d: NDArray, s: NDArray, z: NDArray, idx: NDArray, pair: list[i
     picture, whatever its height or a neighbour's tail under it).
     """
     top, low = int(idx[np.argmax(z[idx])]), int(idx[np.argmin(z[idx])])
-    if z[low] < -PLACE_FLOOR_SIGMA and abs(d[low] - d[top]) <= PLACE_DIP_NEAR_DOF * dof:
+    if z[low] < -PLACE_FLOOR_SIGMA and abs(d[low] - d[top]) <= _near(dof):
         return parabola_vertex(d, s, low)[0]
     if pair is None:
         return None
