@@ -33,6 +33,7 @@ from paraxial.lightfield.finder.refine import (
     tails,
 )
 from paraxial.lightfield.finder.sweep import SplitCurve, noise
+from paraxial.lightfield.finder.texture import TextureDifference
 from paraxial.lightfield.finder.verdict import stretches, verdict
 from paraxial.lightfield.focus import laplacian_energy, laplacian_energy_std
 from paraxial.lightfield.refocus import Window, refocused_images
@@ -191,7 +192,8 @@ def test_close_peaks_over_a_shallow_valley_below_zero_are_one_notch(difference, 
     d = np.arange(0.0, 20.0, 0.25)
     s = np.full_like(d, -0.5)
     s[37:44] = 2.0, 4.7, 3.0, -1.0, 3.0, 4.6, 2.0         # tops at 9.5 and 10.5
-    got = features(_curve(d, s), np.ones_like(d), 4.2, 1.25, lambda a, b: difference)
+    got = features(_curve(d, s), np.ones_like(d), 4.2, 1.25,
+                   lambda a, b: TextureDifference(difference, 0.0))
     assert [f.kind for f in got] == kinds
     if kinds == ["notch"]:
         assert abs(got[0].distance - 10.0) < 0.05 and got[0].z == pytest.approx(4.7)
@@ -277,16 +279,16 @@ def _notched(z0: float, notch: float, others: tuple[float, ...] = ()):
 
 class _Textured:
     """A noise-free sweep with the texture test answering ``difference`` (0: both maxima show
-    one picture, 1: two)."""
+    one picture, 1: two) with standard deviation ``sigma``."""
 
-    def __init__(self, sweep, difference: float = 0.0) -> None:
-        self.sweep, self.difference = sweep, difference
+    def __init__(self, sweep, difference: float = 0.0, sigma: float = 0.0) -> None:
+        self.sweep, self.difference, self.sigma = sweep, difference, sigma
 
     def __call__(self, ds):
         return self.sweep(ds)
 
-    def texture_difference(self, d_a: float, d_b: float) -> float:
-        return self.difference
+    def texture_difference(self, d_a: float, d_b: float) -> TextureDifference:
+        return TextureDifference(self.difference, self.sigma)
 
 
 def _at_c(distance: float) -> Candidate:
@@ -508,6 +510,23 @@ def test_place_stays_on_its_side_of_a_neighbour_and_leaves_other_levels_alone():
     assert got[2].distance == 35.0
 
 
+@pytest.mark.parametrize("phase", [0.0, 0.25, 0.5, 0.75])
+def test_place_reads_a_texture_difference_within_its_noise_as_one_picture(phase):
+    """A notched picture (flanks ~0.75 DoF apart) whose texture test reads 0.215 ± 0.217,
+    as fresh check seed 1965's faint picture did (flanks of 3.8σ and 5.3σ): above
+    NOTCH_MAX_DIFFERENCE but within its noise of one picture, so placed at the notch's
+    centre; the same reading free of noise is two pictures, placed on a flank's top (read
+    by its value alone, as before, both were: 0.3 DoF off)."""
+    z0 = 20.0 + phase * _LC.step
+    sweep = _notched(z0, 0.9)
+    coarse = sweep(np.arange(10.0, 30.0 + 1e-9, _LC.step))
+    start = float(coarse.d[int(np.argmax(coarse.score))])
+    (noisy,) = place([_at_c(start)], [coarse], lambda: _Textured(sweep, 0.215, 0.217), _LC)
+    (sure,) = place([_at_c(start)], [coarse], lambda: _Textured(sweep, 0.215, 0.0), _LC)
+    assert abs(noisy.distance - z0) < 0.1 * _DOF
+    assert abs(sure.distance - z0) > 0.25 * _DOF
+
+
 def test_place_puts_a_split_peak_of_two_textures_on_its_higher_top():
     """A peak whose top splits in two at the finer step: one picture's notch (the texture
     test reads 0) is placed at its centre, an unresolved pair of pictures (it reads 1) on
@@ -694,3 +713,4 @@ def test_resolve_probes_again_with_every_ray_where_the_probe_hints():
         ((_, curve),) = resolve([cand], [], sweeper, lb, lc, 5.0)
         assert (curve.score.max() > 5.0) == swept_again
         assert (2 * PROBE_RAYS in made) == swept_again
+

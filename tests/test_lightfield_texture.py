@@ -20,7 +20,7 @@ from paraxial.lightfield import draw_spec, find_images, make_field, synthesize
 from paraxial.lightfield.family import theta_rms
 from paraxial.lightfield.finder.refine import NOTCH_BELOW_SIGMA, NOTCH_MAX_DIFFERENCE, features
 from paraxial.lightfield.finder.sweep import SplitCurve
-from paraxial.lightfield.finder.texture import texture_difference
+from paraxial.lightfield.finder.texture import TextureDifference, texture_difference, texture_test
 from paraxial.lightfield.focus import laplacian_energy
 from paraxial.lightfield.refocus import Window, refocused_images
 from paraxial.lightfield.truth import match_depths
@@ -124,8 +124,9 @@ def _two_peaks():
 
 @pytest.mark.parametrize(("difference", "kinds"), [
     (None, ["notch"]),
-    (lambda a, b: 0.0, ["notch"]),
-    (lambda a, b: 1.0, ["peak", "peak"]),
+    (lambda a, b: TextureDifference(0.0, 0.0), ["notch"]),
+    (lambda a, b: TextureDifference(1.0, 0.0), ["peak", "peak"]),
+    (lambda a, b: TextureDifference(1.0, 0.5), ["notch"]),     # a difference within noise
 ])
 def test_features_split_a_notch_whose_peaks_differ_in_texture(difference, kinds):
     curve, sigma = _two_peaks()
@@ -144,7 +145,8 @@ def test_a_valley_below_zero_stays_a_notch_whatever_the_texture():
          - 3.6 * np.exp(-0.5 * ((d - 20.0) / 0.15) ** 2))
     assert -5.0 < s[200] < -NOTCH_BELOW_SIGMA
     curve = SplitCurve(d, s, np.zeros_like(d), np.ones_like(d))
-    found = features(curve, np.ones_like(d), 5.0, 1.0, lambda a, b: 1.0)
+    found = features(curve, np.ones_like(d), 5.0, 1.0,
+                     lambda a, b: TextureDifference(1.0, 0.0))
     assert [f.kind for f in found] == ["notch"]
     assert found[0].distance == pytest.approx(20.0, abs=0.05)
 
@@ -163,3 +165,22 @@ def test_the_family_pair_spacing_read_as_a_notch_is_two_pictures():
         assert abs(err) <= 0.25 * found[i].depth_of_field, (found[i].distance, err)
     pair = {j for j, t in enumerate(truth) if abs(t + 0.4965) < 0.005}
     assert len(pair) == 2 and pair <= {j for _, j, _ in pairs}, (truth, pairs)
+
+
+@pytest.mark.parametrize("n_rays", [500_000, 2_000_000])
+def test_the_texture_tests_noise_estimate_bounds_its_spread_over_ray_draws(n_rays):
+    """``sigma`` of :func:`texture_test` against the spread of ``q`` over 10 independent ray
+    draws of one picture, read either side of its focus (the case the noise decides, fresh
+    check seed 1965). An upper estimate (it counts the two depths' counts as independent),
+    so the spread stays below it; and it tracks the spread (0.4-0.9 of it on 16 draws each at
+    0.4-3 M rays, where ``sigma`` fell 17-fold), so it stays above a quarter of it."""
+    z, dof = -0.05, _dof("reference")
+    qs, sigmas = [], []
+    for seed in range(10):
+        t = texture_test([_field(["camera"], [z], 100 + seed, n_rays=n_rays)],
+                         z - 0.375 * dof, z + 0.375 * dof, _WINDOW, _N)
+        qs.append(t.q)
+        sigmas.append(t.sigma)
+    spread, sigma = float(np.std(qs, ddof=1)), float(np.mean(sigmas))
+    assert 0.25 * sigma < spread < 1.0 * sigma, (spread, sigma)
+    assert abs(np.mean(qs)) < 2 * sigma          # one picture: about 0

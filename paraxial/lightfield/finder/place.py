@@ -14,7 +14,7 @@ from scipy.signal import find_peaks
 
 from .detect import joined, parabola_vertex
 from .records import Candidate, Level
-from .refine import NOTCH_MAX_DIFFERENCE, grid, with_samples
+from .refine import grid, two_textures, with_samples
 from .sweep import SplitCurve, SplitSweeper
 
 #: Half-width (level-C depths of field) of the stretch a level-C picture is placed again on
@@ -95,7 +95,7 @@ def place(kept: list[Candidate], curves: list[SplitCurve],
       beside it, :func:`_notch_pair`) where they sharpen the same picture (refocus blur
       grows as ``|Δz|`` on both sides of focus, so each flank's top lies as far from the
       picture, whatever its height), and at the vertex of the top where they sharpen
-      different pictures (the texture test, :data:`NOTCH_MAX_DIFFERENCE`): a pair too close
+      different pictures (the texture test, :func:`~.refine.two_textures`): a pair too close
       to resolve, reported on its brighter member rather than between the two;
     * for a peak that stays one maximum with a notch beside its top whose other flank shows
       no maximum of its own (cut off by the stretch's end), at that notch's vertex
@@ -288,9 +288,9 @@ def _reach(samples: tuple[NDArray, NDArray, NDArray], bounds: tuple[float, float
 def _two_pictures(d: NDArray, pair: list[int], sweeper: Callable[[], SplitSweeper]) -> bool:
     """Whether the two maxima ``pair`` (ascending indices into ``d``) that flank a peak's
     notch (:func:`_notch_pair`) sharpen different pictures (the texture test,
-    :data:`NOTCH_MAX_DIFFERENCE`)."""
+    :func:`~.refine.two_textures`)."""
     a, b = (float(d[j]) for j in pair)
-    return sweeper().texture_difference(a, b) > NOTCH_MAX_DIFFERENCE
+    return two_textures(sweeper().texture_difference(a, b))
 
 
 def _notch_pair(z: NDArray, tops: NDArray) -> list[int]:

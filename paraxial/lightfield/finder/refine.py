@@ -33,6 +33,7 @@ from scipy.signal import find_peaks
 from .detect import merge_spans, parabola_vertex, significant
 from .records import Candidate, Level
 from .sweep import SplitCurve, SplitSweeper
+from .texture import TextureDifference
 
 #: Margin (detection depths of field) added on each side of a detection peak's support to
 #: give the stretch level C sweeps (clipped at the peak's own dips).
@@ -65,6 +66,14 @@ NOTCH_BELOW_SIGMA = 2.0
 #: tests) and checked on seeds 3000-3119 (at most 0.117 in 9; the one pair 0.41). A test
 #: that gives no value (NaN) leaves spacing to decide.
 NOTCH_MAX_DIFFERENCE = 0.2
+#: ... and only where it stands that many of its own shot-noise standard deviations above
+#: :data:`NOTCH_MAX_DIFFERENCE` (:class:`~paraxial.lightfield.finder.texture.TextureDifference`):
+#: a faint picture's two flanks differ by noise, and at notch spacing one picture is the
+#: common case (the close family's texture tests in placement, seeds 2000-2119 and
+#: 3000-3119: 18 of one picture, 1 pair), so two are read only on evidence. Set a priori,
+#: as :data:`NOTCH_BELOW_SIGMA`; fresh check seed 1965 showed the case (flanks of 3.8σ and
+#: 5.3σ reading 0.215 ± 0.217, placed on the higher flank 0.45 DoF off; now 0.03).
+NOTCH_DIFFERENCE_SIGMA = 2.0
 #: The widest notch with a sub-zero valley: two flanks of one picture (each within
 #: :data:`FLANK_DOF` of it).
 NOTCH_MAX_DOF = 2 * FLANK_DOF
@@ -125,8 +134,15 @@ def span(c: Candidate, lb: Level) -> tuple[float, float]:
     return (max(c.dip_left, lo - pad), min(c.dip_right, hi + pad))
 
 
+def two_textures(test: TextureDifference) -> bool:
+    """Whether a texture test reads two pictures: ``q`` above :data:`NOTCH_MAX_DIFFERENCE`
+    by :data:`NOTCH_DIFFERENCE_SIGMA` standard deviations (no value reads one)."""
+    return test.exceeds(NOTCH_MAX_DIFFERENCE, NOTCH_DIFFERENCE_SIGMA)
+
+
 def features(curve: SplitCurve, sigma: NDArray, k: float, dof: float,
-             difference: Callable[[float, float], float] | None = None) -> list[Feature]:
+             difference: Callable[[float, float], TextureDifference] | None = None
+             ) -> list[Feature]:
     """Significant sub-zero dips and peaks of a level-C curve, features closer than
     :data:`MERGE_DOF` depths of field merged into the more significant.
 
@@ -136,10 +152,10 @@ def features(curve: SplitCurve, sigma: NDArray, k: float, dof: float,
     significant peaks are one picture's notch (:data:`NOTCH_DOF`,
     :data:`NOTCH_BELOW_SIGMA`). Where only their spacing says so (the valley between them
     stays above ``−NOTCH_BELOW_SIGMA·σ``), ``difference(d_a, d_b)``
-    (the texture test, :func:`~paraxial.lightfield.finder.texture.texture_difference`) has
-    the last word: peaks that sharpen different pictures (:data:`NOTCH_MAX_DIFFERENCE`) are
-    two. A valley below zero is one picture's deficit whatever its flanks show (one of them
-    may be a neighbour's peak). Without ``difference``, spacing alone decides."""
+    (the texture test, :func:`~paraxial.lightfield.finder.texture.texture_test`) has the
+    last word: peaks that sharpen different pictures (:func:`two_textures`) are two. A
+    valley below zero is one picture's deficit whatever its flanks show (one of them may be
+    a neighbour's peak). Without ``difference``, spacing alone decides."""
     d, s = curve.d, curve.score
     out: list[Feature] = []
     for p in local_minima(s):
@@ -163,7 +179,7 @@ def features(curve: SplitCurve, sigma: NDArray, k: float, dof: float,
             if (deep or s[m] < 0) and all(abs(f.distance - d[m]) > MERGE_DOF * dof
                                           for f in out) and (
                     below or difference is None
-                    or not difference(a.distance, b.distance) > NOTCH_MAX_DIFFERENCE):
+                    or not two_textures(difference(a.distance, b.distance))):
                 dist, val = parabola_vertex(d, s, m)
                 top = None if deep else max(a, b, key=lambda q: q.prominence / q.noise)
                 out.append(Feature(dist, val, depth if top is None else top.prominence,

@@ -20,7 +20,7 @@ from ..dither import OFFSETS, dithered_images, mean_score_sd
 from ..refocus import Window, refocused_images
 from ..source import RaySource
 from .records import Progress
-from .texture import texture_difference
+from .texture import TextureDifference, texture_test
 
 #: Half-width (samples) of the running r.m.s. of the half-difference (a local noise estimate
 #: over 7 samples: long enough to average, short next to a peak's ~10-sample support).
@@ -134,14 +134,15 @@ class SplitSweeper:
             self.passes.add()
         return SplitCurve(ds, full, delta, sd)
 
-    def texture_difference(self, d_a: float, d_b: float) -> float:
+    def texture_difference(self, d_a: float, d_b: float) -> TextureDifference:
         """How differently the pictures in focus at ``d_a`` and ``d_b`` (m) are textured, from
-        all of this subset's rays (:func:`~paraxial.lightfield.finder.texture.texture_difference`:
-        about 0 for one picture either side of its focus, about 1 for two). Counted as
-        eight refocus passes (two depths on each of the four half-pixel grids)."""
-        q = texture_difference(self.pair, d_a, d_b, self.window, self.n_pixels)
+        all of this subset's rays (:func:`~paraxial.lightfield.finder.texture.texture_test`:
+        ``q`` about 0 for one picture either side of its focus, about 1 for two, with its
+        shot noise). Counted as eight refocus passes (two depths on each of the four
+        half-pixel grids)."""
+        test = texture_test(self.pair, d_a, d_b, self.window, self.n_pixels)
         self.passes.add(2 * len(OFFSETS))
-        return q
+        return test
 
     def _one_grid(self, d: float) -> tuple[float, float, float]:
         (ca,) = refocused_images(self.pair[0], d, self.window, self.n_pixels)

@@ -28,6 +28,7 @@ The images are aligned first: the rays' median angle moves a picture's blurred i
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
@@ -35,7 +36,13 @@ from numpy.typing import NDArray
 from ...binning import accumulate
 from ...bundle import RayBundle
 from ..dither import OFFSETS
-from ..focus import _LAP_AUTOCORR, _dot, _laplacian, laplacian_noise_term
+from ..focus import (
+    _LAP_AUTOCORR,
+    _dot,
+    _laplacian,
+    laplacian_energy_variance_terms,
+    laplacian_noise_term,
+)
 from ..refocus import Window, refocus_indices
 
 #: The stencil autocorrelation as a 5×5 table, indexed by ``(Δrow + 2, Δcol + 2)``.
@@ -82,9 +89,40 @@ def _grid_sums(bundles: Sequence[RayBundle], depths: tuple[float, float],
     return images[0], images[1], cross
 
 
+@dataclass(frozen=True)
+class TextureDifference:
+    """The texture test's reading for two refocus depths.
+
+    Attributes
+    ----------
+    q : float
+        ``E(L_a − L_b) / E(L_a + L_b)``: about 0 for one picture either side of its focus,
+        about 1 for two unrelated textures; NaN where the sum has no corrected energy.
+    sigma : float
+        Shot-noise standard deviation of ``q`` (its numerator's noise×noise part over the
+        denominator; NaN with ``q``). An upper estimate: it counts the two depths' counts as
+        independent, where the rays they share make the difference's noise smaller.
+    """
+
+    q: float
+    sigma: float
+
+    def exceeds(self, level: float, n_sigma: float) -> bool:
+        """Whether ``q`` stands above ``level`` by more than ``n_sigma`` standard deviations
+        (False where the test gave no value)."""
+        return bool(self.q - n_sigma * self.sigma > level)
+
+
 def texture_difference(bundles: Sequence[RayBundle], d_a: float, d_b: float, window: Window,
                        n_pixels: int) -> float:
-    """``q = E(L_a − L_b) / E(L_a + L_b)`` for the rays refocused at ``d_a`` and ``d_b`` (m).
+    """``q`` of :func:`texture_test` alone (see there)."""
+    return texture_test(bundles, d_a, d_b, window, n_pixels).q
+
+
+def texture_test(bundles: Sequence[RayBundle], d_a: float, d_b: float, window: Window,
+                 n_pixels: int) -> TextureDifference:
+    """``q = E(L_a − L_b) / E(L_a + L_b)`` for the rays refocused at ``d_a`` and ``d_b`` (m),
+    with its shot noise.
 
     Parameters
     ----------
@@ -100,16 +138,20 @@ def texture_difference(bundles: Sequence[RayBundle], d_a: float, d_b: float, win
 
     Returns
     -------
-    float
-        About 0 where both depths show one picture blurred alike, about 1 where they show
-        unrelated textures; summed over the four half-pixel grids. NaN where the sum's
-        corrected energy is not positive (no texture to compare).
+    TextureDifference
+        ``q`` about 0 where both depths show one picture blurred alike, about 1 where they
+        show unrelated textures; summed over the four half-pixel grids. Its ``sigma`` sums
+        the grids' standard deviations (they bin the same rays, so their noise is nearly
+        fully correlated): for each, the noise×noise variance of the corrected energy of a
+        Poisson image with the summed counts ``a + b`` (the difference's per-pixel
+        variance where the depths' counts are independent), from
+        :func:`~paraxial.lightfield.focus.laplacian_energy_variance_terms`.
     """
     n = int(n_pixels)
     mid = (d_a + d_b) / 2
     tx, ty = median_angles(bundles)
     pitch = window.pixel(n)
-    diff = total = 0.0
+    diff = total = noise_sd = 0.0
     for oy, ox in OFFSETS:            # the dithered grids, which lower the binning noise
         cx, cy = window.center_x + ox * pitch / 2, window.center_y - oy * pitch / 2
         wins = tuple(Window(cx + (d - mid) * tx, cy + (d - mid) * ty, window.width)
@@ -120,4 +162,9 @@ def texture_difference(bundles: Sequence[RayBundle], d_a: float, d_b: float, win
         ea, eb, ab = _dot(la, la), _dot(lb, lb), _dot(la, lb)
         diff += ea + eb - 2 * ab - noise + 2 * cross
         total += ea + eb + 2 * ab - noise - 2 * cross
-    return diff / total if total > 0 else float("nan")
+        both = a + b
+        nn, _ = laplacian_energy_variance_terms(both)      # per (Σ counts)⁴
+        noise_sd += float(np.sqrt(max(nn, 0.0))) * float(both.sum()) ** 2
+    if not total > 0:
+        return TextureDifference(float("nan"), float("nan"))
+    return TextureDifference(diff / total, noise_sd / total)

@@ -13,6 +13,7 @@ from collections.abc import Callable
 from .records import Candidate, Level
 from .refine import MERGE_DOF, features
 from .sweep import SplitCurve
+from .texture import TextureDifference
 
 #: A level-C feature within this many detection depths of field of a detection candidate's
 #: vertex is that candidate's picture (:func:`verdict`); a candidate with none (nor one at
@@ -41,7 +42,7 @@ def stretches(curves: list[SplitCurve], step: float) -> list[SplitCurve]:
 
 
 def verdict(looked: list[tuple[Candidate, SplitCurve | None]], k: float, lc: Level,
-            lb: Level, difference: Callable[[float, float], float] | None = None
+            lb: Level, difference: Callable[[float, float], TextureDifference] | None = None
             ) -> list[Candidate]:
     """The pictures: the level-C features significant at ``k`` of every stretch level C swept
     (:func:`stretches`), each with the candidate whose stretch holds it; a candidate no
