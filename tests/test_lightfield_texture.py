@@ -126,7 +126,7 @@ def _two_peaks():
     (None, ["notch"]),
     (lambda a, b: TextureDifference(0.0, 0.0), ["notch"]),
     (lambda a, b: TextureDifference(1.0, 0.0), ["peak", "peak"]),
-    (lambda a, b: TextureDifference(1.0, 0.5), ["notch"]),     # a difference within noise
+    (lambda a, b: TextureDifference(1.0, 0.6), ["notch"]),     # a difference within noise
 ])
 def test_features_split_a_notch_whose_peaks_differ_in_texture(difference, kinds):
     curve, sigma = _two_peaks()

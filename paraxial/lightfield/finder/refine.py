@@ -67,12 +67,13 @@ NOTCH_BELOW_SIGMA = 2.0
 #: that gives no value (NaN) leaves spacing to decide.
 NOTCH_MAX_DIFFERENCE = 0.2
 #: ... and only where it stands that many of its own shot-noise standard deviations above
-#: :data:`NOTCH_MAX_DIFFERENCE` (:class:`~paraxial.lightfield.finder.texture.TextureDifference`):
-#: a faint picture's two flanks differ by noise, and at notch spacing one picture is the
-#: common case (the close family's texture tests in placement, seeds 2000-2119 and
-#: 3000-3119: 18 of one picture, 1 pair), so two are read only on evidence. Set a priori,
-#: as :data:`NOTCH_BELOW_SIGMA`; fresh check seed 1965 showed the case (flanks of 3.8σ and
-#: 5.3σ reading 0.215 ± 0.217, placed on the higher flank 0.45 DoF off; now 0.03).
+#: 0, one picture's value (:class:`~paraxial.lightfield.finder.texture.TextureDifference`;
+#: that deviation is an upper estimate, so 2 of it is at least 2.4 true ones): a faint
+#: picture's two flanks differ by noise. Set a priori, as :data:`NOTCH_BELOW_SIGMA`; fresh
+#: check seed 1965 showed the case (flanks of 3.8σ and 5.3σ reading 0.215 ± 0.217, placed on
+#: the higher flank 0.45 DoF off; now 0.03). Demanding 2σ above NOTCH_MAX_DIFFERENCE itself
+#: (tried first) read development seed 1199's 0.468 ± 0.196 as one picture: a top and a 3σ
+#: bump on its tail, placed between the two 0.43 DoF off (0.05 on its top).
 NOTCH_DIFFERENCE_SIGMA = 2.0
 #: The widest notch with a sub-zero valley: two flanks of one picture (each within
 #: :data:`FLANK_DOF` of it).
@@ -136,7 +137,7 @@ def span(c: Candidate, lb: Level) -> tuple[float, float]:
 
 def two_textures(test: TextureDifference) -> bool:
     """Whether a texture test reads two pictures: ``q`` above :data:`NOTCH_MAX_DIFFERENCE`
-    by :data:`NOTCH_DIFFERENCE_SIGMA` standard deviations (no value reads one)."""
+    and :data:`NOTCH_DIFFERENCE_SIGMA` standard deviations above 0 (no value reads one)."""
     return test.exceeds(NOTCH_MAX_DIFFERENCE, NOTCH_DIFFERENCE_SIGMA)
 
 

@@ -108,9 +108,9 @@ class TextureDifference:
     sigma: float
 
     def exceeds(self, level: float, n_sigma: float) -> bool:
-        """Whether ``q`` stands above ``level`` by more than ``n_sigma`` standard deviations
-        (False where the test gave no value)."""
-        return bool(self.q - n_sigma * self.sigma > level)
+        """Whether ``q`` stands above ``level`` and more than ``n_sigma`` standard
+        deviations above 0, one picture's value (False where the test gave no value)."""
+        return bool(self.q > level and self.q > n_sigma * self.sigma)
 
 
 def texture_difference(bundles: Sequence[RayBundle], d_a: float, d_b: float, window: Window,
