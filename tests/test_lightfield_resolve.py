@@ -26,6 +26,7 @@ from paraxial.lightfield.finder.refine import (
     NOTCH_BELOW_SIGMA,
     NOTCH_DOF,
     NOTCH_MAX_DOF,
+    PROBE_CANDIDATES,
     PROBE_RAYS,
     features,
     resolve,
@@ -714,3 +715,29 @@ def test_resolve_probes_again_with_every_ray_where_the_probe_hints():
         assert (curve.score.max() > 5.0) == swept_again
         assert (2 * PROBE_RAYS in made) == swept_again
 
+
+def test_resolve_probes_the_next_candidate_where_the_strongest_shows_nothing():
+    """Detection's strongest candidate (30σ) shows level C nothing, as a smooth picture does
+    at fine pixels (fresh check seed 1958's colour wheel), while the second (20σ) shows a
+    peak: level C is not blind, and every candidate is swept with every ray. With one probe
+    it was judged blind, and the pair that only level C resolves was never looked at."""
+    assert PROBE_CANDIDATES >= 2
+    lb = Level("B", 50, 1000, 2 * _DOF, 4 * _DOF)
+    lc = Level("C", 200, 2 * PROBE_RAYS, _DOF / 2, _DOF)
+    cands = [Candidate(10.0, 30.0, 1.0, 0.0, 20.0, 0, 30.0, support=(8.0, 12.0)),
+             Candidate(40.0, 20.0, 1.0, 30.0, 50.0, 0, 20.0, support=(38.0, 42.0)),
+             Candidate(70.0, 10.0, 1.0, 60.0, 80.0, 0, 10.0, support=(68.0, 72.0))]
+    made = []
+
+    def sweeper(n):
+        n_rays = 2 * PROBE_RAYS if n is None else min(n, 2 * PROBE_RAYS)
+        made.append(n_rays)
+        at = {float(v): 0.0 for v in range(-5, 90)}
+        at[40.0] = 30.0 * n_rays / PROBE_RAYS           # only the second shows a picture
+        return _Sweeper(at, n_rays)
+
+    got = resolve(cands, [], sweeper, lb, lc, 5.0)
+    curves = {c.distance: curve for c, curve in got if c.region == 0}
+    assert all(curves[x] is not None for x in (10.0, 40.0, 70.0))
+    assert curves[40.0].score.max() > 30.0                 # swept again with every ray
+    assert 2 * PROBE_RAYS in made

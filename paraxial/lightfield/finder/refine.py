@@ -87,6 +87,13 @@ TAIL_REACH_DOF = 2.0
 #: Rays of the probe sweep that decides whether level C can see anything on this light field
 #: (the cost of a blind level C: about ten passes of these).
 PROBE_RAYS = 2_000_000
+#: How many candidates, strongest first, the probe looks at before it judges level C blind.
+#: Detection's strongest need not be the one level C's finer pixels see best: a smooth
+#: picture is bright at coarse pixels and invisible at fine ones (fresh check seed 1958:
+#: its strongest candidate, a colour wheel at 129σ, showed nothing at level C, while the
+#: pair merged in its second, 85σ, would have been resolved). Two set a priori: each blind
+#: probe costs about ten passes, the budget of the speed target on the embedded field.
+PROBE_CANDIDATES = 2
 #: A level-C maximum that misses the threshold over its higher base (the valley towards a
 #: brighter neighbour) but clears it over its lower one, and stands at least this many σ
 #: above that valley, is a *shoulder*: its top and the valley are sampled again at half
@@ -225,13 +232,14 @@ def resolve(cands: list[Candidate], active: list[tuple[float, float]],
             ) -> list[tuple[Candidate, SplitCurve | None]]:
     """Level-C sweeps (on the grid of its step): the curves, ``None`` where none was made.
 
-    1. A probe: the strongest candidate's :func:`span` with :data:`PROBE_RAYS` rays. If
-       level C shows no feature there at ``k_guess`` it is blind on this light field (too
-       few rays per pixel for its pixels: its noise grows with the pixel count) and nothing
-       else is swept, unless the probe shows one at ``k_guess·√(n_probe / n_all)`` (a
-       feature's significance grows about as the rays: such a one would clear ``k_guess``
-       with all ``n_all`` rays by that factor to spare). Then the probe is made again with
-       every ray, and that decides.
+    1. A probe (:func:`_probe`): the strongest candidate's :func:`span` with
+       :data:`PROBE_RAYS` rays, then the next strongest's, up to
+       :data:`PROBE_CANDIDATES`, until level C shows a feature at ``k_guess``. Where none
+       does it is blind on this light field (too few rays per pixel for its pixels: its
+       noise grows with the pixel count) and nothing else is swept, unless a probe shows
+       one at ``k_guess·√(n_probe / n_all)`` (a feature's significance grows about as the
+       rays: such a one would clear ``k_guess`` with all ``n_all`` rays by that factor to
+       spare). Then that probe is made again with every ray, and that decides.
     2. Otherwise, with all of level C's rays (``sweeper(None)``), the span of every
        candidate (a peak no wider than one picture's can
        still hold two that detection's coarser pixels merge), and the :func:`tails`:
@@ -247,27 +255,17 @@ def resolve(cands: list[Candidate], active: list[tuple[float, float]],
     if not cands:
         return []
     order = sorted(range(len(cands)), key=lambda i: -cands[i].z_detect)
-    first = order[0]
     out: list[tuple[Candidate, SplitCurve | None]] = [(c, None) for c in cands]
     small = sweeper(PROBE_RAYS)
-    at = grid(*span(cands[first], lb), lc.step)
-    probe = small(at)
-    out[first] = (cands[first], probe)
-    if not features(probe, probe.noise(), k_guess, lc.depth_of_field):
-        n_all = lc.n_rays
-        hint = k_guess * np.sqrt(small.n_rays / n_all)
-        if n_all <= small.n_rays or not features(probe, probe.noise(), hint,
-                                                 lc.depth_of_field):
-            return out
-        small = sweeper(None)                   # a hint: the probe again, with every ray
-        probe = small(at)
-        out[first] = (cands[first], probe)
-        if not features(probe, probe.noise(), k_guess, lc.depth_of_field):
-            return out
+    full = _probe(cands, order[:PROBE_CANDIDATES], out, small, lambda: sweeper(None), lb, lc,
+                  k_guess)
+    if full is None:
+        return out
     spans = [span(c, lb) for c in cands]
     sw = sweeper(None)
-    for i in order if sw.n_rays > small.n_rays else order[1:]:   # the probe had them all
-        out[i] = (cands[i], sw(grid(*spans[i], lc.step)))
+    for i in order:
+        if i not in full:                       # a probe made with every ray is kept
+            out[i] = (cands[i], sw(grid(*spans[i], lc.step)))
     reach = TAIL_REACH_DOF * lb.depth_of_field
     near = merge_spans([(max(lo, a - reach), min(hi, b + reach)) for lo, hi in active
                         for a, b in spans if a - reach < hi and b + reach > lo], 0.0,
@@ -279,6 +277,33 @@ def resolve(cands: list[Candidate], active: list[tuple[float, float]],
         sum(curve.d.size for _, curve in out if curve is not None))
     return [(c, None if curve is None else sharpen(curve, sw, lc.step, k))
             for c, curve in out]
+
+
+def _probe(cands: list[Candidate], probed: list[int],
+           out: list[tuple[Candidate, SplitCurve | None]], small: SplitSweeper,
+           every_ray: Callable[[], SplitSweeper], lb: Level, lc: Level, k_guess: float
+           ) -> set[int] | None:
+    """Step 1 of :func:`resolve`: the candidates ``probed`` (indices into ``cands``, in
+    order) swept over their spans with ``small``'s rays, each curve stored in ``out``, until
+    one shows level C a feature at ``k_guess`` (with every ray where the probe only hints at
+    one). Returns the indices whose curves already hold every ray, or None where level C is
+    blind."""
+    n_all = lc.n_rays
+    hint = k_guess * np.sqrt(small.n_rays / n_all)
+    for i in probed:
+        at = grid(*span(cands[i], lb), lc.step)
+        probe = small(at)
+        out[i] = (cands[i], probe)
+        if features(probe, probe.noise(), k_guess, lc.depth_of_field):
+            return set(probed[:probed.index(i) + 1]) if n_all <= small.n_rays else set()
+        if n_all <= small.n_rays or not features(probe, probe.noise(), hint,
+                                                 lc.depth_of_field):
+            continue
+        probe = every_ray()(at)                 # a hint: the probe again, with every ray
+        out[i] = (cands[i], probe)
+        if features(probe, probe.noise(), k_guess, lc.depth_of_field):
+            return {i}
+    return None
 
 
 def sharpen(curve: SplitCurve, sweep: SplitSweeper, step: float, k: float) -> SplitCurve:
