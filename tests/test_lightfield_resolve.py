@@ -463,16 +463,24 @@ def test_place_puts_a_notch_between_its_own_flanks_not_a_neighbours_top(phase):
     assert abs(c.distance - z0) < 0.1 * _DOF
 
 
-@pytest.mark.parametrize(("valley", "placed"), [(4.2, 20.0), (3.2, 19.25)])
-def test_place_reads_a_ripple_on_a_flank_as_no_second_maximum(valley, placed):
-    """A faint picture's peak (top 14σ at 20) with a ripple on its flank: a local maximum
-    of 4.4σ at 18.5 over a valley 0.2σ deep. The ripple is noise, not a notch's other
-    flank: the picture is placed at its top (check seeds 1661, 1728: midway, 0.51 and 0.30
-    DoF off). A valley 1.2σ deep (past PLACE_VALLEY_SIGMA) splits the top as a notch does,
-    and the picture is placed midway between the two maxima."""
+@pytest.mark.parametrize(("side", "valley", "placed"), [
+    ((4.4, 4.2, 8.0), 0.2, 20.0),      # a ripple on the tail
+    ((4.4, 3.2, 8.0), 1.2, 20.0),      # a bump on the tail, below half the top
+    ((8.4, 7.2, 11.0), 1.2, 19.25),    # a notch: two maxima of one picture
+])
+def test_place_reads_a_ripple_on_a_flank_as_no_second_maximum(side, valley, placed):
+    """A faint picture's peak (top 14σ at 20) with a second local maximum on its flank at
+    18.5. Over a valley 0.2σ deep it is a ripple, noise, not a notch's other flank: the
+    picture is placed at its top (check seeds 1661, 1728: midway, 0.51 and 0.30 DoF off).
+    Over a valley 1.2σ deep (past PLACE_VALLEY_SIGMA) it splits the top as a notch does,
+    and the picture is placed midway between the two maxima, where the second stands at
+    least half the top (one picture's flanks are alike); a 4.4σ bump past where the peak
+    fell through half its height is on its tail, and the top places it (fresh check seed
+    2101: a 5.3σ top paired with a 2.2σ bump, 0.76 DoF off)."""
     at = {float(v): 0.0 for v in range(0, 40)}
-    at.update({18.0: 3.0, 18.5: 4.4, 19.0: valley, 19.5: 8.0, 20.0: 14.0, 20.5: 8.0,
-               21.0: 4.0})
+    at.update({18.0: 3.0, 18.5: side[0], 19.0: side[1], 19.5: side[2], 20.0: 14.0,
+               20.5: 8.0, 21.0: 4.0})
+    assert min(side[0], 14.0) - side[1] == pytest.approx(valley)
     sweep = _Sweeper(at, 1_000_000)
     coarse = sweep(np.arange(10.0, 30.0 + 1e-9, _LC.step))
     (c,) = place([_at_c(20.0)], [coarse], lambda: _Textured(sweep), _LC)

@@ -141,12 +141,13 @@ def place(kept: list[Candidate], curves: list[SplitCurve],
             continue
         tops, _ = find_peaks(s[idx])          # interior maxima (a rising end is a neighbour)
         pair = _notch_pair(z, idx[tops]) if tops.size > 1 else None
-        ripple = pair is not None and _valley(z, *pair) < PLACE_VALLEY_SIGMA
+        ripple = pair is not None and (_valley(z, *pair) < PLACE_VALLEY_SIGMA
+                                       or not _flanks(s, *pair))
         unresolved = (pair is not None and not ripple and kept[i].kind == "peak"
                       and _two_pictures(d, pair, sweeper))
         if ripple or unresolved:
-            # a ripple on one peak, or an unresolved pair placed on its brighter member rather
-            # than between the two: its top alone
+            # a ripple on one peak (or a bump on its tail), or an unresolved pair placed on
+            # its brighter member rather than between the two: its top alone
             tops, pair = tops[np.argsort(z[idx[tops]])[-1:]], None
         if kept[i].kind == "dip":
             kept[i].distance = parabola_vertex(d, s, int(idx[np.argmin(s[idx])]))[0]
@@ -187,7 +188,8 @@ def _notch_beside_top(d: NDArray, s: NDArray, z: NDArray, idx: NDArray, top: int
             continue
         low = int(out[np.argmin(z[out[:j]])])
         depth = _valley(z, *sorted((top, int(out[j]))))
-        if depth >= PLACE_NOTCH_SIGMA and (best is None or depth > best[0]):
+        if depth >= PLACE_NOTCH_SIGMA and _flanks(s, top, int(out[j])) and (
+                best is None or depth > best[0]):
             best = (depth, low, int(out[j]))
     if best is None or _two_pictures(d, sorted([top, best[2]]), sweeper):
         return None
@@ -308,6 +310,16 @@ def _notch_pair(z: NDArray, tops: NDArray) -> list[int]:
     sides = [(_valley(z, int(tops[k - 1]), int(tops[k])), k - 1)] if k > 0 else []
     sides += [(_valley(z, int(tops[k]), int(tops[k + 1])), k + 1)] if k + 1 < tops.size else []
     return sorted([int(tops[k]), int(tops[max(sides)[1]])])
+
+
+def _flanks(s: NDArray, a: int, b: int) -> bool:
+    """Whether the maxima ``a`` and ``b`` of the scores ``s`` can be one picture's two flanks:
+    the lower stands at least :data:`PLACE_TOP_FRACTION` of the higher. Refocus blur grows
+    alike either side of focus, so one picture's flanks are as high, but for noise and a
+    neighbour's tail; a maximum below half the top lies past where the peak falls through
+    half its height, on its tail (fresh check seed 2101: a 5.3σ top paired with a 2.2σ bump
+    0.75 DoF out was placed between the two, 0.76 DoF off)."""
+    return bool(min(s[a], s[b]) >= PLACE_TOP_FRACTION * max(s[a], s[b]))
 
 
 def _valley(z: NDArray, a: int, b: int) -> float:
