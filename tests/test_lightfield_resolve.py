@@ -16,6 +16,7 @@ import skimage.data
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
+import paraxial.lightfield.finder.refine as refine
 from paraxial.bundle import RayBundle
 from paraxial.lightfield import synthesize
 from paraxial.lightfield.finder.detect import active_spans, parabola_vertex
@@ -26,7 +27,6 @@ from paraxial.lightfield.finder.refine import (
     NOTCH_BELOW_SIGMA,
     NOTCH_DOF,
     NOTCH_MAX_DOF,
-    PROBE_CANDIDATES,
     PROBE_RAYS,
     features,
     resolve,
@@ -724,12 +724,13 @@ def test_resolve_probes_again_with_every_ray_where_the_probe_hints():
         assert (2 * PROBE_RAYS in made) == swept_again
 
 
-def test_resolve_probes_the_next_candidate_where_the_strongest_shows_nothing():
-    """Detection's strongest candidate (30σ) shows level C nothing, as a smooth picture does
-    at fine pixels (fresh check seed 1958's colour wheel), while the second (20σ) shows a
+def test_resolve_probes_the_next_candidate_where_the_strongest_shows_nothing(monkeypatch):
+    """With two candidates probed (PROBE_CANDIDATES, 1 by default for its cost):
+    detection's strongest candidate (30σ) shows level C nothing, as a smooth picture does at
+    fine pixels (fresh check seed 1958's colour wheel), while the second (20σ) shows a
     peak: level C is not blind, and every candidate is swept with every ray. With one probe
-    it was judged blind, and the pair that only level C resolves was never looked at."""
-    assert PROBE_CANDIDATES >= 2
+    it is judged blind, and the pair that only level C resolves is never looked at."""
+    monkeypatch.setattr(refine, "PROBE_CANDIDATES", 2)
     lb = Level("B", 50, 1000, 2 * _DOF, 4 * _DOF)
     lc = Level("C", 200, 2 * PROBE_RAYS, _DOF / 2, _DOF)
     cands = [Candidate(10.0, 30.0, 1.0, 0.0, 20.0, 0, 30.0, support=(8.0, 12.0)),
