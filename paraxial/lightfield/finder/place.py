@@ -63,7 +63,8 @@ PLACE_VALLEY_SIGMA = 0.5
 #: through the top's samples above half its score did worse there (max 0.56: a flat top
 #: with one high end puts its vertex at that end). Known weakness: an unresolved
 #: neighbour's shoulder holding one side above half the top pulls the midpoint toward it
-#: (fresh check seed 2027: 0.40 DoF; its vertex 0.006).
+#: (fresh check seed 2027: 0.40 DoF; its vertex 0.006). A second maximum below this
+#: fraction of the top is on its tail, no notch's flank (:func:`_flanks`).
 PLACE_TOP_FRACTION = 0.5
 #: A peak's top with a sample this many σ below it and below a sample on its other side,
 #: within :data:`PLACE_DIP_NEAR_DOF`, has a notch there even where that other side shows no
@@ -92,7 +93,8 @@ def place(kept: list[Candidate], curves: list[SplitCurve],
       deficit, wherever the flanks' heights would put a centroid;
     * for a peak that splits in two at the finer step, midway between the vertices of the
       two maxima flanking its notch (its top and the neighbour across the deeper valley
-      beside it, :func:`_notch_pair`) where they sharpen the same picture (refocus blur
+      beside it, :func:`_notch_pair`, standing at least half the top, :func:`_flanks`)
+      where they sharpen the same picture (refocus blur
       grows as ``|Δz|`` on both sides of focus, so each flank's top lies as far from the
       picture, whatever its height), and at the vertex of the top where they sharpen
       different pictures (the texture test, :func:`~.refine.two_textures`): a pair too close
