@@ -750,3 +750,19 @@ def test_resolve_probes_the_next_candidate_where_the_strongest_shows_nothing(mon
     assert all(curves[x] is not None for x in (10.0, 40.0, 70.0))
     assert curves[40.0].score.max() > 30.0                 # swept again with every ray
     assert 2 * PROBE_RAYS in made
+
+
+@pytest.mark.parametrize("phase", [0.0, 0.25, 0.5, 0.75])
+def test_place_samples_on_past_a_side_still_above_half_its_top(phase):
+    """A broad flat-topped peak (full width at half height 2 DoF, its top tilted so that
+    its highest sample lies on the right) whose level-C candidate lies 0.3 DoF before it:
+    the placement stretch ends 0.7 DoF past the picture, on a side still above half the top
+    (like fresh check seed 2222's). The stretch is sampled on to that side's half-height
+    crossing, and the picture placed midway between the crossings, within 0.1 DoF;
+    extrapolating at most half a step past the stretch, it fell back to the top's vertex."""
+    z0 = 20.0 + phase * _LC.step
+    sweep = _noise_free(lambda d: 16.0 * np.exp(-0.5 * ((d - z0) / (0.95 * _DOF)) ** 8)
+                        * (1 + 0.04 * (d - z0) / _DOF))
+    coarse = sweep(np.arange(10.0, 30.0 + 1e-9, _LC.step))
+    (c,) = place([_at_c(z0 - 0.3 * _DOF)], [coarse], lambda: _Textured(sweep), _LC)
+    assert abs(c.distance - z0) < 0.1 * _DOF

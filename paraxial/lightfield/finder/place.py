@@ -278,14 +278,22 @@ def _reach(samples: tuple[NDArray, NDArray, NDArray], bounds: tuple[float, float
            limit: tuple[float, float]) -> tuple[float, float]:
     """``bounds`` (m) widened to ``limit`` on each side where the last of ``samples``
     (distances, scores, σ) within them stands above :data:`PLACE_FLOOR_SIGMA` σ and above
-    the sample before it: a maximum lies beyond."""
+    the sample before it (a maximum lies beyond), or above :data:`PLACE_TOP_FRACTION` of
+    the stretch's highest score (the side's half-height crossing lies beyond, and
+    :func:`_half_crossing` extrapolates only half a step: fresh check seed 2222's 16σ peak
+    fell back to its top's vertex, 0.26 DoF off; 0.09 sampled on)."""
     d, s, sig = samples
     idx = np.flatnonzero((d >= bounds[0]) & (d <= bounds[1]))
     if idx.size < 2:
         return bounds
     a, b = int(idx[0]), int(idx[-1])
-    lo = limit[0] if s[a] > PLACE_FLOOR_SIGMA * sig[a] and s[a] > s[a + 1] else bounds[0]
-    hi = limit[1] if s[b] > PLACE_FLOOR_SIGMA * sig[b] and s[b] > s[b - 1] else bounds[1]
+    half = PLACE_TOP_FRACTION * s[idx].max()
+
+    def beyond(j: int, inner: int) -> bool:
+        return bool(s[j] > PLACE_FLOOR_SIGMA * sig[j] and (s[j] > s[inner] or s[j] > half))
+
+    lo = limit[0] if beyond(a, a + 1) else bounds[0]
+    hi = limit[1] if beyond(b, b - 1) else bounds[1]
     return lo, hi
 
 
