@@ -9,8 +9,8 @@ one picture's notch and a pair look alike by spacing.
 
 One JSON line per test: where it was made (``<lambda>``, from ``features``: is a notch a
 notch; ``_two_pictures``: is a split peak a pair), the two depths' separation in level-C
-depths of field, the texture difference ``q``
-(:func:`paraxial.lightfield.finder.texture.texture_difference`) and how many true pictures
+depths of field, the texture difference ``q`` and its ``sigma``
+(:func:`paraxial.lightfield.finder.texture.texture_test`) and how many true pictures
 lie between the two depths (±¼ DoF; 1: one picture, 2: a pair); then, per field, the found
 and true depths. ``--baseline`` runs the finder without the test (spacing alone decides),
 for comparison. ``NOTCH_MAX_DIFFERENCE`` was chosen on the close family's seeds 2000-2119
@@ -29,6 +29,7 @@ import paraxial.lightfield.finder.refine as refine
 import paraxial.lightfield.finder.sweep as sweep
 from paraxial.lightfield import search
 from paraxial.lightfield.family import FieldSpec, draw_spec, make_field
+from paraxial.lightfield.finder.texture import TextureDifference
 
 #: Separation range (family depths of field) of the close family's pairs.
 CLOSE_SEPARATION = (0.9, 1.6)
@@ -55,13 +56,13 @@ def close_spec(seed: int) -> FieldSpec:
 def main(first: int, last: int, close: bool, baseline: bool = False) -> None:
     if baseline:            # the finder without the texture test: spacing alone decides
         refine.NOTCH_MAX_DIFFERENCE = float("inf")
-    seen: list[tuple[str, float, float, float]] = []
+    seen: list[tuple[str, float, float, TextureDifference]] = []
     original = sweep.SplitSweeper.texture_difference
 
-    def spy(self: sweep.SplitSweeper, d_a: float, d_b: float) -> float:
-        q = original(self, d_a, d_b)
-        seen.append((sys._getframe(1).f_code.co_name, d_a, d_b, q))
-        return q
+    def spy(self: sweep.SplitSweeper, d_a: float, d_b: float) -> TextureDifference:
+        test = original(self, d_a, d_b)
+        seen.append((sys._getframe(1).f_code.co_name, d_a, d_b, test))
+        return test
 
     sweep.SplitSweeper.texture_difference = spy
     for s in range(first, last):
@@ -71,11 +72,12 @@ def main(first: int, last: int, close: bool, baseline: bool = False) -> None:
         res = search(f.lightfield, render=False)
         dof = res.plan.level("C").depth_of_field
         truth = np.array(sorted(t.distance for t in f.truth))
-        for where, d_a, d_b, q in seen:
+        for where, d_a, d_b, test in seen:
             lo, hi = sorted((d_a, d_b))
             inside = truth[(truth > lo - 0.25 * dof) & (truth < hi + 0.25 * dof)]
             print(json.dumps({"seed": s, "where": where, "sep_dof": round((hi - lo) / dof, 2),
-                              "q": round(q, 3), "n_truth": int(inside.size),
+                              "q": round(test.q, 3), "sigma": round(test.sigma, 3),
+                              "n_truth": int(inside.size),
                               "layout": f.spec.layout, "n_rays": f.spec.n_rays}), flush=True)
         print(json.dumps({"seed": s, "done": True, "n_truth": len(truth),
                           "found": [round(x.distance, 6) for x in res.found],
