@@ -292,12 +292,13 @@ def _probe(cands: list[Candidate], probed: list[int],
     blind."""
     n_all = lc.n_rays
     hint = k_guess * np.sqrt(small.n_rays / n_all)
-    for i in probed:
+    for n, i in enumerate(probed):
         at = grid(*span(cands[i], lb), lc.step)
         probe = small(at)
         out[i] = (cands[i], probe)
         if features(probe, probe.noise(), k_guess, lc.depth_of_field):
-            return set(probed[:probed.index(i) + 1]) if n_all <= small.n_rays else set()
+            # probes with every ray (the field has no more than the probe's) are all kept
+            return set(probed[:n + 1]) if n_all <= small.n_rays else set()
         if n_all <= small.n_rays or not features(probe, probe.noise(), hint,
                                                  lc.depth_of_field):
             continue
