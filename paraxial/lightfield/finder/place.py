@@ -143,11 +143,12 @@ def place(kept: list[Candidate], curves: list[SplitCurve],
             continue
         tops, _ = find_peaks(s[idx])          # interior maxima (a rising end is a neighbour)
         pair = _notch_pair(z, idx[tops]) if tops.size > 1 else None
-        ripple = pair is not None and (_valley(z, *pair) < PLACE_VALLEY_SIGMA
-                                       or not _flanks(s, *pair))
-        unresolved = (pair is not None and not ripple and kept[i].kind == "peak"
+        # the second maximum counts for nothing: a ripple on the top, or a bump on its tail
+        no_second = pair is not None and (_valley(z, *pair) < PLACE_VALLEY_SIGMA
+                                          or not _flanks(s, *pair))
+        unresolved = (pair is not None and not no_second and kept[i].kind == "peak"
                       and _two_pictures(d, pair, sweeper))
-        if ripple or unresolved:
+        if no_second or unresolved:
             # a ripple on one peak (or a bump on its tail), or an unresolved pair placed on
             # its brighter member rather than between the two: its top alone
             tops, pair = tops[np.argsort(z[idx[tops]])[-1:]], None
