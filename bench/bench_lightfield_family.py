@@ -2,14 +2,14 @@
 
 Runs both on family members (``paraxial.lightfield.family``; seeds 2450..2450+N-1, the next
 check set: 1000-1049 chose the constants, 0-949 and 1050-2349 were looked at while
-developing, 2350-2449 checked the finder as it stands, 950-999 are unused; each drawn over 0-8 scikit-image pictures, half-angles
-0.01-0.3 rad, both angle laws, widths 2-20 mm, three layouts, depths 1 mm-0.5 m of both
-signs, shares >= 5 %) and prints, for each: recall, spurious pictures, depth error (in the
-naive sweep's depth of field) and seconds; then the speed ratio
-on the embedded 7.5 M-ray light field measured in the same run, and PASS/FAIL against the
-targets (recall >= 99 % of the pictures naive finds and never below naive on a field; no
-spurious picture on pure noise and <= 1 % overall; depth error <= 0.25 of the finder's own
-finest depth of field; >= 15x faster on 7.5 M rays).
+developing, 2350-2449 checked the finder as it stands, 950-999 are unused; each drawn over
+0-8 scikit-image pictures, half-angles 0.01-0.3 rad, both angle laws, widths 2-20 mm, three
+layouts, depths 1 mm-0.5 m of both signs, shares >= 5 %) and prints, for each: recall,
+spurious pictures, depth error (in the naive sweep's depth of field) and seconds; then the
+speed ratio on the embedded 7.5 M-ray light field measured in the same run, and PASS/FAIL
+against the targets (recall >= 99 % of the pictures naive finds and never below naive on a
+field; no spurious picture on pure noise and <= 1 % overall; depth error <= 0.25 of the
+finder's own finest depth of field; >= 15x faster on 7.5 M rays).
 Writes the rows and the summary as JSON and the two recall plots.
 
 The naive curves are cached per seed in ``bench/.cache/`` (200 full passes each; the finder
