@@ -107,7 +107,9 @@ def family_section(out_dir: Path, *, bench_json: Path = BENCH_JSON) -> FamilySec
     sec = FamilySection()
     if bench_json.exists():
         data = json.loads(bench_json.read_text())
-        origin = f"the benchmark's results ({bench_json.name}, {len(data['rows'])} fields)"
+        seeds = [r["seed"] for r in data["rows"]]
+        span = f", seeds {min(seeds)}–{max(seeds)}" if seeds else ""
+        origin = f"the benchmark's results ({bench_json.name}, {len(seeds)} fields{span})"
     else:
         data = _slice()
         origin = (f"a slice of {len(data['rows'])} family members run here (finder only; the "
