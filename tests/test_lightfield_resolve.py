@@ -766,3 +766,44 @@ def test_place_samples_on_past_a_side_still_above_half_its_top(phase):
     coarse = sweep(np.arange(10.0, 30.0 + 1e-9, _LC.step))
     (c,) = place([_at_c(z0 - 0.3 * _DOF)], [coarse], lambda: _Textured(sweep), _LC)
     assert abs(c.distance - z0) < 0.1 * _DOF
+
+
+@pytest.mark.parametrize("phase", np.linspace(0.0, 1.0, 8, endpoint=False))
+def test_place_reads_a_notch_from_scores_not_from_a_bump_in_their_noise(phase):
+    """One smooth peak (100σ at its top) whose noise σ is 1.5 times larger over a band 0.2-0.7
+    DoF before it (σ grows with the structure a refocused image shows; fresh check seed
+    2470's 60σ top had such a band): the significances ``s/σ`` dip there and rise again past
+    it, but the scores rise steadily to the top, so there is no notch. Placed within 0.05 DoF
+    (midway between its half-height depths); with the valley read from the significances
+    alone, 6 of these 8 phases were placed at that band, 0.37-0.50 DoF off."""
+    z0 = 20.0 + phase * _LC.step
+
+    def sweep(ds: np.ndarray) -> SplitCurve:
+        d = np.asarray(ds, dtype=float)
+        sig = 0.1 * (1 + 0.5 * np.exp(-0.5 * ((d - z0 + 0.45 * _DOF) / (0.2 * _DOF)) ** 8))
+        return SplitCurve(d, 10.0 * _bump(d, z0, 1.0), np.zeros_like(d), sig)
+
+    coarse = sweep(np.arange(10.0, 30.0 + 1e-9, _LC.step))
+    (c,) = place([_at_c(z0)], [coarse], lambda: _Textured(sweep), _LC)
+    assert abs(c.distance - z0) < 0.05 * _DOF
+
+
+@pytest.mark.parametrize("phase", np.linspace(0.0, 1.0, 8, endpoint=False))
+def test_place_reads_no_notch_from_scores_a_neighbours_flank_outshines(phase):
+    """A picture 1.5 DoF from a brighter neighbour (like check seed 2432's), its σ 2.5 times
+    larger at its top than on the neighbour's flank, and a texture test that cannot tell the
+    two apart: the scores dip between them, but the neighbour's rising flank, the end of
+    the picture's stretch, stands more significant than the top, so the significances show
+    no valley. No notch: placed within 0.1 DoF; with the valley read from the scores alone,
+    4 of these 8 phases were placed in that valley, 0.45 DoF off."""
+    z0 = 20.0 + phase * _LC.step
+
+    def sweep(ds: np.ndarray) -> SplitCurve:
+        d = np.asarray(ds, dtype=float)
+        s = 30.0 * _bump(d, z0 - 1.5 * _DOF, 0.45) + 10.0 * _bump(d, z0, 0.5)
+        return SplitCurve(d, s, np.zeros_like(d), 0.1 * (1 + 1.5 * _bump(d, z0, 0.3)))
+
+    coarse = sweep(np.arange(10.0, 30.0 + 1e-9, _LC.step))
+    placed = place([_at_c(z0 - 1.5 * _DOF), _at_c(z0)], [coarse], lambda: _Textured(sweep),
+                   _LC)
+    assert abs(placed[1].distance - z0) < 0.1 * _DOF

@@ -142,9 +142,9 @@ def place(kept: list[Candidate], curves: list[SplitCurve],
         if idx.size < 3:
             continue
         tops, _ = find_peaks(s[idx])          # interior maxima (a rising end is a neighbour)
-        pair = _notch_pair(z, idx[tops]) if tops.size > 1 else None
+        pair = _notch_pair(s, sig, idx[tops]) if tops.size > 1 else None
         # the second maximum counts for nothing: a ripple on the top, or a bump on its tail
-        no_second = pair is not None and (_valley(z, *pair) < PLACE_VALLEY_SIGMA
+        no_second = pair is not None and (_valley(s, sig, *pair) < PLACE_VALLEY_SIGMA
                                           or not _flanks(s, *pair))
         unresolved = (pair is not None and not no_second and kept[i].kind == "peak"
                       and _two_pictures(d, pair, sweeper))
@@ -157,7 +157,7 @@ def place(kept: list[Candidate], curves: list[SplitCurve],
         elif (x := _notch_centre(d, s, z, idx, pair, dof)) is not None:
             kept[i].distance = x
         elif kept[i].kind == "peak" and tops.size == 1 and not unresolved and (
-                x := _notch_beside_top(d, s, z, idx, int(idx[tops[0]]), dof,
+                x := _notch_beside_top(d, s, sig, idx, int(idx[tops[0]]), dof,
                                        sweeper)) is not None:
             kept[i].distance = x
         elif (kept[i].kind == "notch" or np.any(s[idx] < -PLACE_FLOOR_SIGMA * sig[idx])) \
@@ -170,18 +170,19 @@ def place(kept: list[Candidate], curves: list[SplitCurve],
     return kept
 
 
-def _notch_beside_top(d: NDArray, s: NDArray, z: NDArray, idx: NDArray, top: int,
+def _notch_beside_top(d: NDArray, s: NDArray, sig: NDArray, idx: NDArray, top: int,
                       dof: float, sweeper: Callable[[], SplitSweeper]) -> float | None:
     """The vertex (m) of a notch beside a peak's one maximum ``top`` whose other flank shows
     no maximum of its own (it is the stretch's end, or still rising there), or None.
 
     On each side of ``top``, over the samples ``idx`` within :data:`PLACE_DIP_NEAR_DOF`
     ``· dof`` of it, the most significant sample past the first is such a flank, and the
-    least significant between the two its notch, where both flanks stand at least
-    :data:`PLACE_NOTCH_SIGMA` σ above it (``z`` the significances, ``s`` the scores) and
-    sharpen the same picture (the texture test; a neighbour's flank rising there does not).
-    The deeper side's notch counts.
+    lowest score between the two its notch, where both flanks' scores ``s`` stand at least
+    :data:`PLACE_NOTCH_SIGMA` of its noise ``sig`` above it (:func:`_valley`) and sharpen the
+    same picture (the texture test; a neighbour's flank rising there does not). The deeper
+    side's notch counts.
     """
+    z = s / np.where(sig > 0, sig, np.inf)
     near = idx[np.abs(d[idx] - d[top]) <= _near(dof)]
     k = int(np.searchsorted(near, top))
     best: tuple[float, int, int] | None = None
@@ -189,8 +190,8 @@ def _notch_beside_top(d: NDArray, s: NDArray, z: NDArray, idx: NDArray, top: int
         j = int(np.argmax(z[out])) if out.size else 0
         if j == 0:
             continue
-        low = int(out[np.argmin(z[out[:j]])])
-        depth = _valley(z, *sorted((top, int(out[j]))))
+        low = int(out[np.argmin(s[out[:j]])])
+        depth = _valley(s, sig, *sorted((top, int(out[j]))))
         if depth >= PLACE_NOTCH_SIGMA and _flanks(s, top, int(out[j])) and (
                 best is None or depth > best[0]):
             best = (depth, low, int(out[j]))
@@ -306,20 +307,20 @@ def _two_pictures(d: NDArray, pair: list[int], sweeper: Callable[[], SplitSweepe
     return two_textures(sweeper().texture_difference(a, b))
 
 
-def _notch_pair(z: NDArray, tops: NDArray) -> list[int]:
-    """The two of a peak's maxima ``tops`` (ascending indices into the significances ``z``)
-    that flank its notch, in ascending order: the most significant, and the neighbour across
-    the deeper of the valleys beside it (each valley's depth counted below the lower of its
-    two maxima).
+def _notch_pair(s: NDArray, sig: NDArray, tops: NDArray) -> list[int]:
+    """The two of a peak's maxima ``tops`` (ascending indices into the scores ``s``, of
+    noise ``sig``) that flank its notch, in ascending order: the most significant, and the
+    neighbour across the deeper of the valleys beside it (:func:`_valley`).
 
     A picture's notch is its deepest valley, and its higher flank the peak's top. A shallower
     valley on the top's other side is a neighbour's flank or noise on a plateau: taking the
     two highest maxima there, as once, placed family seed 1540's picture between the two
     flanks of an unresolved pair (0.69 DoF off) rather than at its own notch.
     """
-    k = int(np.argmax(z[tops]))
-    sides = [(_valley(z, int(tops[k - 1]), int(tops[k])), k - 1)] if k > 0 else []
-    sides += [(_valley(z, int(tops[k]), int(tops[k + 1])), k + 1)] if k + 1 < tops.size else []
+    k = int(np.argmax(s[tops] / np.where(sig[tops] > 0, sig[tops], np.inf)))
+    sides = [(_valley(s, sig, int(tops[k - 1]), int(tops[k])), k - 1)] if k > 0 else []
+    sides += ([(_valley(s, sig, int(tops[k]), int(tops[k + 1])), k + 1)]
+              if k + 1 < tops.size else [])
     return sorted([int(tops[k]), int(tops[max(sides)[1]])])
 
 
@@ -333,7 +334,23 @@ def _flanks(s: NDArray, a: int, b: int) -> bool:
     return bool(min(s[a], s[b]) >= PLACE_TOP_FRACTION * max(s[a], s[b]))
 
 
-def _valley(z: NDArray, a: int, b: int) -> float:
-    """How far (σ) the lowest of the significances ``z[a..b]`` lies below the lower of
-    ``z[a]`` and ``z[b]``, two maxima."""
-    return float(min(z[a], z[b]) - z[a:b + 1].min())
+def _valley(s: NDArray, sig: NDArray, a: int, b: int) -> float:
+    """How deep (σ) the valley between two maxima ``a`` and ``b`` of the scores ``s`` (noise
+    ``sig``) is: the smaller of two readings, the lowest score of ``s[a..b]`` below the lower
+    of ``s[a]`` and ``s[b]`` over the σ of that lowest sample, and the same drop in the
+    significances ``s/σ``.
+
+    A picture's own notch shows in both: its deficit lowers the score where the picture is
+    sharpest, where σ, which grows with the structure a refocused image shows, is no lower.
+    A valley in one reading alone is σ changing along the curve. Fresh check seed 2470
+    showed one in the significances alone: a 60σ top whose scores rose steadily over a
+    depth of field, where a band of larger σ made a 4.6σ "notch" of ``s/σ``, placed 0.80 DoF
+    off there. Check seed 2432 one in the scores alone: the valley before a neighbour 1.4
+    DoF away whose rising flank, of smaller σ, stands more significant than the top (read
+    from the scores alone, 0.41 DoF off; the texture test did not tell the two apart).
+    """
+    z = s / np.where(sig > 0, sig, np.inf)
+    m = a + int(np.argmin(s[a:b + 1]))
+    drop = float(min(s[a], s[b]) - s[m])
+    in_scores = drop / float(sig[m]) if sig[m] > 0 else (np.inf if drop > 0 else 0.0)
+    return min(in_scores, float(min(z[a], z[b]) - z[a:b + 1].min()))
