@@ -135,7 +135,7 @@ def place(kept: list[Candidate], curves: list[SplitCurve],
         dense, bounds = _dense(dense, wider, step, sweeper), wider
         samples = _unique(dense, step)
     d, s, sig = samples
-    z = s / np.where(sig > 0, sig, np.inf)
+    z = _significance(s, sig)
     weight = np.clip(np.abs(z) - PLACE_FLOOR_SIGMA, 0, None)
     for i, (lo, hi) in zip(at, bounds, strict=True):
         idx = np.flatnonzero((d >= lo) & (d <= hi))
@@ -182,7 +182,7 @@ def _notch_beside_top(d: NDArray, s: NDArray, sig: NDArray, idx: NDArray, top: i
     same picture (the texture test; a neighbour's flank rising there does not). The deeper
     side's notch counts.
     """
-    z = s / np.where(sig > 0, sig, np.inf)
+    z = _significance(s, sig)
     near = idx[np.abs(d[idx] - d[top]) <= _near(dof)]
     k = int(np.searchsorted(near, top))
     best: tuple[float, int, int] | None = None
@@ -317,7 +317,7 @@ def _notch_pair(s: NDArray, sig: NDArray, tops: NDArray) -> list[int]:
     two highest maxima there, as once, placed family seed 1540's picture between the two
     flanks of an unresolved pair (0.69 DoF off) rather than at its own notch.
     """
-    k = int(np.argmax(s[tops] / np.where(sig[tops] > 0, sig[tops], np.inf)))
+    k = int(np.argmax(_significance(s, sig)[tops]))
     sides = [(_valley(s, sig, int(tops[k - 1]), int(tops[k])), k - 1)] if k > 0 else []
     sides += ([(_valley(s, sig, int(tops[k]), int(tops[k + 1])), k + 1)]
               if k + 1 < tops.size else [])
@@ -349,8 +349,13 @@ def _valley(s: NDArray, sig: NDArray, a: int, b: int) -> float:
     DoF away whose rising flank, of smaller σ, stands more significant than the top (read
     from the scores alone, 0.41 DoF off; the texture test did not tell the two apart).
     """
-    z = s / np.where(sig > 0, sig, np.inf)
+    z = _significance(s, sig)
     m = a + int(np.argmin(s[a:b + 1]))
     drop = float(min(s[a], s[b]) - s[m])
     in_scores = drop / float(sig[m]) if sig[m] > 0 else (np.inf if drop > 0 else 0.0)
     return min(in_scores, float(min(z[a], z[b]) - z[a:b + 1].min()))
+
+
+def _significance(s: NDArray, sig: NDArray) -> NDArray:
+    """The scores ``s`` over their noise ``sig`` (0 where the noise is not positive)."""
+    return s / np.where(sig > 0, sig, np.inf)
