@@ -288,24 +288,26 @@ def _probe(cands: list[Candidate], probed: list[int],
     """Step 1 of :func:`resolve`: the candidates ``probed`` (indices into ``cands``, in
     order) swept over their spans with ``small``'s rays, each curve stored in ``out``, until
     one shows level C a feature at ``k_guess`` (with every ray where the probe only hints at
-    one). Returns the indices whose curves already hold every ray, or None where level C is
-    blind."""
-    n_all = lc.n_rays
-    hint = k_guess * np.sqrt(small.n_rays / n_all)
-    for n, i in enumerate(probed):
+    one). Returns the indices whose curves already hold every ray (kept by :func:`resolve`,
+    not swept again), or None where level C is blind."""
+    has_all = lc.n_rays <= small.n_rays          # the field has no more rays than a probe
+    hint = k_guess * np.sqrt(small.n_rays / lc.n_rays)
+    full: set[int] = set()
+    for i in probed:
         at = grid(*span(cands[i], lb), lc.step)
         probe = small(at)
         out[i] = (cands[i], probe)
+        if has_all:
+            full.add(i)
         if features(probe, probe.noise(), k_guess, lc.depth_of_field):
-            # probes with every ray (the field has no more than the probe's) are all kept
-            return set(probed[:n + 1]) if n_all <= small.n_rays else set()
-        if n_all <= small.n_rays or not features(probe, probe.noise(), hint,
-                                                 lc.depth_of_field):
+            return full
+        if has_all or not features(probe, probe.noise(), hint, lc.depth_of_field):
             continue
         probe = every_ray()(at)                 # a hint: the probe again, with every ray
         out[i] = (cands[i], probe)
+        full.add(i)
         if features(probe, probe.noise(), k_guess, lc.depth_of_field):
-            return {i}
+            return full
     return None
 
 
