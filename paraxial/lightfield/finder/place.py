@@ -149,8 +149,8 @@ def place(kept: list[Candidate], curves: list[SplitCurve],
         unresolved = (pair is not None and not no_second and kept[i].kind == "peak"
                       and _two_pictures(d, pair, sweeper))
         if no_second or unresolved:
-            # a ripple on one peak (or a bump on its tail), or an unresolved pair placed on
-            # its brighter member rather than between the two: its top alone
+            # that, or an unresolved pair placed on its brighter member rather than between
+            # the two: its top alone
             tops, pair = tops[np.argsort(z[idx[tops]])[-1:]], None
         if kept[i].kind == "dip":
             kept[i].distance = parabola_vertex(d, s, int(idx[np.argmin(s[idx])]))[0]
@@ -317,7 +317,7 @@ def _notch_pair(s: NDArray, sig: NDArray, tops: NDArray) -> list[int]:
     two highest maxima there, as once, placed family seed 1540's picture between the two
     flanks of an unresolved pair (0.69 DoF off) rather than at its own notch.
     """
-    k = int(np.argmax(_significance(s, sig)[tops]))
+    k = int(np.argmax(_significance(s[tops], sig[tops])))
     sides = [(_valley(s, sig, int(tops[k - 1]), int(tops[k])), k - 1)] if k > 0 else []
     sides += ([(_valley(s, sig, int(tops[k]), int(tops[k + 1])), k + 1)]
               if k + 1 < tops.size else [])
@@ -349,11 +349,12 @@ def _valley(s: NDArray, sig: NDArray, a: int, b: int) -> float:
     DoF away whose rising flank, of smaller σ, stands more significant than the top (read
     from the scores alone, 0.41 DoF off; the texture test did not tell the two apart).
     """
-    z = _significance(s, sig)
-    m = a + int(np.argmin(s[a:b + 1]))
-    drop = float(min(s[a], s[b]) - s[m])
-    in_scores = drop / float(sig[m]) if sig[m] > 0 else (np.inf if drop > 0 else 0.0)
-    return min(in_scores, float(min(z[a], z[b]) - z[a:b + 1].min()))
+    seg, noise = s[a:b + 1], sig[a:b + 1]
+    m = int(np.argmin(seg))
+    drop = float(min(seg[0], seg[-1]) - seg[m])
+    in_scores = drop / float(noise[m]) if noise[m] > 0 else (np.inf if drop > 0 else 0.0)
+    z = _significance(seg, noise)
+    return min(in_scores, float(min(z[0], z[-1]) - z.min()))
 
 
 def _significance(s: NDArray, sig: NDArray) -> NDArray:
