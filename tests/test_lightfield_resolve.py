@@ -259,11 +259,14 @@ _DOF = 2.0
 _LC = Level("C", 200, 1_000_000, _DOF / 2, _DOF)
 
 
-def _noise_free(score):
-    """A sweep returning ``score(d)`` at each distance ``d``, with σ = 1."""
+def _noise_free(score, sigma=None):
+    """A sweep returning ``score(d)`` at each distance ``d``, with σ ``sigma(d)`` (1 when
+    not given)."""
     def sweep(ds: np.ndarray) -> SplitCurve:
         d = np.asarray(ds, dtype=float)
-        return _curve(d, score(d))
+        if sigma is None:
+            return _curve(d, score(d))
+        return SplitCurve(d, score(d), np.zeros_like(d), sigma(d))
     return sweep
 
 
@@ -777,12 +780,9 @@ def test_place_reads_a_notch_from_scores_not_from_a_bump_in_their_noise(phase):
     (midway between its half-height depths); with the valley read from the significances
     alone, 6 of these 8 phases were placed at that band, 0.37-0.50 DoF off."""
     z0 = 20.0 + phase * _LC.step
-
-    def sweep(ds: np.ndarray) -> SplitCurve:
-        d = np.asarray(ds, dtype=float)
-        sig = 0.1 * (1 + 0.5 * np.exp(-0.5 * ((d - z0 + 0.45 * _DOF) / (0.2 * _DOF)) ** 8))
-        return SplitCurve(d, 10.0 * _bump(d, z0, 1.0), np.zeros_like(d), sig)
-
+    sweep = _noise_free(
+        lambda d: 10.0 * _bump(d, z0, 1.0),
+        lambda d: 0.1 * (1 + 0.5 * np.exp(-0.5 * ((d - z0 + 0.45 * _DOF) / (0.2 * _DOF)) ** 8)))
     coarse = sweep(np.arange(10.0, 30.0 + 1e-9, _LC.step))
     (c,) = place([_at_c(z0)], [coarse], lambda: _Textured(sweep), _LC)
     assert abs(c.distance - z0) < 0.05 * _DOF
@@ -797,12 +797,8 @@ def test_place_reads_no_notch_from_scores_a_neighbours_flank_outshines(phase):
     no valley. No notch: placed within 0.1 DoF; with the valley read from the scores alone,
     4 of these 8 phases were placed in that valley, 0.45 DoF off."""
     z0 = 20.0 + phase * _LC.step
-
-    def sweep(ds: np.ndarray) -> SplitCurve:
-        d = np.asarray(ds, dtype=float)
-        s = 30.0 * _bump(d, z0 - 1.5 * _DOF, 0.45) + 10.0 * _bump(d, z0, 0.5)
-        return SplitCurve(d, s, np.zeros_like(d), 0.1 * (1 + 1.5 * _bump(d, z0, 0.3)))
-
+    sweep = _noise_free(lambda d: 30.0 * _bump(d, z0 - 1.5 * _DOF, 0.45) + 10.0 * _bump(d, z0, 0.5),
+                        lambda d: 0.1 * (1 + 1.5 * _bump(d, z0, 0.3)))
     coarse = sweep(np.arange(10.0, 30.0 + 1e-9, _LC.step))
     placed = place([_at_c(z0 - 1.5 * _DOF), _at_c(z0)], [coarse], lambda: _Textured(sweep),
                    _LC)
