@@ -28,6 +28,9 @@ from paraxial.lightfield.finder.refine import (
     NOTCH_DOF,
     NOTCH_MAX_DOF,
     PROBE_RAYS,
+    TAIL_EXTEND_DOF,
+    TAIL_REACH_DOF,
+    extend_rising,
     features,
     resolve,
     sharpen,
@@ -753,6 +756,45 @@ def test_resolve_probes_the_next_candidate_where_the_strongest_shows_nothing(mon
     assert all(curves[x] is not None for x in (10.0, 40.0, 70.0))
     assert curves[40.0].score.max() > 30.0                 # swept again with every ray
     assert 2 * PROBE_RAYS in made
+
+
+def _two_peaks(d: np.ndarray) -> np.ndarray:
+    """A bright picture at 10 and a broad one at 36, whose flank still rises at 32."""
+    return (30.0 * np.exp(-0.5 * ((d - 10.0) / 2.0) ** 2)
+            + 20.0 * np.exp(-0.5 * ((d - 36.0) / 3.0) ** 2))
+
+
+def test_resolve_extends_a_tail_still_rising_at_its_reach_to_the_picture_beyond():
+    """A candidate's span ends at 16 and its tails reach :data:`TAIL_REACH_DOF` detection
+    depths of field (16) further, to 32, where a second picture's flank still rises at 8σ
+    (fresh check seed 2679: a 32 %-share picture there was missed). The tail is swept on to
+    that picture's top at 36 and stops once it falls, far short of the active stretch's
+    end."""
+    lb = Level("B", 50, 1000, 2 * _DOF, 4 * _DOF)
+    assert 12.0 + 0.5 * lb.depth_of_field + TAIL_REACH_DOF * lb.depth_of_field == 32.0
+    sw = _Sweeper({float(v): float(_two_peaks(np.array(v))) for v in range(-100, 101)}, 1000)
+    cand = Candidate(10.0, 30.0, 1.0, 0.0, 20.0, 0, 30.0, support=(8.0, 12.0))
+    got = resolve([cand], [(-100.0, 100.0)], lambda n: sw, lb, _LC, 5.0)
+    (tail,) = [curve for c, curve in got if c.region == -2 and curve.d.max() > 16.0]
+    top = int(np.argmax(tail.score))
+    assert 0 < top < tail.d.size - 1 and tail.d[top] == pytest.approx(36.0)
+    n_ext = int(np.ceil(TAIL_EXTEND_DOF * lb.depth_of_field / _LC.step))
+    assert tail.d.max() <= 36.0 + n_ext * _LC.step
+
+
+def test_extend_rising_leaves_falling_ends_taken_samples_and_limits_alone():
+    """Only an end that stands above ``k`` σ and rises outwards is swept on; never into a
+    sample another curve holds, nor past the limits."""
+    sweep = _noise_free(_two_peaks)
+    rising = sweep(np.arange(26.0, 33.0))               # up the flank of the peak at 36
+    whole = sweep(np.arange(2.0, 19.0))                 # the peak at 10, ends in its tails
+    far_side = sweep(np.arange(13.0, 30.0))             # its far side, up to 30 (below 5)
+    assert extend_rising(whole, sweep, 1.0, 5.0, set(), (-100, 100), 4) is whole
+    assert far_side.score[-1] < 5.0 < far_side.score[0]
+    assert extend_rising(far_side, sweep, 1.0, 5.0, set(), (-100, 100), 4).d.min() == 9.0
+    assert extend_rising(rising, sweep, 1.0, 5.0, set(), (-100, 100), 4).d.max() > 36.0
+    assert extend_rising(rising, sweep, 1.0, 5.0, {34}, (-100, 100), 4).d.max() == 33.0
+    assert extend_rising(rising, sweep, 1.0, 5.0, set(), (-100, 35.0), 4).d.max() == 35.0
 
 
 @pytest.mark.parametrize("phase", [0.0, 0.25, 0.5, 0.75])

@@ -84,6 +84,14 @@ NOTCH_MAX_DOF = 2 * FLANK_DOF
 #: peak significance 1-1.5 depths of field away (tuning seed 1008), enough to hide a fainter
 #: picture, while unbounded tails would sweep the whole range of such fields at 200² px.
 TAIL_REACH_DOF = 2.0
+#: Samples (detection depths of field) a tail is extended by, again while its end still
+#: rises and stands above the detection threshold (:func:`extend_rising`): a maximum lies
+#: beyond :data:`TAIL_REACH_DOF`. Half of one, as detection extends a stretch by half a
+#: survey depth of field (:func:`~.detect.sweep_regions`). Fresh check seed 2679 showed the
+#: case: a 32 %-share picture 2.2 detection DoF past its candidate's span, merged at level B
+#: into a shoulder of a brighter complex, whose tail ended at 30σ still rising and was not
+#: found (the naive sweep found it).
+TAIL_EXTEND_DOF = 0.5
 #: Rays of the probe sweep that decides whether level C can see anything on this light field
 #: (the cost of a blind level C: about ten passes of these).
 PROBE_RAYS = 2_000_000
@@ -247,8 +255,10 @@ def resolve(cands: list[Candidate], active: list[tuple[float, float]],
        still hold two that detection's coarser pixels merge), and the :func:`tails`:
        stretches where detection stood above zero outside every candidate's span and within
        :data:`TAIL_REACH_DOF` of one, where a picture can hide on the flank of a brighter
-       one. Each tail comes back as a candidate of zero prominence (kept only through the
-       level-C features found in it).
+       one; a tail whose outer end still rises above ``k_guess`` is extended
+       (:func:`extend_rising`, within detection's active stretch) until it stops. Each tail
+       comes back as a candidate of zero prominence (kept only through the level-C
+       features found in it).
     3. Each curve :func:`sharpen`-ed around its shoulders, against ``k_final(m)``: the final
        threshold with the ``m`` level-C samples swept so far (``k_guess`` without it). A
        shoulder that clears detection's threshold but not the final one would otherwise be
@@ -272,13 +282,52 @@ def resolve(cands: list[Candidate], active: list[tuple[float, float]],
     near = merge_spans([(max(lo, a - reach), min(hi, b + reach)) for lo, hi in active
                         for a, b in spans if a - reach < hi and b + reach > lo], 0.0,
                        (-np.inf, np.inf))
+    taken = {int(i) for _, curve in out if curve is not None
+             for i in np.round(curve.d / lc.step)}
+    n_ext = int(np.ceil(TAIL_EXTEND_DOF * lb.depth_of_field / lc.step))
     for lo, hi in tails(near, spans, lc.step):
         t = Candidate((lo + hi) / 2, 0.0, 1.0, lo - lc.step, hi + lc.step, -2)
-        out.append((t, sw(grid(lo, hi, lc.step))))
+        curve = extend_rising(sw(grid(lo, hi, lc.step)), sw, lc.step, k_guess, taken,
+                              _enclosing(active, lo, hi), n_ext)
+        taken.update(int(i) for i in np.round(curve.d / lc.step))
+        out.append((t, curve))
     k = k_guess if k_final is None else k_final(
         sum(curve.d.size for _, curve in out if curve is not None))
     return [(c, None if curve is None else sharpen(curve, sw, lc.step, k))
             for c, curve in out]
+
+
+def extend_rising(curve: SplitCurve, sweep: Callable[[NDArray], SplitCurve], step: float,
+                  k: float, taken: set[int], limits: tuple[float, float],
+                  n_ext: int) -> SplitCurve:
+    """``curve`` (on multiples of ``step``, m) with ``n_ext`` more samples swept past each end
+    that stands above ``k`` σ and above the sample inside it, again while that holds: the
+    curve is still rising there, so a maximum lies beyond. Never into a sample of ``taken``
+    (swept by another curve, which covers what lies there) nor past ``limits`` (m)."""
+    if n_ext < 1:
+        return curve
+    while curve.d.size >= 2:
+        s, sig = curve.score, curve.noise()
+        new: list[int] = []
+        for edge, inner, side in ((0, 1, -1), (-1, -2, 1)):
+            if not (s[edge] > k * sig[edge] and s[edge] > s[inner]):
+                continue
+            first = round(float(curve.d[edge]) / step)
+            for j in range(1, n_ext + 1):
+                i = first + side * j
+                if i in taken or not limits[0] <= i * step <= limits[1]:
+                    break
+                new.append(i)
+        if not new:
+            break
+        curve = curve.join(sweep(np.array(new, dtype=np.float64) * step))
+    return curve
+
+
+def _enclosing(spans: list[tuple[float, float]], lo: float, hi: float) -> tuple[float, float]:
+    """The union (m) of the ``spans`` that overlap ``[lo, hi]``, and that stretch itself."""
+    over = [(a, b) for a, b in spans if a <= hi and b >= lo]
+    return min([lo, *(a for a, _ in over)]), max([hi, *(b for _, b in over)])
 
 
 def _probe(cands: list[Candidate], probed: list[int],
