@@ -845,3 +845,20 @@ def test_place_reads_no_notch_from_scores_a_neighbours_flank_outshines(phase):
     placed = place([_at_c(z0 - 1.5 * _DOF), _at_c(z0)], [coarse], lambda: _Textured(sweep),
                    _LC)
     assert abs(placed[1].distance - z0) < 0.1 * _DOF
+
+
+@pytest.mark.parametrize("phase", np.linspace(0.0, 1.0, 8, endpoint=False))
+def test_place_reads_no_notch_into_a_valley_before_a_brighter_neighbours_flank(phase):
+    """A narrow picture (100σ at its top) 2.3 DoF from a broad neighbour three times as
+    bright (like fresh check seed 2789's), with a texture test that cannot tell the two
+    apart: between them the scores dip and rise again within 0.75 DoF of the top, on up
+    to the neighbour's top, above the picture's own. That rise is the neighbour's flank, not
+    the far side of a notch: placed within 0.1 DoF; read as a notch, 4 of these 8 phases
+    were placed in the valley, 0.56 DoF off."""
+    z0 = 20.0 + phase * _LC.step
+    sweep = _noise_free(lambda d: 30.0 * _bump(d, z0 - 2.3 * _DOF, 1.0) + 10.0 * _bump(d, z0, 0.3),
+                        lambda d: np.full_like(d, 0.1))
+    coarse = sweep(np.arange(5.0, 30.0 + 1e-9, _LC.step))
+    placed = place([_at_c(z0 - 2.3 * _DOF), _at_c(z0)], [coarse], lambda: _Textured(sweep),
+                   _LC)
+    assert abs(placed[1].distance - z0) < 0.1 * _DOF

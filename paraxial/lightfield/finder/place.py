@@ -179,8 +179,9 @@ def _notch_beside_top(d: NDArray, s: NDArray, sig: NDArray, idx: NDArray, top: i
     ``· dof`` of it, the most significant sample past the first is such a flank, and the
     lowest score between the two its notch, where both flanks' scores ``s`` stand at least
     :data:`PLACE_NOTCH_SIGMA` of its noise ``sig`` above it (:func:`_valley`) and sharpen the
-    same picture (the texture test; a neighbour's flank rising there does not). The deeper
-    side's notch counts.
+    same picture (the texture test; a neighbour's flank rising there does not), and the
+    stretch past that flank does not rise above the top (:func:`_outshone_beyond`). The
+    deeper side's notch counts.
     """
     z = _significance(s, sig)
     near = idx[np.abs(d[idx] - d[top]) <= _near(dof)]
@@ -188,7 +189,7 @@ def _notch_beside_top(d: NDArray, s: NDArray, sig: NDArray, idx: NDArray, top: i
     best: tuple[float, int, int] | None = None
     for out in (near[:k][::-1], near[k + 1:]):          # from the top outwards
         j = int(np.argmax(z[out])) if out.size else 0
-        if j == 0:
+        if j == 0 or _outshone_beyond(d, s, idx, int(out[j]), top, dof):
             continue
         low = int(out[np.argmin(s[out[:j]])])
         depth = _valley(s, sig, *sorted((top, int(out[j]))))
@@ -198,6 +199,19 @@ def _notch_beside_top(d: NDArray, s: NDArray, sig: NDArray, idx: NDArray, top: i
     if best is None or _two_pictures(d, sorted([top, best[2]]), sweeper):
         return None
     return parabola_vertex(d, s, best[1])[0]
+
+
+def _outshone_beyond(d: NDArray, s: NDArray, idx: NDArray, flank: int, top: int,
+                     dof: float) -> bool:
+    """Whether a sample of the stretch ``idx`` past ``flank`` (away from ``top``), within
+    :data:`PLACE_DIP_NEAR_DOF` ``· dof`` of it, scores above ``s[top]``: the "flank" is then
+    the rising side of a brighter neighbour, not the far side of this picture's notch.
+    Fresh check seed 2789 showed the case: a picture 2.3 DoF from a brighter one, whose
+    valley towards it was read as a notch (the texture test not telling the two apart) and
+    placed 0.70 DoF off."""
+    side = np.sign(d[flank] - d[top])
+    past = idx[(np.sign(d[idx] - d[flank]) == side) & (np.abs(d[idx] - d[flank]) <= _near(dof))]
+    return bool(np.any(s[past] > s[top]))
 
 
 def _near(dof: float) -> float:
