@@ -1,10 +1,11 @@
 """Benchmark: the finder against the naive full-resolution sweep on the light-field family.
 
-Runs both on family members (``paraxial.lightfield.family``; seeds 2650..2650+N-1, the next
-check set: 1000-1049 chose the constants, 0-949 and 1050-2649 were looked at while
-developing, 950-999 are unused; each drawn over 0-8 scikit-image pictures, half-angles
-0.01-0.3 rad, both angle laws, widths 2-20 mm, three layouts, depths 1 mm-0.5 m of both
-signs, shares >= 5 %) and prints, for each: recall,
+Runs both on family members (``paraxial.lightfield.family``; seeds 2850..2850+N-1, the last
+check set, run once before it was looked at, whose run ``bench/results`` holds; 1000-1049
+chose the constants, 0-949 and 1050-2849 were looked at while developing, 950-999 are
+unused, and ``--first-seed 2950`` draws the next fresh set; each drawn over 0-8
+scikit-image pictures, half-angles 0.01-0.3 rad, both angle laws, widths 2-20 mm, three
+layouts, depths 1 mm-0.5 m of both signs, shares >= 5 %) and prints, for each: recall,
 spurious pictures, depth error (in the naive sweep's depth of field) and seconds; then the
 speed ratio on the embedded 7.5 M-ray light field measured in the same run, and PASS/FAIL
 against the targets (recall >= 99 % of the pictures naive finds and never below naive on a
@@ -17,7 +18,7 @@ is always run afresh). Without a cache, 100 fields of 0.5-10 M rays (the issue's
 default) take about 17 min with ``--workers 2`` on 2 cores, most of it the naive sweeps;
 ``--max-rays 2e6`` draws a cheaper family.
 
-Usage: python bench/bench_lightfield_family.py [--fields 100] [--first-seed 2650] [--workers 2]
+Usage: python bench/bench_lightfield_family.py [--fields 100] [--first-seed 2850] [--workers 2]
        [--max-rays 1e7]
        [--out bench/results/lightfield_family.json]
 """
@@ -98,7 +99,7 @@ def verdicts(summary: dict, speed: dict | None) -> list[tuple[str, bool, str]]:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--fields", type=int, default=100)
-    ap.add_argument("--first-seed", type=int, default=2650)
+    ap.add_argument("--first-seed", type=int, default=2850)
     ap.add_argument("--max-rays", type=float, default=1e7)
     ap.add_argument("--workers", type=int, default=1,
                     help="fields run at once, in separate processes (the finder's seconds "
