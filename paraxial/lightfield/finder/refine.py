@@ -84,9 +84,9 @@ NOTCH_MAX_DOF = 2 * FLANK_DOF
 #: peak significance 1-1.5 depths of field away (tuning seed 1008), enough to hide a fainter
 #: picture, while unbounded tails would sweep the whole range of such fields at 200² px.
 TAIL_REACH_DOF = 2.0
-#: Samples (detection depths of field) a tail is extended by, again while its end still
-#: rises and stands above the detection threshold (:func:`extend_rising`): a maximum lies
-#: beyond :data:`TAIL_REACH_DOF`. Half of one, as detection extends a stretch by half a
+#: How far (detection depths of field) a tail is extended at a time, again while its end
+#: still rises and stands above the detection threshold (:func:`extend_rising`): a maximum
+#: lies beyond :data:`TAIL_REACH_DOF`. Half of one, as detection extends a stretch by half a
 #: survey depth of field (:func:`~.detect.sweep_regions`). Fresh check seed 2679 showed the
 #: case: a 32 %-share picture 2.2 detection DoF past its candidate's span, merged at level B
 #: into a shoulder of a brighter complex, whose tail ended at 30σ still rising and was not
