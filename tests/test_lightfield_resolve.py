@@ -28,15 +28,12 @@ from paraxial.lightfield.finder.refine import (
     NOTCH_DOF,
     NOTCH_MAX_DOF,
     PROBE_RAYS,
-    TAIL_EXTEND_DOF,
-    TAIL_REACH_DOF,
-    extend_rising,
     features,
     resolve,
     sharpen,
-    tails,
 )
 from paraxial.lightfield.finder.sweep import SplitCurve, noise
+from paraxial.lightfield.finder.tails import TAIL_EXTEND_DOF, TAIL_REACH_DOF, extend_rising, tails
 from paraxial.lightfield.finder.texture import TextureDifference
 from paraxial.lightfield.finder.verdict import stretches, verdict
 from paraxial.lightfield.focus import laplacian_energy, laplacian_energy_std

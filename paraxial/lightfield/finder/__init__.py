@@ -17,8 +17,8 @@ The whole search, in pseudocode (every number comes from the rays or from a name
                          probe of the strongest candidate on a subset (again with every ray
                          where it hints at a feature); if C sees anything there, every
                          candidate's support with all its rays, and the flanks
-                         where B still stood above 0 (tails, extended while still rising);
-                         its features are peaks and,
+                         where B still stood above 0 (tails.py: swept on while still
+                         rising); its features are peaks and,
                          in stratified files, sub-Poisson dips below zero and notches
                          (two close peaks are one notch unless their textures differ,
                          texture.py; two features split a candidate, one places it); a

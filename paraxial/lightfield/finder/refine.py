@@ -30,9 +30,10 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.signal import find_peaks
 
-from .detect import merge_spans, parabola_vertex, significant
+from .detect import parabola_vertex, significant
 from .records import Candidate, Level
 from .sweep import SplitCurve, SplitSweeper
+from .tails import grid, sweep_tails
 from .texture import TextureDifference
 
 #: Margin (detection depths of field) added on each side of a detection peak's support to
@@ -78,20 +79,6 @@ NOTCH_DIFFERENCE_SIGMA = 2.0
 #: The widest notch with a sub-zero valley: two flanks of one picture (each within
 #: :data:`FLANK_DOF` of it).
 NOTCH_MAX_DOF = 2 * FLANK_DOF
-#: How far (detection depths of field) beyond a candidate's span level C sweeps the flanks
-#: where detection still stood above zero (the tails of :func:`resolve`). A round bound:
-#: under narrow cones a bright picture's detection curve still stood at half or more of its
-#: peak significance 1-1.5 depths of field away (tuning seed 1008), enough to hide a fainter
-#: picture, while unbounded tails would sweep the whole range of such fields at 200² px.
-TAIL_REACH_DOF = 2.0
-#: How far (detection depths of field) a tail is extended at a time, again while its end
-#: still rises and stands above the detection threshold (:func:`extend_rising`): a maximum
-#: lies beyond :data:`TAIL_REACH_DOF`. Half of one, as detection extends a stretch by half a
-#: survey depth of field (:func:`~.detect.sweep_regions`). Fresh check seed 2679 showed the
-#: case: a 32 %-share picture 2.2 detection DoF past its candidate's span, merged at level B
-#: into a shoulder of a brighter complex, whose tail ended at 30σ still rising and was not
-#: found (the naive sweep found it).
-TAIL_EXTEND_DOF = 0.5
 #: Rays of the probe sweep that decides whether level C can see anything on this light field
 #: (the cost of a blind level C: about ten passes of these).
 PROBE_RAYS = 2_000_000
@@ -214,28 +201,6 @@ def features(curve: SplitCurve, sigma: NDArray, k: float, dof: float,
     return sorted(kept, key=lambda f: f.distance)
 
 
-def tails(active: list[tuple[float, float]], covered: list[tuple[float, float]],
-          step: float) -> list[tuple[float, float]]:
-    """The parts (m) of the ``active`` stretches outside every ``covered`` one, at least one
-    ``step`` long."""
-    out = []
-    for lo, hi in active:
-        cuts = sorted((max(lo, a), min(hi, b)) for a, b in covered if a < hi and b > lo)
-        start = lo
-        for a, b in cuts:
-            if a - start >= step:
-                out.append((start, a))
-            start = max(start, b)
-        if hi - start >= step:
-            out.append((start, hi))
-    return out
-
-
-def grid(lo: float, hi: float, step: float) -> NDArray:
-    """Multiples of ``step`` (m) covering ``[lo, hi]``: every sweep of a level shares them."""
-    return np.arange(np.floor(lo / step), np.ceil(hi / step) + 1) * step
-
-
 def resolve(cands: list[Candidate], active: list[tuple[float, float]],
             sweeper: Callable[[int | None], SplitSweeper], lb: Level, lc: Level,
             k_guess: float, k_final: Callable[[int], float] | None = None
@@ -251,14 +216,14 @@ def resolve(cands: list[Candidate], active: list[tuple[float, float]],
        rays: such a one would clear ``k_guess`` with all ``n_all`` rays by that factor to
        spare). Then that probe is made again with every ray, and that decides.
     2. Otherwise, with all of level C's rays (``sweeper(None)``), the span of every
-       candidate (a peak no wider than one picture's can
-       still hold two that detection's coarser pixels merge), and the :func:`tails`:
-       stretches where detection stood above zero outside every candidate's span and within
-       :data:`TAIL_REACH_DOF` of one, where a picture can hide on the flank of a brighter
-       one; a tail whose outer end still rises above ``k_guess`` is extended
-       (:func:`extend_rising`, within detection's active stretch) until it stops. Each tail
-       comes back as a candidate of zero prominence (kept only through the level-C
-       features found in it).
+       candidate (a peak no wider than one picture's can still hold two that detection's
+       coarser pixels merge), and the tails (:func:`~.tails.sweep_tails`): stretches where
+       detection stood above zero outside every candidate's span and within
+       :data:`~.tails.TAIL_REACH_DOF` of one, where a picture can hide on the flank of a
+       brighter one; a tail whose outer end still rises above ``k_guess`` is extended
+       (:func:`~.tails.extend_rising`, within detection's active stretch) until it stops.
+       Each tail comes back as a candidate of zero prominence (kept only through the
+       level-C features found in it).
     3. Each curve :func:`sharpen`-ed around its shoulders, against ``k_final(m)``: the final
        threshold with the ``m`` level-C samples swept so far (``k_guess`` without it). A
        shoulder that clears detection's threshold but not the final one would otherwise be
@@ -278,56 +243,12 @@ def resolve(cands: list[Candidate], active: list[tuple[float, float]],
     for i in order:
         if i not in full:                       # a probe made with every ray is kept
             out[i] = (cands[i], sw(grid(*spans[i], lc.step)))
-    reach = TAIL_REACH_DOF * lb.depth_of_field
-    near = merge_spans([(max(lo, a - reach), min(hi, b + reach)) for lo, hi in active
-                        for a, b in spans if a - reach < hi and b + reach > lo], 0.0,
-                       (-np.inf, np.inf))
-    taken = {int(i) for _, curve in out if curve is not None
-             for i in np.round(curve.d / lc.step)}
-    n_ext = int(np.ceil(TAIL_EXTEND_DOF * lb.depth_of_field / lc.step))
-    for lo, hi in tails(near, spans, lc.step):
-        t = Candidate((lo + hi) / 2, 0.0, 1.0, lo - lc.step, hi + lc.step, -2)
-        curve = extend_rising(sw(grid(lo, hi, lc.step)), sw, lc.step, k_guess, taken,
-                              _enclosing(active, lo, hi), n_ext)
-        taken.update(int(i) for i in np.round(curve.d / lc.step))
-        out.append((t, curve))
+    out.extend(sweep_tails(active, spans, [curve for _, curve in out if curve is not None],
+                           sw, lb, lc, k_guess))
     k = k_guess if k_final is None else k_final(
         sum(curve.d.size for _, curve in out if curve is not None))
     return [(c, None if curve is None else sharpen(curve, sw, lc.step, k))
             for c, curve in out]
-
-
-def extend_rising(curve: SplitCurve, sweep: Callable[[NDArray], SplitCurve], step: float,
-                  k: float, taken: set[int], limits: tuple[float, float],
-                  n_ext: int) -> SplitCurve:
-    """``curve`` (on multiples of ``step``, m) with ``n_ext`` more samples swept past each end
-    that stands above ``k`` σ and above the sample inside it, again while that holds: the
-    curve is still rising there, so a maximum lies beyond. Never into a sample of ``taken``
-    (swept by another curve, which covers what lies there) nor past ``limits`` (m)."""
-    if n_ext < 1:
-        return curve
-    while curve.d.size >= 2:
-        s, sig = curve.score, curve.noise()
-        new: list[int] = []
-        for edge, inner, side in ((0, 1, -1), (-1, -2, 1)):
-            if not (s[edge] > k * sig[edge] and s[edge] > s[inner]):
-                continue
-            first = round(float(curve.d[edge]) / step)
-            for j in range(1, n_ext + 1):
-                i = first + side * j
-                if i in taken or not limits[0] <= i * step <= limits[1]:
-                    break
-                new.append(i)
-        if not new:
-            break
-        curve = curve.join(sweep(np.array(new, dtype=np.float64) * step))
-    return curve
-
-
-def _enclosing(spans: list[tuple[float, float]], lo: float, hi: float) -> tuple[float, float]:
-    """The union (m) of the ``spans`` that overlap ``[lo, hi]``, and that stretch itself."""
-    over = [(a, b) for a, b in spans if a <= hi and b >= lo]
-    return min([lo, *(a for a, _ in over)]), max([hi, *(b for _, b in over)])
 
 
 def _probe(cands: list[Candidate], probed: list[int],
