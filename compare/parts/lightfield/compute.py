@@ -216,7 +216,16 @@ def naive_projected(lf: Any, res: SearchResult) -> NaiveTiming:
     naive_sweep(lf, res.plan.d_range, res.plan.window, n_steps=QUICK_STEPS,
                 n_pixels=NAIVE_PIXELS)
     t_proj = (NAIVE_STEPS // QUICK_STEPS) * (time.perf_counter() - t0)
-    return NaiveTiming(t_proj, res.seconds["search"], projected_from_steps=QUICK_STEPS)
+    return NaiveTiming(t_proj, finder_seconds(lf, res), projected_from_steps=QUICK_STEPS)
+
+
+def finder_seconds(lf: Any, res: SearchResult) -> float:
+    """The finder's search time (s) on ``lf``: the best of ``res``'s and two more runs. One
+    short run is more exposed to other processes (and to the first run's cold caches) than
+    the naive sweep, which averages over its steps: a single timing once read 1.9 s against
+    1.2-1.3 s for the runs after it."""
+    return min([res.seconds["search"]] + [
+        search(lf, render=False).seconds["search"] for _ in range(2)])
 
 
 def naive_full(lf: Any, res: SearchResult, truth: TruthScore | None, *,
@@ -226,10 +235,7 @@ def naive_full(lf: Any, res: SearchResult, truth: TruthScore | None, *,
     curve = naive_sweep(lf, res.plan.d_range, res.plan.window, n_steps=NAIVE_STEPS,
                         n_pixels=NAIVE_PIXELS, progress=progress)
     t_naive = time.perf_counter() - t0
-    # the finder is timed again (best of three runs: one short run is more exposed to
-    # other processes than a 200-step sweep, which averages over its steps)
-    t_search = min([res.seconds["search"]] + [
-        search(lf, render=False).seconds["search"] for _ in range(2)])
+    t_search = finder_seconds(lf, res)
     errors = None
     if truth is not None:
         from scipy.signal import find_peaks
