@@ -1,11 +1,12 @@
 """Benchmark: the finder against the naive full-resolution sweep on the light-field family.
 
-Runs both on family members (``paraxial.lightfield.family``; seeds 2850..2850+N-1, the last
-check set, run once before it was looked at, whose run ``bench/results`` holds; 1000-1049
-chose the constants, 0-949 and 1050-2849 were looked at while developing, 950-999 are
-unused, and ``--first-seed 2950`` draws the next fresh set; each drawn over 0-8
-scikit-image pictures, half-angles 0.01-0.3 rad, both angle laws, widths 2-20 mm, three
-layouts, depths 1 mm-0.5 m of both signs, shares >= 5 %) and prints, for each: recall,
+Runs both on family members (``paraxial.lightfield.family``; seeds 2850..2850+N-1, a check
+set run once before it was looked at, whose run ``bench/results`` holds; 1000-1049 chose
+the constants, 0-949 and 1050-2849 were looked at while developing, 2950-3049 was the
+second check, 950-999 are unused, and ``--first-seed 3050`` draws the next fresh set; each
+drawn over 0-8 scikit-image pictures, half-angles 0.01-0.3 rad, both angle laws, widths
+2-20 mm, three layouts, depths 1 mm-0.5 m of both signs, shares >= 5 %) and prints, for
+each: recall,
 spurious pictures, depth error (in the naive sweep's depth of field) and seconds; then the
 speed ratio on the embedded 7.5 M-ray light field measured in the same run, and PASS/FAIL
 against the targets (recall >= 99 % of the pictures naive finds and never below naive on a
