@@ -6,12 +6,11 @@ the constants, 0-949 and 1050-2849 were looked at while developing, 2950-3049 wa
 second check, 950-999 are unused, and ``--first-seed 3050`` draws the next fresh set; each
 drawn over 0-8 scikit-image pictures, half-angles 0.01-0.3 rad, both angle laws, widths
 2-20 mm, three layouts, depths 1 mm-0.5 m of both signs, shares >= 5 %) and prints, for
-each: recall,
-spurious pictures, depth error (in the naive sweep's depth of field) and seconds; then the
-speed ratio on the embedded 7.5 M-ray light field measured in the same run, and PASS/FAIL
-against the targets (recall >= 99 % of the pictures naive finds and never below naive on a
-field; no spurious picture on pure noise and <= 1 % overall; depth error <= 0.25 of the
-finder's own finest depth of field; >= 15x faster on 7.5 M rays).
+each: recall, spurious pictures, depth error (in the naive sweep's depth of field) and
+seconds; then the speed ratio on the embedded 7.5 M-ray light field measured in the same
+run, and PASS/FAIL against the targets (recall >= 99 % of the pictures naive finds and
+never below naive on a field; no spurious picture on pure noise and <= 1 % overall; depth
+error <= 0.25 of the finder's own finest depth of field; >= 15x faster on 7.5 M rays).
 Writes the rows and the summary as JSON and the two recall plots.
 
 The naive curves are cached per seed in ``bench/.cache/`` (200 full passes each; the finder

@@ -183,12 +183,11 @@ def _notch_beside_top(d: NDArray, s: NDArray, sig: NDArray, idx: NDArray, top: i
     stretch past that flank does not rise above the top (:func:`_outshone_beyond`). The
     deeper side's notch counts.
     """
-    z = _significance(s, sig)
     near = idx[np.abs(d[idx] - d[top]) <= _near(dof)]
     k = int(np.searchsorted(near, top))
     best: tuple[float, int, int] | None = None
     for out in (near[:k][::-1], near[k + 1:]):          # from the top outwards
-        j = int(np.argmax(z[out])) if out.size else 0
+        j = int(np.argmax(_significance(s[out], sig[out]))) if out.size else 0
         if j == 0 or _outshone_beyond(d, s, idx, int(out[j]), top, dof):
             continue
         low = int(out[np.argmin(s[out[:j]])])
