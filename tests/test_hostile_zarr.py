@@ -46,10 +46,10 @@ def _edit_meta(store, name, **changes):
 @pytest.mark.parametrize(("changes", "why"), [
     ({"shape": [-5]}, "non-negative"),
     ({"data_type": "float99"}, "float99"),
-    ({"codecs": [{"name": "no-such-codec"}]}, "no-such-codec"),
     ({"zarr_format": 7}, "zarr_format"),
 ])
 def test_array_metadata_zarr_refuses_is_named(tmp_path, changes, why):
+    # a codec zarr does not know: test_hostile_fields.py (named as not installed)
     store = _store(tmp_path / "lf.zarr")
     _edit_meta(store, "ray_y", **changes)
     for read in (ChunkedSource, open_lightfield):     # was: "truncated or corrupt zarr file"

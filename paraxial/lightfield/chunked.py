@@ -177,7 +177,7 @@ def hdf5_arrays(f: Any, p: Path, stored_bytes: int) -> dict[str, ArrayInfo]:
     (:func:`~paraxial.lightfield.store_checks.hdf5_dataset`), and so are declarations far past
     ``stored_bytes``, the file's size (:func:`~paraxial.limits.check_expansion`)."""
     out = {}
-    for name in _wanted(list(f.keys())):
+    for name in _wanted(list(f.keys()), p):
         ds = hdf5_dataset(f, name, p)
         if ds.attrs.get("MATLAB_empty", 0):
             raise LightFieldFileError(f"{p}: the light field holds no rays")
@@ -207,11 +207,14 @@ def zarr_arrays(group: Any, p: Path, listing: StoreListing) -> dict[str, ArrayIn
     decoded is named when it is read (:func:`_zarr_reader`).
     """
     out = {}
-    for name in _wanted(listing.array_names()):
+    for name in _wanted(listing.array_names(), p):
         meta = listing.metadata_file(name)
         try:
             arr = group[name]
         except Exception as exc:
+            codec = missing_codec(exc)
+            if codec is not None:
+                raise codec_error(p, meta, codec) from None
             raise LightFieldFileError(f"{shown(p)}: {meta} is not zarr array metadata "
                                       f"({type(exc).__name__}: {exc})") from None
         if not hasattr(arr, "dtype"):
@@ -232,12 +235,45 @@ def _zarr_reader(arr: Any, axis: int, name: str, p: Path) -> Reader:
         try:
             return raw(start, stop)
         except Exception as exc:
+            codec = missing_codec(exc)  # zarr builds numcodecs' codecs only when decoding
+            if codec is not None:
+                raise codec_error(p, f"{arr.path}/{_metadata_name(arr)}", codec) from None
             key, why = _bad_chunk(arr, axis, start, stop, stored[axis]) or ("", exc)
             where = f"chunk {key}" if key else f"rays {start}-{stop - 1}"
             raise LightFieldFileError(
                 f"{shown(p)}: {name}: {where} cannot be decoded ({type(why).__name__}: "
                 f"{why}); the store is truncated or corrupt") from None
     return read
+
+
+def missing_codec(exc: BaseException) -> str | None:
+    """The codec named by zarr's or numcodecs' ``UnknownCodecError`` in ``exc`` or its
+    causes (a codec zarr has no implementation of here), or ``None``."""
+    seen: set[int] = set()
+    at: BaseException | None = exc
+    while at is not None and id(at) not in seen:
+        seen.add(id(at))
+        if type(at).__name__ == "UnknownCodecError":
+            codec = getattr(at, "codec_id", None)          # numcodecs: the id, quoted
+            cause = at.__cause__
+            if codec is None and isinstance(cause, KeyError) and cause.args:
+                codec = cause.args[0]                      # zarr: the KeyError of its registry
+            return str(codec if codec is not None else at).strip("'\"")
+        at = at.__cause__ or at.__context__
+    return None
+
+
+def codec_error(p: Path, meta: str, codec: str) -> LightFieldFileError:
+    """The one-line refusal of a zarr array whose metadata file ``meta`` names ``codec``,
+    which is not installed."""
+    return LightFieldFileError(
+        f"{shown(p)}: {meta} names the codec {codec!r}, which is not installed here; install "
+        f"the package that provides it (numcodecs' optional codecs, a zarr codec plugin) or "
+        f"re-save the store without it")
+
+
+def _metadata_name(arr: Any) -> str:
+    return "zarr.json" if getattr(arr.metadata, "zarr_format", 3) == 3 else ".zarray"
 
 
 def _bad_chunk(arr: Any, axis: int, start: int, stop: int, size: int
@@ -317,7 +353,7 @@ def npz_arrays(zf: zipfile.ZipFile, p: Path) -> tuple[dict[str, ArrayInfo], list
     """Arrays of an open ``.npz`` archive and the members to close afterwards."""
     members = {n[:-4]: n for n in zf.namelist() if n.endswith(".npy")}
     out, opened = {}, []
-    for name in _wanted(list(members)):
+    for name in _wanted(list(members), p):
         m = _NpyMember(zf, members[name], p)
         opened.append(m)
         _declared(p, name, m.shape, m.dtype.itemsize, zf.getinfo(members[name]).compress_size)

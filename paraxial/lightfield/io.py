@@ -24,7 +24,7 @@ from __future__ import annotations
 import os
 import zipfile
 import zlib
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
@@ -96,10 +96,55 @@ class LightField:
     @classmethod
     def from_arrays(cls, x: Any, y: Any, theta_x: Any, theta_y: Any, color: Any = None, *,
                     source: str = "memory", layout: str = "course") -> LightField:
-        """Build a light field from arrays (converted to float32; NaN/inf refused)."""
+        """Build a light field from arrays (converted to float32; NaN/inf and negative
+        colour weights refused)."""
         arrs = [np.asarray(a, dtype=np.float32).ravel() for a in (x, y, theta_x, theta_y)]
         col = None if color is None else np.asarray(color, dtype=np.float32)
-        return cls(RayBundle(*arrs, color=col), source=source, layout=layout)
+        rays = RayBundle(*arrs, color=col)
+        if rays.color is not None:
+            check_color_weights(rays.color, source)
+        return cls(rays, source=source, layout=layout)
+
+
+def negative_colors(color: NDArray[np.floating] | Sequence[NDArray[np.floating]]
+                    ) -> tuple[int, tuple[int, int, float] | None]:
+    """Count the negative values of a ``(3, N)`` colour array, or of its three channels
+    (NaN is not counted).
+
+    Returns
+    -------
+    (int, (ray, channel, value) or None)
+        How many values are below zero, and the first of them in ray order (the ray's
+        index in ``color``, the channel 0-2 and the value), or ``None`` when there is none.
+    """
+    n_neg, first = 0, None
+    for k in range(len(color)):  # one channel at a time: N bools, not 3N
+        neg = color[k] < 0
+        count = int(np.count_nonzero(neg))
+        if count:
+            ray = int(np.argmax(neg))
+            if first is None or ray < first[0]:
+                first = (ray, k, float(color[k][ray]))
+            n_neg += count
+    return n_neg, first
+
+
+def negative_color_error(p: Path | str, n_neg: int, first: tuple[int, int, float],
+                         where: str = "") -> LightFieldFileError:
+    """The one-line refusal of ``n_neg`` negative ``ray_color`` values (:func:`negative_colors`;
+    ``where`` adds to the first one's place, e.g. its chunk)."""
+    ray, k, value = first
+    return LightFieldFileError(
+        f"{shown(p)}: {COLOR_NAME} has {n_neg} negative value(s) (first at ray {ray}, "
+        f"{'RGB'[k]} channel{where}: {value!r}); colour weights are linear RGB radiance, "
+        f"which cannot be negative: clip them to 0 or fix the file")
+
+
+def check_color_weights(color: NDArray[np.floating], p: Path | str) -> None:
+    """Refuse a ``(3, N)`` colour array with negative values (:func:`negative_color_error`)."""
+    n_neg, first = negative_colors(color)
+    if first is not None:
+        raise negative_color_error(p, n_neg, first)
 
 
 def as_bundle(lf: LightField | RayBundle) -> RayBundle:
@@ -144,7 +189,10 @@ def load(path: str | os.PathLike[str], *, invalid: Invalid = "raise",
         (a decompression bomb).
     LightFieldFileError
         Not a MAT/HDF5/npz file, a truncated or corrupt one, a missing variable, arrays of
-        mismatched lengths or shapes, no rays, or NaN/inf rays with ``invalid="raise"``.
+        mismatched lengths or shapes, no rays, NaN/inf rays with ``invalid="raise"``,
+        negative ``ray_color`` weights (whatever ``invalid`` says), both ``ray_*`` fields and
+        a ``rays`` matrix in one file, or an HDF5 dataset compressed with a filter that is
+        not installed.
     """
     if invalid not in ("raise", "drop"):
         raise ValueError(f"invalid must be 'raise' or 'drop', got {invalid!r}")
@@ -178,11 +226,24 @@ def _is_hdf5(p: Path) -> bool:
         return False
 
 
-def _wanted(names: Any) -> list[str]:
+def _wanted(names: Any, p: Path | str) -> list[str]:
+    """The ray variables among a file's ``names``, in reading order.
+
+    Raises
+    ------
+    LightFieldFileError
+        The file holds both ``ray_*`` fields and a ``rays`` matrix: two layouts, and no
+        way to tell which one is the light field (each reader used to take ``ray_*``
+        without a word, or ``rays`` when only ``ray_color`` was beside it).
+    """
     names = set(names)
-    if RAYS_NAME in names and not set(COURSE_NAMES) & names:
-        return [RAYS_NAME]
-    return [n for n in (*COURSE_NAMES, COLOR_NAME, RAYS_NAME) if n in names]
+    course = [n for n in (*COURSE_NAMES, COLOR_NAME) if n in names]
+    if RAYS_NAME in names and course:
+        raise LightFieldFileError(
+            f"{shown(p)}: holds both {', '.join(course)} and a 4×N '{RAYS_NAME}' matrix; "
+            f"raycheck will not guess which layout is the light field: save the file again "
+            f"with only one of them")
+    return [*course, RAYS_NAME] if RAYS_NAME in names else course
 
 
 def _read_mat5(p: Path, head: bytes, lim: Limits, size: int) -> dict[str, Any]:
@@ -199,12 +260,12 @@ def _read_mat5(p: Path, head: bytes, lim: Limits, size: int) -> dict[str, Any]:
             "not a MATLAB (v5/v7/v7.3), HDF5 or .npz file")
         raise LightFieldFileError(f"{p}: {kind} ({type(exc).__name__}: {exc})") from exc
     names = [n for n, _, _ in listing]
-    wanted = set(_wanted(names))
+    wanted = _wanted(names, p)
     for name, shape, cls in listing:
         if name in wanted:
             check_declared(shown(p), name, tuple(shape), MATLAB_ITEMSIZE.get(cls, 8), size, lim)
     try:
-        data = scipy.io.loadmat(p, variable_names=_wanted(names) or None, squeeze_me=False,
+        data = scipy.io.loadmat(p, variable_names=wanted or None, squeeze_me=False,
                                 mat_dtype=False)
     except Exception as exc:
         raise LightFieldFileError(
@@ -220,7 +281,7 @@ def _read_hdf5(p: Path, lim: Limits, size: int) -> dict[str, Any]:
         with h5py.File(p, "r") as f:
             names = list(f.keys())
             out: dict[str, Any] = {"__listing__": names}
-            for name in _wanted(names):
+            for name in _wanted(names, p):
                 ds = hdf5_dataset(f, name, p)
                 if ds.attrs.get("MATLAB_empty", 0):
                     out[name] = np.zeros((0, 0), dtype=np.float32)
@@ -241,9 +302,10 @@ def _read_npz(p: Path, lim: Limits) -> dict[str, Any]:
     try:  # our own handle: np.load(path) leaks its file when the zip directory is bad
         with open(p, "rb") as fh, np.load(fh, allow_pickle=False) as z:
             names = list(z.files)
-            for n in _wanted(names):
+            wanted = _wanted(names, p)
+            for n in wanted:
                 check_npy_member(p, z.zip, n, lim)
-            return {n: z[n] for n in _wanted(names)} | {"__listing__": names}
+            return {n: z[n] for n in wanted} | {"__listing__": names}
     except (LightFieldFileError, ResourceLimitError):
         raise
     except (zipfile.BadZipFile, OSError, ValueError, EOFError, zlib.error,
@@ -283,6 +345,7 @@ def _assemble(arrays: Mapping[str, Any], p: Path, fmt: str, invalid: Invalid) ->
             if c.dtype.kind not in "fiu":
                 raise LightFieldFileError(f"{p}: {COLOR_NAME} must be numeric, got {c.dtype}")
             color = np.ascontiguousarray(as_float32(COLOR_NAME, c, p))
+            check_color_weights(color, p)  # every ray, also those invalid="drop" drops
     elif RAYS_NAME in arrays:
         layout = "rays"
         r = np.asarray(arrays[RAYS_NAME])

@@ -78,7 +78,48 @@ def hdf5_dataset(f: Any, name: str, p: Path) -> Any:
         raise LightFieldFileError(
             f"{p}: {name} keeps its data in external storage ({', '.join(files)}); "
             f"raycheck reads ray data only from the file it is given")
+    _check_filters(ds, name, p)
     return ds
+
+
+HDF5_FILTERS = {1: "deflate", 2: "shuffle", 3: "fletcher32", 4: "szip", 5: "nbit",
+                6: "scaleoffset", 305: "LZO", 307: "BZIP2", 32000: "LZF", 32001: "Blosc",
+                32004: "LZ4", 32008: "bitshuffle", 32013: "zfp", 32015: "Zstandard",
+                32017: "SZ", 32026: "Blosc2"}
+"""Names of common HDF5 filter ids (HDF5's own 1-6 and registered third-party ones), for
+the message about a filter that is not installed when the file names none."""
+
+
+def _check_filters(ds: Any, name: str, p: Path) -> None:
+    """Refuse a dataset whose filter pipeline holds a filter this HDF5 library cannot run.
+
+    HDF5 reports such a read as a failure to open its plugin folder, which the readers
+    would call a corrupt file; the filter is named instead (its id, and its name as the
+    file records it or from :data:`HDF5_FILTERS`). ``hdf5plugin``, where installed, is
+    imported first, so that its filters are available. A chunk written with an optional filter
+    skipped would read without it; such a dataset is refused all the same."""
+    from h5py import h5z
+
+    dcpl = ds.id.get_create_plist()
+    for i in range(dcpl.get_nfilters()):
+        code, _, _, label = dcpl.get_filter(i)
+        if h5z.filter_avail(code) or (_load_hdf5plugin() and h5z.filter_avail(code)):
+            continue
+        known = label.decode("utf-8", "replace").strip("\x00 ") or HDF5_FILTERS.get(code)
+        raise LightFieldFileError(
+            f"{p}: {name} is compressed with HDF5 filter {code}"
+            f"{f' ({known})' if known else ''}, which is not installed here; install "
+            f"hdf5plugin or re-save the file without it")
+
+
+def _load_hdf5plugin() -> bool:
+    """Import ``hdf5plugin`` where it is installed (it registers its filters with HDF5 on
+    import); whether it is."""
+    try:
+        import hdf5plugin  # noqa: F401
+    except ImportError:
+        return False
+    return True
 
 
 # ------------------------------------------------------------------------------ zarr

@@ -36,7 +36,14 @@ from ..bundle import RayBundle
 from ..limits import ResourceLimitError, check_count, check_expansion
 from .chunked import Column, columns, hdf5_arrays, npz_arrays, zarr_arrays
 from .file_checks import open_checked, path_stat, shown
-from .io import Invalid, LightField, LightFieldFileError, load
+from .io import (
+    Invalid,
+    LightField,
+    LightFieldFileError,
+    load,
+    negative_color_error,
+    negative_colors,
+)
 from .refocus import CHUNK_RAYS
 from .source import RaySource, spread_index
 from .store_checks import check_identity, identity, store_listing
@@ -192,15 +199,28 @@ class ChunkedSource(RaySource):
                 for s in range(0, self.n_raw, self.chunk_rays)]
 
     def _scan(self) -> int:
-        """Count the NaN/inf rays (one pass); refuse the file for ``invalid="raise"``."""
+        """Count the NaN/inf rays (one pass); refuse the file for ``invalid="raise"``, and
+        whatever ``invalid`` says when a colour weight is negative (counted over the whole
+        file, as :func:`~paraxial.lightfield.load` counts them, the first one's chunk named).
+        """
         n_bad, first = 0, -1
+        n_neg, first_neg, where = 0, None, ""
         with self._pass() as (_, cols, col_cols):
             for s, e in self._all_ranges():
-                good = _finite([c.read(s, e) for c in cols + col_cols])
+                arrs = [c.read(s, e) for c in cols + col_cols]
+                good = _finite(arrs)
                 bad = good.size - int(np.count_nonzero(good))
                 if bad and first < 0:
                     first = s + int(np.argmin(good))
                 n_bad += bad
+                if col_cols:
+                    count, at = negative_colors(arrs[4:])
+                    if at is not None and first_neg is None:
+                        first_neg = (s + at[0], *at[1:])
+                        where = f", in the chunk of rays {s}-{e - 1}"
+                    n_neg += count
+        if first_neg is not None:
+            raise negative_color_error(self.path, n_neg, first_neg, where)
         if n_bad and self.invalid == "raise":
             raise LightFieldFileError(
                 f"{self.path}: {n_bad} of {self.n_raw} rays have NaN/inf coordinates or colour "
