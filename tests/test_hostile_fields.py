@@ -10,6 +10,7 @@ in ``tests/README.md`` lists them.
 from __future__ import annotations
 
 import json
+import re
 
 import h5py
 import numpy as np
@@ -112,9 +113,29 @@ def test_colour_weights_of_zero_and_nan_colour_behave_as_before(tmp_path, fmt):
     (tmp_path / "nan").mkdir()
     bad = _write(fmt, tmp_path / "nan", arrays)
     for read in _readers(fmt):
-        with pytest.raises(LightFieldFileError, match=r"1 of 1000 rays have NaN/inf .*ray 9\)"):
+        with pytest.raises(LightFieldFileError,
+                           match=r"1 of 1000 rays have NaN/inf .*ray 9: ray_color\[2\] = nan\)"):
             read(bad)
         assert len(read(bad, invalid="drop")) == N - 1
+
+
+@pytest.mark.parametrize("fmt", ["mat-v7.3", "npz", "zarr"])
+@pytest.mark.parametrize("layout", ["course", "rays"])
+def test_nan_ray_refusal_names_the_field_and_value_of_the_first(tmp_path, fmt, layout):
+    a = _arrays()
+    a["ray_theta_y"][420] = -np.inf                # the first bad ray: θy, row 3 of rays
+    a["ray_x"][600] = np.nan
+    a["ray_color"][0, 800] = np.inf
+    if layout == "rays":
+        a = {"rays": np.stack([a["ray_x"], a["ray_theta_x"], a["ray_y"], a["ray_theta_y"]])}
+    field = "ray_theta_y" if layout == "course" else "rays[3]"
+    path = _write(fmt, tmp_path, a)
+    n_bad = 3 if layout == "course" else 2
+    for read in _readers(fmt):                    # was: the ray's index only
+        with pytest.raises(LightFieldFileError,
+                           match=rf"{n_bad} of 1000 rays have NaN/inf coordinates or colour "
+                                 rf"\(first at ray 420: {re.escape(field)} = -inf\)"):
+            read(path)
 
 
 def test_light_field_from_arrays_refuses_negative_colour():

@@ -147,6 +147,33 @@ def check_color_weights(color: NDArray[np.floating], p: Path | str) -> None:
         raise negative_color_error(p, n_neg, first)
 
 
+def _labels(layout: str) -> tuple[str, ...]:
+    """Names of x, y, θx, θy in the file: ``ray_*`` or the rows of the 4×N ``rays``."""
+    if layout == "rays":
+        return tuple(f"{RAYS_NAME}[{k}]" for k in (0, 2, 1, 3))
+    return COURSE_NAMES
+
+
+def first_non_finite(named: Sequence[tuple[str, NDArray[np.floating]]], i: int) -> str:
+    """``"field = value"`` of the first of ``named`` (label, array) whose value at ``i`` is
+    NaN or infinite ("" if none is)."""
+    for label, a in named:
+        v = float(a[i])
+        if not np.isfinite(v):
+            return f"{label} = {v!r}"
+    return ""
+
+
+def non_finite_error(p: Path | str, n_bad: int, n: int, first: int, value: str
+                     ) -> LightFieldFileError:
+    """The one-line refusal of ``n_bad`` of ``n`` rays with NaN/inf values, the first at ray
+    ``first`` (``value``: its field and value, :func:`first_non_finite`)."""
+    return LightFieldFileError(
+        f"{shown(p)}: {n_bad} of {n} rays have NaN/inf coordinates or colour (first at ray "
+        f"{first}{': ' + value if value else ''}); load(..., invalid='drop') or raycheck "
+        f"lightfield --drop-invalid discards them")
+
+
 def as_bundle(lf: LightField | RayBundle) -> RayBundle:
     """The :class:`RayBundle` of a light field (a bundle passes through)."""
     if isinstance(lf, LightField):
@@ -382,10 +409,10 @@ def _assemble(arrays: Mapping[str, Any], p: Path, fmt: str, invalid: Invalid) ->
     if n_bad:
         if invalid == "raise":
             first = int(np.argmin(good))
-            raise LightFieldFileError(
-                f"{p}: {n_bad} of {n} rays have NaN/inf coordinates or colour (first at ray "
-                f"{first}); load(..., invalid='drop') or raycheck lightfield --drop-invalid "
-                f"discards them")
+            named = list(zip(_labels(layout), (x, y, tx, ty), strict=True))
+            if color is not None:
+                named += [(f"{COLOR_NAME}[{k}]", color[k]) for k in range(3)]
+            raise non_finite_error(p, n_bad, n, first, first_non_finite(named, first))
         x, y, tx, ty = (a[good] for a in (x, y, tx, ty))
         if color is not None:
             color = color[:, good]

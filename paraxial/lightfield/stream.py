@@ -37,12 +37,15 @@ from ..limits import ResourceLimitError, check_count, check_expansion
 from .chunked import Column, columns, hdf5_arrays, npz_arrays, zarr_arrays
 from .file_checks import open_checked, path_stat, shown
 from .io import (
+    COURSE_NAMES,
     Invalid,
     LightField,
     LightFieldFileError,
+    first_non_finite,
     load,
     negative_color_error,
     negative_colors,
+    non_finite_error,
 )
 from .refocus import CHUNK_RAYS
 from .source import RaySource, spread_index
@@ -203,15 +206,19 @@ class ChunkedSource(RaySource):
         whatever ``invalid`` says when a colour weight is negative (counted over the whole
         file, as :func:`~paraxial.lightfield.load` counts them, the first one's chunk named).
         """
-        n_bad, first = 0, -1
+        n_bad, first, value = 0, -1, ""
         n_neg, first_neg, where = 0, None, ""
         with self._pass() as (_, cols, col_cols):
+            labels = [c.name if c.name in COURSE_NAMES else f"{c.name}[{c.row}]"
+                      for c in cols + col_cols]
             for s, e in self._all_ranges():
                 arrs = [c.read(s, e) for c in cols + col_cols]
                 good = _finite(arrs)
                 bad = good.size - int(np.count_nonzero(good))
                 if bad and first < 0:
-                    first = s + int(np.argmin(good))
+                    at = int(np.argmin(good))
+                    first = s + at
+                    value = first_non_finite(list(zip(labels, arrs, strict=True)), at)
                 n_bad += bad
                 if col_cols:
                     count, at = negative_colors(arrs[4:])
@@ -222,10 +229,7 @@ class ChunkedSource(RaySource):
         if first_neg is not None:
             raise negative_color_error(self.path, n_neg, first_neg, where)
         if n_bad and self.invalid == "raise":
-            raise LightFieldFileError(
-                f"{self.path}: {n_bad} of {self.n_raw} rays have NaN/inf coordinates or colour "
-                f"(first at ray {first}); load(..., invalid='drop') or raycheck lightfield "
-                f"--drop-invalid discards them")
+            raise non_finite_error(self.path, n_bad, self.n_raw, first, value)
         if n_bad == self.n_raw:
             raise LightFieldFileError(f"{self.path}: every ray is NaN/inf")
         return n_bad
