@@ -129,7 +129,7 @@ def negative_colors(color: NDArray[np.floating] | Sequence[NDArray[np.floating]]
     return n_neg, first
 
 
-def negative_color_error(p: Path | str, n_neg: int, first: tuple[int, int, float],
+def _negative_color_error(p: Path | str, n_neg: int, first: tuple[int, int, float],
                          where: str = "") -> LightFieldFileError:
     """The one-line refusal of ``n_neg`` negative ``ray_color`` values (:func:`negative_colors`;
     ``where`` adds to the first one's place, e.g. its chunk)."""
@@ -141,10 +141,10 @@ def negative_color_error(p: Path | str, n_neg: int, first: tuple[int, int, float
 
 
 def check_color_weights(color: NDArray[np.floating], p: Path | str) -> None:
-    """Refuse a ``(3, N)`` colour array with negative values (:func:`negative_color_error`)."""
+    """Refuse a ``(3, N)`` colour array with negative values (:func:`_negative_color_error`)."""
     n_neg, first = negative_colors(color)
     if first is not None:
-        raise negative_color_error(p, n_neg, first)
+        raise _negative_color_error(p, n_neg, first)
 
 
 def _labels(layout: str) -> tuple[str, ...]:
@@ -164,7 +164,7 @@ def first_non_finite(named: Sequence[tuple[str, NDArray[np.floating]]], i: int) 
     return ""
 
 
-def non_finite_error(p: Path | str, n_bad: int, n: int, first: int, value: str
+def _non_finite_error(p: Path | str, n_bad: int, n: int, first: int, value: str
                      ) -> LightFieldFileError:
     """The one-line refusal of ``n_bad`` of ``n`` rays with NaN/inf values, the first at ray
     ``first`` (``value``: its field and value, :func:`first_non_finite`)."""
@@ -412,7 +412,7 @@ def _assemble(arrays: Mapping[str, Any], p: Path, fmt: str, invalid: Invalid) ->
             named = list(zip(_labels(layout), (x, y, tx, ty), strict=True))
             if color is not None:
                 named += [(f"{COLOR_NAME}[{k}]", color[k]) for k in range(3)]
-            raise non_finite_error(p, n_bad, n, first, first_non_finite(named, first))
+            raise _non_finite_error(p, n_bad, n, first, first_non_finite(named, first))
         x, y, tx, ty = (a[good] for a in (x, y, tx, ty))
         if color is not None:
             color = color[:, good]

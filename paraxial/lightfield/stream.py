@@ -41,11 +41,11 @@ from .io import (
     Invalid,
     LightField,
     LightFieldFileError,
+    _negative_color_error,
+    _non_finite_error,
     first_non_finite,
     load,
-    negative_color_error,
     negative_colors,
-    non_finite_error,
 )
 from .refocus import CHUNK_RAYS
 from .source import RaySource, spread_index
@@ -227,9 +227,9 @@ class ChunkedSource(RaySource):
                         where = f", in the chunk of rays {s}-{e - 1}"
                     n_neg += count
         if first_neg is not None:
-            raise negative_color_error(self.path, n_neg, first_neg, where)
+            raise _negative_color_error(self.path, n_neg, first_neg, where)
         if n_bad and self.invalid == "raise":
-            raise non_finite_error(self.path, n_bad, self.n_raw, first, value)
+            raise _non_finite_error(self.path, n_bad, self.n_raw, first, value)
         if n_bad == self.n_raw:
             raise LightFieldFileError(f"{self.path}: every ray is NaN/inf")
         return n_bad
