@@ -24,8 +24,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..limits import ResourceLimitError, check_expansion
-from .file_checks import as_float32, shown
-from .io import COLOR_NAME, COURSE_NAMES, RAYS_NAME, LightFieldFileError, _wanted
+from .field_checks import COLOR_NAME, COURSE_NAMES, RAYS_NAME, _wanted
+from .file_checks import LightFieldFileError, as_float32, shown
 from .store_checks import StoreListing, check_zarr_array, hdf5_dataset
 
 #: Raw reader of one array: ``(start, stop) -> (k, stop - start)`` values along the ray axis.

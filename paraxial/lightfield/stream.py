@@ -35,18 +35,15 @@ from numpy.typing import NDArray
 from ..bundle import RayBundle
 from ..limits import ResourceLimitError, check_count, check_expansion
 from .chunked import Column, columns, hdf5_arrays, npz_arrays, zarr_arrays
-from .file_checks import open_checked, path_stat, shown
-from .io import (
+from .field_checks import (
     COURSE_NAMES,
-    Invalid,
-    LightField,
-    LightFieldFileError,
     _negative_color_error,
     _non_finite_error,
     first_non_finite,
-    load,
     negative_colors,
 )
+from .file_checks import open_checked, path_stat, shown
+from .io import Invalid, LightField, LightFieldFileError, load
 from .refocus import CHUNK_RAYS
 from .source import RaySource, spread_index
 from .store_checks import check_identity, identity, store_listing
