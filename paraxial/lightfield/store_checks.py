@@ -4,7 +4,8 @@ A light-field file must hold its rays itself. HDF5 can point elsewhere — a dat
 *external storage* (raw bytes in another file), a *virtual* dataset (a view of datasets in
 other files) or an *external link* (the name resolves in another file) — and a zarr store is
 a folder whose chunk files may be symbolic links out of it, device files or named pipes
-(a read that never returns). Each is refused by name before anything is decoded.
+(a read that never returns). Each is refused by name before anything is decoded, and so
+is a dataset compressed with an HDF5 filter this HDF5 cannot run (named, with its id).
 
 Declared sizes are checked against the bytes that can hold them (``paraxial.limits``'s
 :func:`~paraxial.limits.check_expansion`): the whole file for HDF5, the array's own folder
@@ -95,9 +96,10 @@ def _check_filters(ds: Any, name: str, p: Path) -> None:
 
     HDF5 reports such a read as a failure to open its plugin folder, which the readers
     would call a corrupt file; the filter is named instead (its id, and its name as the
-    file records it or from :data:`HDF5_FILTERS`). ``hdf5plugin``, where installed, is
-    imported first, so that its filters are available. A chunk written with an optional filter
-    skipped would read without it; such a dataset is refused all the same."""
+    file records it, cut to 40 characters, or from :data:`HDF5_FILTERS`). ``hdf5plugin``,
+    where installed, is imported first, so that its filters are available. A chunk written
+    with an optional filter skipped would read without it; such a dataset is refused all
+    the same."""
     from h5py import h5z
 
     dcpl = ds.id.get_create_plist()
@@ -105,7 +107,8 @@ def _check_filters(ds: Any, name: str, p: Path) -> None:
         code, _, _, label = dcpl.get_filter(i)
         if h5z.filter_avail(code) or (_load_hdf5plugin() and h5z.filter_avail(code)):
             continue
-        known = label.decode("utf-8", "replace").strip("\x00 ") or HDF5_FILTERS.get(code)
+        known = (label.decode("utf-8", "replace").strip("\x00 ")[:40]
+                 or HDF5_FILTERS.get(code))
         raise LightFieldFileError(
             f"{p}: {name} is compressed with HDF5 filter {code}"
             f"{f' ({known})' if known else ''}, which is not installed here; install "
