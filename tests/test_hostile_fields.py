@@ -283,3 +283,46 @@ def test_zarr_writer_stores_read_back_with_their_colour(tmp_path):
     store = write_zarr(tmp_path / "w.zarr", [b], N, color=True, zarr_chunk=300)
     got = ChunkedSource(store, chunk_rays=200).to_lightfield()
     np.testing.assert_array_equal(got.rays.color, a["ray_color"])
+
+
+def _patch_member(path, member: bytes, *, method: int | None = None, flags: int = 0) -> None:
+    """Set the compression method (and OR ``flags`` into the flag bits) of ``member`` in both
+    its local header and the central directory, as another zip tool would have written
+    them (``zipfile`` takes the central directory's; numpy's writer uses stored, 0)."""
+    import struct
+
+    b = bytearray(path.read_bytes())
+    for sig, name_len, name_at, flag_at, method_at in ((b"PK\x03\x04", 26, 30, 6, 8),
+                                                       (b"PK\x01\x02", 28, 46, 8, 10)):
+        i = b.find(sig)
+        while i >= 0:
+            n = struct.unpack_from("<H", b, i + name_len)[0]
+            if bytes(b[i + name_at:i + name_at + n]) == member:
+                if method is not None:
+                    struct.pack_into("<H", b, i + method_at, method)
+                old = struct.unpack_from("<H", b, i + flag_at)[0]
+                struct.pack_into("<H", b, i + flag_at, old | flags)
+            i = b.find(sig, i + 4)
+    path.write_bytes(bytes(b))
+
+
+@pytest.mark.parametrize(("method", "flags", "want"), [
+    (93, 0, "ray_y.npy is compressed with zip method 93 (Zstandard), which this Python "
+            "cannot decompress"),
+    (9, 0, "ray_y.npy is compressed with zip method 9 (Deflate64)"),
+    (None, 1, "ray_y.npy is encrypted; raycheck reads no password-protected archives"),
+])
+def test_npz_member_zipfile_cannot_decompress_is_named_not_called_corrupt(tmp_path, method,
+                                                                          flags, want):
+    import zipfile
+
+    if method is not None and method == getattr(zipfile, "ZIP_ZSTANDARD", None):
+        pytest.skip("this Python's zipfile reads Zstandard")
+    a = _arrays()
+    del a["ray_color"]
+    path = _write("npz", tmp_path, a)
+    _patch_member(path, b"ray_y.npy", method=method, flags=flags)
+    for read in _readers("npz"):      # was: "truncated or corrupt .npz file (NotImplemented...
+        with pytest.raises(LightFieldFileError) as err:
+            read(path)
+        assert want in str(err.value) and "corrupt" not in str(err.value)

@@ -25,7 +25,7 @@ from numpy.typing import NDArray
 
 from ..limits import ResourceLimitError, check_expansion
 from .field_checks import COLOR_NAME, COURSE_NAMES, RAYS_NAME, _wanted
-from .file_checks import LightFieldFileError, as_float32, shown
+from .file_checks import LightFieldFileError, as_float32, check_zip_member, shown
 from .store_checks import StoreListing, check_zarr_array, hdf5_dataset
 
 #: Raw reader of one array: ``(start, stop) -> (k, stop - start)`` values along the ray axis.
@@ -354,6 +354,7 @@ def npz_arrays(zf: zipfile.ZipFile, p: Path) -> tuple[dict[str, ArrayInfo], list
     members = {n[:-4]: n for n in zf.namelist() if n.endswith(".npy")}
     out, opened = {}, []
     for name in _wanted(list(members), p):
+        check_zip_member(p, zf.getinfo(members[name]))
         m = _NpyMember(zf, members[name], p)
         opened.append(m)
         _declared(p, name, m.shape, m.dtype.itemsize, zf.getinfo(members[name]).compress_size)

@@ -22,9 +22,9 @@ from numpy.typing import NDArray
 from ..limits import Limits, check_declared
 from ..user_files import Kind, check_user_path, kind_of, open_user_file, printable, shown
 
-__all__ = ["FLOAT32_MAX", "MATLAB_ITEMSIZE", "LightFieldFileError", "as_float32",
-           "check_npy_member", "kind_of", "open_checked", "path_stat", "printable",
-           "regular_file_stat", "shown"]
+__all__ = ["FLOAT32_MAX", "MATLAB_ITEMSIZE", "ZIP_METHODS", "LightFieldFileError",
+           "as_float32", "check_npy_member", "check_zip_member", "kind_of", "open_checked",
+           "path_stat", "printable", "regular_file_stat", "shown"]
 
 FLOAT32_MAX = float(np.finfo(np.float32).max)
 
@@ -81,9 +81,48 @@ def regular_file_stat(p: Path) -> os.stat_result:
     return st
 
 
+ZIP_METHODS = {9: "Deflate64", 12: "BZIP2", 14: "LZMA", 93: "Zstandard", 95: "XZ",
+               98: "PPMd"}
+"""Names of zip compression methods beyond stored (0) and deflate (8), for the message
+about one this Python cannot decompress."""
+
+
+def _zip_methods() -> set[int]:
+    """The zip compression methods :mod:`zipfile` can decompress here (bz2, lzma and
+    zstandard are optional parts of a Python build)."""
+    out = {zipfile.ZIP_STORED, zipfile.ZIP_DEFLATED}
+    for method, module in ((zipfile.ZIP_BZIP2, "bz2"), (zipfile.ZIP_LZMA, "lzma"),
+                           (getattr(zipfile, "ZIP_ZSTANDARD", None), "compression.zstd")):
+        try:
+            if method is not None:
+                __import__(module)
+                out.add(method)
+        except ImportError:
+            pass
+    return out
+
+
+def check_zip_member(p: Path, info: zipfile.ZipInfo) -> None:
+    """Refuse a ``.npz`` member that is encrypted or compressed with a method this Python's
+    :mod:`zipfile` cannot decompress, naming the member and the method (zipfile's own
+    errors, ``NotImplementedError`` and ``RuntimeError``, read as a corrupt archive)."""
+    if info.flag_bits & 0x1:
+        raise LightFieldFileError(f"{p}: {info.filename} is encrypted; raycheck reads no "
+                                  f"password-protected archives: save it again without one")
+    method = info.compress_type
+    if method not in _zip_methods():
+        known = ZIP_METHODS.get(method)
+        raise LightFieldFileError(
+            f"{p}: {info.filename} is compressed with zip method {method}"
+            f"{f' ({known})' if known else ''}, which this Python cannot decompress; save "
+            f"it again with numpy.savez or numpy.savez_compressed")
+
+
 def check_npy_member(p: Path, zf: zipfile.ZipFile, name: str, lim: Limits) -> None:
-    """Refuse an object array or an oversized declaration from the member's .npy header."""
+    """Refuse an object array or an oversized declaration from the member's .npy header
+    (and a member :func:`check_zip_member` refuses)."""
     info = zf.getinfo(f"{name}.npy")
+    check_zip_member(p, info)
     with zf.open(info) as fh:
         major, _ = np.lib.format.read_magic(fh)
         reader = getattr(np.lib.format, f"read_array_header_{major}_0", None)
