@@ -13,6 +13,31 @@ Each member is drawn from one integer seed (same seed, same field) over:
   separated by 1.5 to 60 depths of field (log-uniform) of the finest resolution the rays
   support (:func:`finest_depth_of_field`); ray shares per picture 5–100 %; 0.5–10 M rays.
 
+What a real capture (a plenoptic camera, a rendered light field) holds beside its pictures,
+each drawn with its own probability for members with pictures (``realism=True``, the default;
+from a generator of its own, ``default_rng([seed, 1])``, so that every parameter above is the
+same with it on or off, and ``realism=False`` gives the family as it was before):
+
+* **stray light** (:data:`P_STRAY`, share :data:`STRAY_SHARE` of all rays, Gaussian positions
+  of :data:`STRAY_SPREAD` times the extent, slopes over the widest cone): flare and veiling
+  glare put light from no picture everywhere; a finder must not read its smooth envelope as
+  a picture, and each picture's share of the file shrinks by it;
+* **an exit pupil at finite distance** (:data:`P_PUPIL`; slope tilt ``−x/z_pupil`` reaching
+  :data:`PUPIL_TILT` of the half-angle at the extent's edge, either sign): a real main lens
+  is not telecentric, so the cone's centre turns with position and the bundle converges or
+  diverges, moving its most compact plane and its envelope;
+* **vignetting** (:data:`P_VIGNETTE` of the tilted members; slopes clipped at
+  :data:`ACCEPTANCE` times the widest cone's largest slope): near the edge the tilted cone is
+  cut by the lens's rim, so a picture's edges darken and lose one side of their cone;
+* **lenslet-quantised positions** (:data:`P_LENSLET`; pitch :data:`LENSLET_PITCH` of the
+  finest pixel): a plenoptic camera records a ray by its lenslet, so positions lie on a grid.
+
+Not drawn: quantised angles (a plenoptic camera's sub-aperture grid of ~10 steps limits its
+refocus range to ~10 depths of field around its focus, and the family's depths reach 60 and
+more, so the truth would list pictures the rays cannot show); pictures cut by the search
+window (the window is the rays' own 99 % square, so it holds every picture's core); per-ray
+intensity noise (the finders count rays, they do not weigh them).
+
 :func:`draw_spec` draws the parameters only (cheap), :func:`make_field` builds the rays
 (float32, vectorised, through :func:`paraxial.lightfield.synthesize`).
 """
@@ -52,6 +77,23 @@ N_RAYS = (500_000, 10_000_000)
 FINEST_PIXELS = 200
 #: Probability that a field is pure noise (0 pictures).
 P_NOISE = 0.1
+#: Realism (module notes): probability of stray light and the range of its share of all rays.
+P_STRAY = 0.5
+STRAY_SHARE = (0.0, 0.2)
+#: Standard deviation of the stray positions per axis, in the pictures' extent.
+STRAY_SPREAD = (0.25, 0.5)
+#: Probability of an exit pupil at finite distance, and its slope tilt at the extent's edge
+#: over the pictures' mean half-angle (log-uniform, either sign).
+P_PUPIL = 0.5
+PUPIL_TILT = (0.1, 1.0)
+#: Probability, given a tilt, of vignetting, and its acceptance over the widest cone's largest
+#: slope (1: the untilted cone just passes).
+P_VIGNETTE = 0.5
+ACCEPTANCE = (1.0, 1.5)
+#: Probability of lenslet-quantised positions and the pitch over the finest pixel
+#: (extent / :data:`FINEST_PIXELS`).
+P_LENSLET = 0.3
+LENSLET_PITCH = (0.2, 0.5)
 
 
 @dataclass(frozen=True)
@@ -80,6 +122,20 @@ class FieldSpec:
         Depth of field (m) the separations were drawn in (:func:`finest_depth_of_field`).
     separations_dof : tuple of float
         Drawn neighbour separations in ``finest_dof`` (one fewer than pictures).
+    stray_share : float
+        Probability that a ray is stray light (0: none); the pictures share the rest.
+    stray_spread : float or None
+        Standard deviation (m) of the stray positions.
+    inv_pupil_distance : float
+        ``1/z_pupil`` (1/m) of the slope tilt ``−x/z_pupil`` (0: telecentric).
+    acceptance : float or None
+        Largest slope norm (rad) a picture ray keeps (None: no vignetting).
+    lenslet_pitch : float or None
+        Pitch (m) of the grid the recorded positions are snapped to (None: continuous).
+
+    The last five default to "off", the family before its realism; :meth:`to_dict` leaves
+    them out when off, so an old member's dict (and the naive cache's key,
+    compare/parts/light_field/family.py ``cached_naive``) is what it was.
     """
 
     seed: int
@@ -94,10 +150,31 @@ class FieldSpec:
     layout: str
     finest_dof: float
     separations_dof: tuple[float, ...]
+    stray_share: float = 0.0
+    stray_spread: float | None = None
+    inv_pupil_distance: float = 0.0
+    acceptance: float | None = None
+    lenslet_pitch: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready dict."""
-        return asdict(self)
+        """JSON-ready dict (the realism fields only where on)."""
+        d = asdict(self)
+        for k, off in REALISM_OFF.items():
+            if d[k] == off:
+                del d[k]
+        return d
+
+    @property
+    def realism(self) -> dict[str, Any]:
+        """The realism fields (module notes) that are on."""
+        return {k: getattr(self, k) for k, off in REALISM_OFF.items()
+                if getattr(self, k) != off}
+
+
+#: The realism fields of :class:`FieldSpec` and their "off" values.
+REALISM_OFF: dict[str, Any] = {"stray_share": 0.0, "stray_spread": None,
+                               "inv_pupil_distance": 0.0, "acceptance": None,
+                               "lenslet_pitch": None}
 
 
 @dataclass(frozen=True)
@@ -146,8 +223,34 @@ def _layout(gen: np.random.Generator, layout: str, widths: np.ndarray
     return [(float(c), 0.0) for c in centres], ext
 
 
+def _realism(seed: int, extent: float, half_angles: np.ndarray, laws: tuple[str, ...]
+             ) -> dict[str, Any]:
+    """The realism fields of member ``seed`` (module notes), from their own generator; each
+    value is drawn whether its feature is on or not, so one feature's coin leaves the others'
+    values alone."""
+    gen = np.random.default_rng([seed, 1])
+    on = gen.random(4) < (P_STRAY, P_PUPIL, P_VIGNETTE, P_LENSLET)
+    share = float(gen.uniform(*STRAY_SHARE))
+    spread = float(gen.uniform(*STRAY_SPREAD)) * extent
+    tilt = float(_log_uniform(gen, *PUPIL_TILT)) * (1.0 if gen.random() < 0.5 else -1.0)
+    accept = float(gen.uniform(*ACCEPTANCE))
+    pitch = float(gen.uniform(*LENSLET_PITCH)) * extent / FINEST_PIXELS
+    slope = max(float(np.tan(a)) if lw == "uniform" else float(a)
+                for a, lw in zip(half_angles, laws, strict=True))
+    out: dict[str, Any] = {}
+    if on[0] and share > 0:
+        out.update(stray_share=share, stray_spread=spread)
+    if on[1]:
+        out["inv_pupil_distance"] = tilt * float(np.mean(half_angles)) / (extent / 2)
+        if on[2]:
+            out["acceptance"] = accept * slope
+    if on[3]:
+        out["lenslet_pitch"] = pitch
+    return out
+
+
 def draw_spec(seed: int, *, n_rays_range: tuple[int, int] = N_RAYS,
-              n_pictures: int | None = None) -> FieldSpec:
+              n_pictures: int | None = None, realism: bool = True) -> FieldSpec:
     """Draw the parameters of family member ``seed`` (see the module notes).
 
     Parameters
@@ -157,6 +260,10 @@ def draw_spec(seed: int, *, n_rays_range: tuple[int, int] = N_RAYS,
         Range of total rays (log-uniform).
     n_pictures : int, optional
         Force the number of pictures (0-8); default drawn.
+    realism : bool
+        Draw stray light, a finite exit pupil, vignetting and lenslet positions (module
+        notes); ``False`` gives the family as it was before them (every other parameter is
+        the same either way). Pure-noise members have none.
     """
     gen = np.random.default_rng([seed, 9])
     lo, hi = (positive_int("n_rays_range", v) for v in n_rays_range)
@@ -203,10 +310,11 @@ def draw_spec(seed: int, *, n_rays_range: tuple[int, int] = N_RAYS,
         d = -d
     shares = SHARE[0] + (1 - SHARE[0] * n) * gen.dirichlet(np.ones(n))
     d = d[gen.permutation(n)]                    # which picture sits at which depth is random
+    extra = _realism(seed, extent, angles, laws) if realism else {}
     return FieldSpec(seed, n_rays, names, tuple(float(v) for v in d),
                      tuple(float(w) for w in widths), tuple(float(a) for a in angles), laws,
                      tuple(offsets), tuple(float(s) for s in shares),
-                     layout, float(dof), tuple(float(s) for s in seps))
+                     layout, float(dof), tuple(float(s) for s in seps), **extra)
 
 
 @lru_cache(maxsize=32)
@@ -220,7 +328,8 @@ def make_field(spec: FieldSpec | int, **draw: Any) -> FamilyField:
     """Build the rays of a family member (from its spec, or from a seed via :func:`draw_spec`).
 
     Pure-noise members are :func:`paraxial.lightfield.noise_lightfield` with a spread and an
-    angle drawn from the same seed.
+    angle drawn from the same seed. The truth lists the pictures only: stray rays belong to
+    none, so ``sum(t.n_rays for t in truth)`` is the file's rays less the stray ones.
     """
     spec = draw_spec(spec, **draw) if isinstance(spec, int | np.integer) else spec
     gen = np.random.default_rng([spec.seed, 17])
@@ -234,7 +343,8 @@ def make_field(spec: FieldSpec | int, **draw: Any) -> FamilyField:
     out = synthesize(pics, list(spec.distances), n_rays=spec.n_rays, rng=gen,
                      widths=list(spec.widths), max_angle=list(spec.half_angles),
                      law=list(spec.laws), offsets=list(spec.offsets),
-                     shares=np.asarray(spec.shares), names=names)
+                     shares=np.asarray(spec.shares), names=names,
+                     **spec.realism)
     lf = LightField(out.lightfield.rays, source=f"family member {spec.seed}",
                     layout="synthetic")
     return FamilyField(lf, out.truth, spec)

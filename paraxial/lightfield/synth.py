@@ -134,7 +134,10 @@ def synthesize(pictures: Sequence[ArrayLike], distances: Sequence[float], *,
                law: str | Sequence[str] = DEFAULT_LAW,
                offsets: Sequence[tuple[float, float]] | None = None,
                shares: ArrayLike | None = None, names: Sequence[str] | None = None,
-               shuffle: bool = True, limits: Limits | None = None) -> Synthesized:
+               shuffle: bool = True, limits: Limits | None = None,
+               stray_share: float = 0.0, stray_spread: float | None = None,
+               inv_pupil_distance: float = 0.0, acceptance: float | None = None,
+               lenslet_pitch: float | None = None) -> Synthesized:
     """Build a light field from pictures at known distances and return it with the truth.
 
     Parameters
@@ -164,6 +167,27 @@ def synthesize(pictures: Sequence[ArrayLike], distances: Sequence[float], *,
         Shuffle the rays so that the file order says nothing about the pictures.
     limits : paraxial.limits.Limits, optional
         Budgets (default: those in force; :data:`SYNTH_BYTES_PER_RAY` a ray).
+    stray_share : float
+        Probability in [0, 1) that a ray comes from no picture (stray light, flare): the
+        stray count is binomial, its rays have Gaussian positions at the recording plane
+        (standard deviation ``stray_spread`` per axis, centred on the axis), slopes uniform
+        over the disk of the widest picture's largest slope, grey colour. In focus nowhere;
+        no :class:`TruthImage` counts them.
+    stray_spread : float, optional
+        Standard deviation (m) of the stray positions; default half the pictures' extent
+        (largest ``|offset| + width/2``).
+    inv_pupil_distance : float
+        ``1/z_pupil`` (1/m): each picture ray's slope is tilted by ``−(x, y)·inv_pupil_distance``,
+        ``(x, y)`` its position in its picture's plane (a main lens's exit pupil at finite
+        distance); 0 is telecentric.
+    acceptance : float, optional
+        Largest slope norm ``|θ|`` (rad) a picture ray may have (vignetting: the tilted cone is
+        clipped near the edge); rays beyond it are redrawn, so each picture keeps its count and
+        its edges darken. Default: no clip.
+    lenslet_pitch : float, optional
+        Recorded positions (every ray's, stray included) snapped to the centres of a square
+        grid of this pitch (m), ``(⌊x/p⌋ + ½)·p`` (a plenoptic camera's lenslets). Default:
+        continuous.
 
     Returns
     -------
@@ -190,8 +214,28 @@ def synthesize(pictures: Sequence[ArrayLike], distances: Sequence[float], *,
     labels = [f"picture {i + 1}" for i in range(n)] if names is None else list(names)
     if len(labels) != n:
         raise ValueError(f"names must have {n} entries, got {len(labels)}")
+    stray_share = finite_scalar("stray_share", stray_share)
+    if not 0 <= stray_share < 1:
+        raise ValueError(f"stray_share must lie in [0, 1), got {stray_share!r}")
+    inv_pupil_distance = _float32_sized(
+        "inv_pupil_distance", finite_scalar("inv_pupil_distance", inv_pupil_distance),
+        scale=False)
+    if acceptance is not None:
+        acceptance = positive_scalar("acceptance", acceptance)
+    if lenslet_pitch is not None:
+        lenslet_pitch = _float32_sized("lenslet_pitch",
+                                       positive_scalar("lenslet_pitch", lenslet_pitch))
+    if stray_spread is not None:
+        stray_spread = _float32_sized("stray_spread", positive_scalar("stray_spread",
+                                                                      stray_spread))
     gen = as_generator(rng)
-    counts = _split(n_rays, shares, n)
+    # the stray count is drawn only when there is stray light, so that fields without it
+    # draw the same numbers as before it existed
+    n_stray = int(gen.binomial(n_rays, stray_share)) if stray_share > 0 else 0
+    if n_stray >= n_rays:
+        raise ValueError(f"stray_share={stray_share!r} left no ray to the pictures "
+                         f"(n_rays={n_rays})")
+    counts = _split(n_rays - n_stray, shares, n)
 
     bundles: list[RayBundle] = []
     truth: list[TruthImage] = []
@@ -202,7 +246,11 @@ def synthesize(pictures: Sequence[ArrayLike], distances: Sequence[float], *,
         truth.append(TruthImage(label, d, w, h, (ox, oy), a, lw, m))
         if m == 0:
             continue
-        b = img2rays(rgba, w, m, a, rng=gen, law=lw, offset=(ox, oy), limits=limits)
+        if inv_pupil_distance == 0 and acceptance is None:
+            b = img2rays(rgba, w, m, a, rng=gen, law=lw, offset=(ox, oy), limits=limits)
+        else:
+            b = _vignetted(rgba, w, m, a, lw, (ox, oy), gen, inv_pupil_distance, acceptance,
+                           label, limits)
         dt = b.x.dtype.type
         # Recorded at the plane: x_rec = x_picture − d·θ, so that refocusing by d restores it.
         x = b.theta_x * dt(-d)
@@ -215,8 +263,17 @@ def synthesize(pictures: Sequence[ArrayLike], distances: Sequence[float], *,
                                             b.theta_y.astype(np.float32),
                                             np.asarray(col, dtype=np.float32)))
         del b
+    if n_stray:
+        bundles.append(_stray(n_stray, gen, stray_spread if stray_spread is not None else
+                              max(max(abs(o[0]), abs(o[1])) + w / 2
+                                  for o, w in zip(offs, ws, strict=True)) / 2,
+                              max(float(np.tan(a)) if lw == "uniform" else a
+                                  for a, lw in zip(angs, laws, strict=True))))
     rays = bundles[0] if len(bundles) == 1 else RayBundle.concatenate(bundles)
     del bundles
+    if lenslet_pitch is not None:
+        rays = RayBundle._unchecked(_snap(rays.x, lenslet_pitch), _snap(rays.y, lenslet_pitch),
+                                    rays.theta_x, rays.theta_y, rays.color)
     if shuffle:
         perm = gen.permutation(len(rays))
         rays = RayBundle._unchecked(rays.x[perm], rays.y[perm], rays.theta_x[perm],
@@ -224,6 +281,61 @@ def synthesize(pictures: Sequence[ArrayLike], distances: Sequence[float], *,
         del perm
     lf = LightField(rays, source="synthetic", layout="synthetic", file_format="memory")
     return Synthesized(lf, tuple(sorted(truth, key=lambda t: t.distance)))
+
+
+#: Most redraws of a vignetted picture's clipped rays before :func:`synthesize` gives up.
+VIGNETTE_ROUNDS = 60
+
+
+def _vignetted(rgba: np.ndarray, w: float, m: int, a: float, law: str,
+               offset: tuple[float, float], gen: np.random.Generator, inv_pupil: float,
+               acceptance: float | None, label: str, limits: Limits | None) -> RayBundle:
+    """``m`` rays of one picture whose slopes are tilted by ``−position·inv_pupil`` and kept
+    only where ``|θ| ≤ acceptance`` (the clipped ones redrawn: each kept ray is a draw of the
+    clipped law)."""
+    from ..rays import img2rays
+
+    parts: list[RayBundle] = []
+    kept = drawn = 0
+    for _ in range(VIGNETTE_ROUNDS):
+        want = m - kept
+        if want <= 0:
+            break
+        rate = kept / drawn if drawn else 1.0          # the clip's pass rate so far
+        draw = int(min(want / max(rate, 1e-3) * 1.1 + 64, 4 * m + 64))
+        b = img2rays(rgba, w, draw, a, rng=gen, law=law, offset=offset, limits=limits)
+        tx = b.theta_x - b.x * b.x.dtype.type(inv_pupil)
+        ty = b.theta_y - b.y * b.y.dtype.type(inv_pupil)
+        ok = (np.ones(draw, dtype=bool) if acceptance is None
+              else tx.astype(np.float64) ** 2 + ty.astype(np.float64) ** 2 <= acceptance ** 2)
+        idx = np.flatnonzero(ok)[:want]
+        col = b.color if b.color is not None else np.full((3, draw), 1.0 / 3.0, np.float32)
+        parts.append(RayBundle._unchecked(b.x[idx], b.y[idx], tx[idx], ty[idx], col[:, idx]))
+        kept += idx.size
+        drawn += draw
+    if kept < m:
+        raise ValueError(f"acceptance={acceptance!r} keeps too few rays of {label} "
+                         f"(inv_pupil_distance={inv_pupil!r}): {kept} of {m} after "
+                         f"{VIGNETTE_ROUNDS} redraws")
+    return parts[0] if len(parts) == 1 else RayBundle.concatenate(parts)
+
+
+def _stray(n: int, gen: np.random.Generator, spread: float, slope: float) -> RayBundle:
+    """``n`` stray rays: Gaussian positions (``spread`` m per axis), slopes uniform over the
+    disk of radius ``slope``, grey."""
+    x = gen.standard_normal(n) * spread
+    y = gen.standard_normal(n) * spread
+    r = slope * np.sqrt(gen.random(n))
+    phi = gen.uniform(0.0, 2 * np.pi, n)
+    f32 = np.float32
+    return RayBundle._unchecked(x.astype(f32), y.astype(f32), (r * np.cos(phi)).astype(f32),
+                                (r * np.sin(phi)).astype(f32),
+                                np.full((3, n), 1.0 / 3.0, dtype=f32))
+
+
+def _snap(v: np.ndarray, pitch: float) -> np.ndarray:
+    """Positions ``v`` (m) moved to the centre of their cell of a grid of ``pitch`` (m)."""
+    return ((np.floor(v.astype(np.float64) / pitch) + 0.5) * pitch).astype(np.float32)
 
 
 def noise_lightfield(n_rays: int, *, rng: RandomLike, spread: float = 0.005,
