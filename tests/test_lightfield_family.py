@@ -9,7 +9,14 @@ import numpy as np
 import pytest
 
 from paraxial.lightfield import draw_spec, make_field, noise_lightfield
-from paraxial.lightfield.family import HALF_ANGLE, NEAREST_DEPTH, SEPARATION_DOF, WIDTH
+from paraxial.lightfield.family import (
+    HALF_ANGLE,
+    NEAREST_DEPTH,
+    REALISM_OFF,
+    SEPARATION_DOF,
+    WIDTH,
+    FieldSpec,
+)
 from paraxial.lightfield.finder import ray_geometry
 from paraxial.lightfield.naive import calibrate_noise_scale, naive_curve, naive_detect, threshold
 from paraxial.lightfield.truth import (
@@ -61,10 +68,15 @@ def test_side_by_side_pictures_do_not_overlap():
 
 
 def test_truth_matches_the_rays():
-    f = make_field(draw_spec(3, n_rays_range=(60_000, 60_000)))
-    assert sum(t.n_rays for t in f.truth) == len(f.lightfield) == 60_000
-    assert sorted(t.distance for t in f.truth) == sorted(f.spec.distances)
-    assert f.lightfield.rays.x.dtype == np.float32
+    for realism in (False, True):       # seed 3 draws stray light (10.8 %) when realism is on
+        f = make_field(draw_spec(3, n_rays_range=(60_000, 60_000), realism=realism))
+        assert len(f.lightfield) == 60_000
+        stray = len(f.lightfield) - sum(t.n_rays for t in f.truth)
+        p = f.spec.stray_share
+        assert p > 0 if realism else p == 0
+        assert abs(stray - 60_000 * p) <= 4 * np.sqrt(60_000 * p * (1 - p)), (stray, p)
+        assert sorted(t.distance for t in f.truth) == sorted(f.spec.distances)
+        assert f.lightfield.rays.x.dtype == np.float32
 
 
 def test_match_depths_one_to_one_within_each_radius():
@@ -172,3 +184,169 @@ def test_run_family_in_parallel_gives_the_same_rows_in_the_same_order():
 
     assert [r["seed"] for r in two["rows"]] == [4, 1]
     assert [strip(r) for r in two["rows"]] == [strip(r) for r in one["rows"]]
+
+
+# --- realism: stray light, a finite exit pupil, vignetting, lenslet positions ------------
+
+
+def _within_binomial(k: int, n: int, p: float, z: float = 4.0) -> bool:
+    return abs(k - n * p) <= z * np.sqrt(n * p * (1 - p))
+
+
+def test_realism_leaves_every_other_drawn_parameter_as_it_was():
+    """The realism comes from a generator of its own: with it off, a spec is the one with it
+    on less its realism fields, and its dict (the naive cache's key) has the old keys only."""
+    import dataclasses
+
+    old_keys = {f.name for f in dataclasses.fields(FieldSpec)} - set(REALISM_OFF)
+    for s, spec in enumerate(SPECS):
+        off = draw_spec(s, realism=False)
+        # as JSON (a noise member's finest_dof is NaN, which no float equals)
+        assert json.dumps(off.to_dict()) == json.dumps(
+            dataclasses.replace(spec, **REALISM_OFF).to_dict())
+        assert set(off.to_dict()) == old_keys and off.realism == {}
+        assert set(spec.to_dict()) == old_keys | set(spec.realism)
+
+
+def test_realism_features_are_drawn_at_their_rates_and_in_their_ranges():
+    from paraxial.lightfield import family as fam
+
+    pics = [s for s in SPECS if s.pictures]
+    assert all(s.realism == {} for s in SPECS if not s.pictures)   # noise members: none
+    n = len(pics)
+    stray = [s for s in pics if s.stray_share > 0]
+    tilted = [s for s in pics if s.inv_pupil_distance != 0]
+    vign = [s for s in tilted if s.acceptance is not None]
+    lens = [s for s in pics if s.lenslet_pitch is not None]
+    # the share is uniform on [0, 0.2], so "on" is P_STRAY (a zero share has probability 0)
+    assert _within_binomial(len(stray), n, fam.P_STRAY)
+    assert _within_binomial(len(tilted), n, fam.P_PUPIL)
+    assert _within_binomial(len(vign), len(tilted), fam.P_VIGNETTE)
+    assert _within_binomial(len(lens), n, fam.P_LENSLET)
+    assert not any(s.acceptance is not None for s in pics if s.inv_pupil_distance == 0)
+    for s in stray:
+        spread = s.stray_spread / (2 * fam.reach(s.offsets, s.widths))
+        assert fam.STRAY_SPREAD[0] * 0.999 <= spread <= fam.STRAY_SPREAD[1] * 1.001
+    shares = np.array([s.stray_share for s in stray])
+    assert fam.STRAY_SHARE[0] < shares.min() < 0.02 and 0.18 < shares.max() < fam.STRAY_SHARE[1]
+    # the tilt at the extent's edge over the mean half-angle, both signs, in PUPIL_TILT
+    for s in tilted:
+        extent = 2 * max(max(abs(o[0]), abs(o[1])) + w / 2
+                         for o, w in zip(s.offsets, s.widths, strict=True))
+        tilt = abs(s.inv_pupil_distance) * extent / 2 / np.mean(s.half_angles)
+        assert fam.PUPIL_TILT[0] * 0.999 <= tilt <= fam.PUPIL_TILT[1] * 1.001
+        if s.lenslet_pitch is not None:
+            pitch = s.lenslet_pitch * fam.FINEST_PIXELS / extent
+            assert fam.LENSLET_PITCH[0] * 0.999 <= pitch <= fam.LENSLET_PITCH[1] * 1.001
+    signs = {np.sign(s.inv_pupil_distance) for s in tilted}
+    assert signs == {-1.0, 1.0}
+
+
+def _flat(side: int = 64) -> np.ndarray:
+    return np.full((side, side, 3), 200, dtype=np.uint8)
+
+
+def test_stray_light_is_binomial_and_lands_off_the_picture():
+    """One 1 mm picture with 15 % stray light spread over 10 mm: the stray count is binomial;
+    refocused at the picture's depth, the picture's rays all fall inside its square and the
+    stray ones (density at most 1/(2π s²), Gaussian positions convolved with the slopes) land
+    inside it with probability at most w²/(2π s²) ≈ 1.6e-3."""
+    from paraxial.lightfield import synthesize
+
+    n, p, s, w, d = 200_000, 0.15, 0.01, 0.001, -0.05
+    lf, truth = synthesize([_flat()], [d], n_rays=n, rng=7, widths=w, max_angle=0.05,
+                           stray_share=p, stray_spread=s)
+    stray = n - truth[0].n_rays
+    assert len(lf) == n and _within_binomial(stray, n, p)
+    r = lf.rays
+    x = r.x.astype(np.float64) + d * r.theta_x
+    y = r.y.astype(np.float64) + d * r.theta_y
+    outside = int(np.sum((np.abs(x) > w / 2 * (1 + 1e-5)) | (np.abs(y) > w / 2 * (1 + 1e-5))))
+    p_in = w * w / (2 * np.pi * s * s)
+    assert stray * (1 - p_in) - 4 * np.sqrt(stray * p_in) <= outside <= stray
+
+
+def test_exit_pupil_tilts_the_cone_centre_by_minus_position_over_its_distance():
+    """A flat 10 mm picture, slopes tilted by −x/z_pupil (1/z_pupil = 20 /m): the fitted slope
+    of θx on the picture-plane position is −20 /m within 5σ of the fit (the cone's own spread
+    θmax/√6 over the positions' spread w/√12, √n rays)."""
+    from paraxial.lightfield import synthesize
+
+    n, inv, d, a, w = 200_000, 20.0, -0.03, 0.05, 0.010
+    lf, truth = synthesize([_flat()], [d], n_rays=n, rng=8, widths=w, max_angle=a,
+                           inv_pupil_distance=inv)
+    r = lf.rays
+    x = r.x.astype(np.float64) + d * r.theta_x          # back in the picture's plane
+    y = r.y.astype(np.float64) + d * r.theta_y
+    sigma = (a / np.sqrt(6)) / (w / np.sqrt(12)) / np.sqrt(n)
+    assert abs(np.polyfit(x, r.theta_x, 1)[0] + inv) < 5 * sigma
+    assert abs(np.polyfit(y, r.theta_y, 1)[0] + inv) < 5 * sigma
+    assert truth[0].n_rays == n
+
+
+def test_vignetting_clips_the_tilted_cone_and_darkens_the_edges():
+    """The tilted cone (centre −x·20 /m, half-angle 0.05 rad) clipped at |θ| ≤ 0.08 rad: no
+    slope beyond it, the count kept, the centre untouched (|x| < 1 mm: the cone reaches at most
+    0.02 + 0.05 < 0.08) and the edges (|x| > 4 mm: the cone's centre at ≥ 0.08, so more than
+    half of it is cut) less than half as dense as the centre; without the clip the edges are
+    as dense (flat picture)."""
+    from paraxial.lightfield import synthesize
+
+    n, d, acc = 200_000, -0.03, 0.08
+    dens = {}
+    for clip in (None, acc):
+        lf, truth = synthesize([_flat()], [d], n_rays=n, rng=9, widths=0.010, max_angle=0.05,
+                               inv_pupil_distance=20.0, acceptance=clip)
+        r = lf.rays
+        norm = np.hypot(r.theta_x.astype(np.float64), r.theta_y)
+        if clip is not None:
+            assert norm.max() <= acc * (1 + 1e-6) and truth[0].n_rays == n
+        else:
+            assert norm.max() > acc                    # the clip has something to cut
+        x = r.x.astype(np.float64) + d * r.theta_x
+        centre = np.sum(np.abs(x) < 0.001) / 0.002
+        edge = np.sum(np.abs(x) > 0.004) / 0.002
+        dens[clip] = edge / centre
+    assert abs(dens[None] - 1) < 0.05
+    assert dens[acc] < 0.5
+
+
+def test_lenslet_positions_lie_on_the_grid_and_slopes_stay_continuous():
+    from paraxial.lightfield import synthesize
+
+    pitch = 3e-5
+    lf, _ = synthesize([_flat()], [-0.02], n_rays=50_000, rng=10, widths=0.005,
+                       max_angle=0.1, stray_share=0.1, lenslet_pitch=pitch)
+    for v in (lf.rays.x, lf.rays.y):
+        k = v.astype(np.float64) / pitch - 0.5
+        assert np.max(np.abs(k - np.round(k))) < 1e-3
+    assert np.unique(lf.rays.theta_x).size > 40_000
+    # and the family's: a member drawn with lenslets
+    spec = next(s for s in SPECS if s.lenslet_pitch is not None and len(s.pictures) <= 2)
+    f = make_field(draw_spec(spec.seed, n_rays_range=(30_000, 30_000)))
+    k = f.lightfield.rays.x.astype(np.float64) / spec.lenslet_pitch - 0.5
+    assert np.max(np.abs(k - np.round(k))) < 1e-2
+
+
+def test_same_seed_same_field_with_every_realism_feature():
+    spec = next(draw_spec(s, n_rays_range=(20_000, 30_000)) for s in range(300)
+                if SPECS[s].stray_share and SPECS[s].acceptance and SPECS[s].lenslet_pitch)
+    a, b = make_field(spec), make_field(spec)
+    for n in ("x", "y", "theta_x", "theta_y"):
+        np.testing.assert_array_equal(getattr(a.lightfield.rays, n), getattr(b.lightfield.rays, n))
+    assert a.truth == b.truth
+
+
+@pytest.mark.parametrize(("kw", "name"), [
+    ({"stray_share": 1.0}, "stray_share"), ({"stray_share": -0.1}, "stray_share"),
+    ({"stray_share": float("nan")}, "stray_share"), ({"acceptance": 0.0}, "acceptance"),
+    ({"lenslet_pitch": -1e-5}, "lenslet_pitch"), ({"stray_spread": 0.0}, "stray_spread"),
+    ({"inv_pupil_distance": float("inf")}, "inv_pupil_distance"),
+    ({"inv_pupil_distance": 50.0, "acceptance": 1e-7}, "acceptance"),
+])
+def test_bad_realism_input_is_refused_naming_it(kw, name):
+    from paraxial.lightfield import synthesize
+
+    with pytest.raises(ValueError, match=name):
+        synthesize([_flat(8)], [-0.02], n_rays=2_000, rng=1, widths=0.005, max_angle=0.05,
+                   **kw)

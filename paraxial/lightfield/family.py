@@ -19,9 +19,9 @@ from a generator of its own, ``default_rng([seed, 1])``, so that every parameter
 same with it on or off, and ``realism=False`` gives the family as it was before):
 
 * **stray light** (:data:`P_STRAY`, share :data:`STRAY_SHARE` of all rays, Gaussian positions
-  of :data:`STRAY_SPREAD` times the extent, slopes over the widest cone): flare and veiling
-  glare put light from no picture everywhere; a finder must not read its smooth envelope as
-  a picture, and each picture's share of the file shrinks by it;
+  of :data:`STRAY_SPREAD` times the extent, twice :func:`reach`, slopes over the widest
+  cone): flare and veiling glare put light from no picture everywhere; a finder must not
+  read its smooth envelope as a picture, and each picture's share of the file shrinks by it;
 * **an exit pupil at finite distance** (:data:`P_PUPIL`; slope tilt ``−x/z_pupil`` reaching
   :data:`PUPIL_TILT` of the half-angle at the extent's edge, either sign): a real main lens
   is not telecentric, so the cone's centre turns with position and the bundle converges or
@@ -223,11 +223,17 @@ def _layout(gen: np.random.Generator, layout: str, widths: np.ndarray
     return [(float(c), 0.0) for c in centres], ext
 
 
+def reach(offsets: tuple[tuple[float, float], ...], widths: tuple[float, ...]) -> float:
+    """Half-extent (m) the realism is scaled by: the farthest a picture's square reaches from
+    the axis along x or y, ``max(max(|ox|, |oy|) + w/2)``."""
+    return max(max(abs(o[0]), abs(o[1])) + w / 2 for o, w in zip(offsets, widths, strict=True))
+
+
 def _realism(seed: int, extent: float, half_angles: np.ndarray, laws: tuple[str, ...]
              ) -> dict[str, Any]:
     """The realism fields of member ``seed`` (module notes), from their own generator; each
     value is drawn whether its feature is on or not, so one feature's coin leaves the others'
-    values alone."""
+    values alone. ``extent`` (m) is twice :func:`reach`."""
     gen = np.random.default_rng([seed, 1])
     on = gen.random(4) < (P_STRAY, P_PUPIL, P_VIGNETTE, P_LENSLET)
     share = float(gen.uniform(*STRAY_SHARE))
@@ -310,7 +316,8 @@ def draw_spec(seed: int, *, n_rays_range: tuple[int, int] = N_RAYS,
         d = -d
     shares = SHARE[0] + (1 - SHARE[0] * n) * gen.dirichlet(np.ones(n))
     d = d[gen.permutation(n)]                    # which picture sits at which depth is random
-    extra = _realism(seed, extent, angles, laws) if realism else {}
+    extra = _realism(seed, 2 * reach(tuple(offsets), tuple(widths)), angles, laws) \
+        if realism else {}
     return FieldSpec(seed, n_rays, names, tuple(float(v) for v in d),
                      tuple(float(w) for w in widths), tuple(float(a) for a in angles), laws,
                      tuple(offsets), tuple(float(s) for s in shares),
