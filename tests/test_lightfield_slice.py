@@ -28,12 +28,15 @@ from paraxial.lightfield.truth import match_depths
 #: reported between its members (a strict expected failure) until the texture test
 #: (:mod:`paraxial.lightfield.finder.texture`) read the two tops as different pictures, and it
 #: is now reported once, on its brighter member (docs/lightfield_search.md).
+#: These are the members as drawn before the family's realism (``realism=False``: the notes
+#: above describe those fields); the realism's own slice is
+#: tests/test_lightfield_realism_slice.py.
 SLICE = (0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 19)
 
 
 @pytest.mark.parametrize("seed", SLICE)
 def test_family_member_claims_only_true_pictures(seed):
-    f = make_field(draw_spec(seed, n_rays_range=(150_000, 300_000)))
+    f = make_field(draw_spec(seed, n_rays_range=(150_000, 300_000), realism=False))
     found = find_images(f.lightfield, render=False)
     truth = [t.distance for t in f.truth]
     if not truth:
@@ -78,7 +81,8 @@ def test_a_picture_at_the_bound_of_the_range_is_found():
     curve still stands high at the end."""
     from paraxial.lightfield.finder.plan import ray_geometry
 
-    f = make_field(draw_spec(1583, n_rays_range=(150_000, 300_000)))
+    # the member as drawn before the realism (stray light and a tilted cone move its bound)
+    f = make_field(draw_spec(1583, n_rays_range=(150_000, 300_000), realism=False))
     far = min(t.distance for t in f.truth)
     bound = ray_geometry(f.lightfield).d_range[0]
     assert 0 < far - bound < 0.005                          # the case: at the bound

@@ -152,10 +152,10 @@ def test_a_valley_below_zero_stays_a_notch_whatever_the_texture():
 
 
 def test_the_family_pair_spacing_read_as_a_notch_is_two_pictures():
-    """Family seed 611: pictures at −500 and −493 mm (5 % and 12 % of 0.64 M rays), 1.28
-    level-C depths of field apart, which the finder read as one notched picture at −496.8 mm
-    (0.59 DoF from either) before the texture test."""
-    f = make_field(draw_spec(611, n_rays_range=(500_000, 10_000_000)))
+    """Family seed 611 (as drawn before the realism): pictures at −500 and −493 mm (5 % and
+    12 % of 0.64 M rays), 1.28 level-C depths of field apart, which the finder read as one
+    notched picture at −496.8 mm (0.59 DoF from either) before the texture test."""
+    f = make_field(draw_spec(611, n_rays_range=(500_000, 10_000_000), realism=False))
     found = find_images(f.lightfield, render=False)
     truth = [t.distance for t in f.truth]
     dof = max(x.depth_of_field for x in found)

@@ -252,7 +252,7 @@ def _realism(seed: int, extent: float, half_angles: np.ndarray, laws: tuple[str,
             out["acceptance"] = accept * slope
     if on[3]:
         out["lenslet_pitch"] = pitch
-    return out
+    return {k: float(v) for k, v in out.items()}
 
 
 def draw_spec(seed: int, *, n_rays_range: tuple[int, int] = N_RAYS,

@@ -1,0 +1,102 @@
+"""Close pairs and a faint picture, for the model finder (paraxial/lightfield/model/) and the
+rule-based one (:func:`paraxial.lightfield.search`), in the model's depth of field (DoF,
+``ModelResult.depth_of_field``: its histogram pixel over the rays' r.m.s. slope, 3.2-3.4 mm
+here; the rule-based finder's own level-C DoF is ~1.05 mm).
+
+* **Close pairs**: two textured pictures (coffee, astronaut; 8 mm, 0.1 rad cone, 500 k rays
+  each) 3 and 4 model DoF apart. At 3 DoF each picture's blur at the other's depth is three
+  pixels of the model's grid, and each holds ~60 rays a pixel, so both focus peaks stand
+  clear (each ~30σ with the other present, measured). Both finders must report exactly two
+  pictures, each within half a model DoF of its truth (the model's grid step: a placement
+  can do no worse than its nearest grid depth).
+* **A faint picture**: coffee with 12 % of 1 M rays, 8 model DoF from an astronaut with 88 %.
+  The data show it: the rule-based finder reports it at 8σ beside the bright one, and at 29σ
+  alone (the same 120 k rays, no bright picture). Both finders must report both, within half
+  a model DoF, and nothing else. The model finder misses it today (a strict expected
+  failure, below).
+
+Each test fails on a broken finder (tests/README.md, "Mutations these tests catch", run
+with tests/_mutants_lightfield.py).
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+import pytest
+import skimage.data
+
+from paraxial.lightfield import search, synthesize
+from paraxial.lightfield.model import find_pictures_model
+
+#: Depth of the first picture (m) and the model's DoF (m) the separations are laid out in
+#: (measured on these pictures; each test checks the finder's own value is within 15 %).
+DEPTH = -0.040
+DOF_GUESS = 0.0033
+#: Tolerance of a found depth, in model DoF.
+TOLERANCE_DOF = 0.5
+
+
+def _pic(name: str) -> np.ndarray:
+    return np.asarray(getattr(skimage.data, name)())[::2, ::2]
+
+
+@lru_cache(maxsize=4)
+def _field(case: str):
+    """``(light field, true depths)`` of a case: ``"pair3"``, ``"pair4"`` or ``"faint"``."""
+    if case.startswith("pair"):
+        sep = float(case[4:])
+        lf, truth = synthesize([_pic("coffee"), _pic("astronaut")],
+                               [DEPTH, DEPTH - sep * DOF_GUESS], n_rays=1_000_000, rng=2,
+                               widths=0.008, max_angle=0.1)
+    else:
+        lf, truth = synthesize([_pic("astronaut"), _pic("coffee")],
+                               [DEPTH, DEPTH - 8 * DOF_GUESS], n_rays=1_000_000, rng=3,
+                               widths=0.008, max_angle=0.1, shares=[0.88, 0.12])
+    return lf, tuple(t.distance for t in truth)
+
+
+@lru_cache(maxsize=4)
+def _model_dof(case: str) -> float:
+    return find_pictures_model(_field(case)[0]).depth_of_field
+
+
+def _found(finder: str, case: str) -> list[float]:
+    lf = _field(case)[0]
+    res = find_pictures_model(lf) if finder == "model" else search(lf, render=False)
+    return sorted(f.distance for f in res.found)
+
+
+def _check(found: list[float], truth: tuple[float, ...], dof: float) -> None:
+    """Exactly one found depth per true one, each within TOLERANCE_DOF·dof of it."""
+    assert len(found) == len(truth), (found, truth, dof)
+    for f, t in zip(found, sorted(truth), strict=True):
+        assert abs(f - t) <= TOLERANCE_DOF * dof, (found, truth, dof)
+
+
+_FAINT_MODEL = ("the model finder misses the 12 % picture 8 model DoF from the bright one: it "
+                "reports only the bright one (at 74σ; the faint one alone it places 0.35 DoF "
+                "off at 7.5σ), docs/lightfield_model.md 'Where it falls short'")
+
+
+@pytest.mark.parametrize("finder", ["model", "search"])
+@pytest.mark.parametrize("case", ["pair3", "pair4"])
+def test_a_close_pair_is_two_pictures_each_in_place(finder, case):
+    truth = _field(case)[1]
+    dof = _model_dof(case)
+    assert abs(dof / DOF_GUESS - 1) < 0.15                   # the case is what it says
+    assert abs(truth[1] - truth[0]) / dof >= 0.97 * float(case[4:])
+    _check(_found(finder, case), truth, dof)
+
+
+@pytest.mark.parametrize("finder", [
+    pytest.param("model", marks=pytest.mark.xfail(strict=True, reason=_FAINT_MODEL)),
+    "search",
+])
+def test_a_faint_picture_beside_a_bright_one_is_found(finder):
+    truth = _field("faint")[1]
+    dof = _model_dof("faint")
+    assert abs(dof / DOF_GUESS - 1) < 0.15
+    assert abs(truth[1] - truth[0]) / dof >= 7
+    _check(_found(finder, "faint"), truth, dof)
