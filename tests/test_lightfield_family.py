@@ -215,7 +215,7 @@ def test_realism_features_are_drawn_at_their_rates_and_in_their_ranges():
     assert all(s.realism == {} for s in SPECS if not s.pictures)   # noise members: none
     n = len(pics)
     stray = [s for s in pics if s.stray_share > 0]
-    tilted = [s for s in pics if s.inv_pupil_distance != 0]
+    tilted = [s for s in pics if s.pupil_distance is not None]
     vign = [s for s in tilted if s.acceptance is not None]
     lens = [s for s in pics if s.lenslet_pitch is not None]
     # the share is uniform on [0, 0.2], so "on" is P_STRAY (a zero share has probability 0)
@@ -223,22 +223,25 @@ def test_realism_features_are_drawn_at_their_rates_and_in_their_ranges():
     assert _within_binomial(len(tilted), n, fam.P_PUPIL)
     assert _within_binomial(len(vign), len(tilted), fam.P_VIGNETTE)
     assert _within_binomial(len(lens), n, fam.P_LENSLET)
-    assert not any(s.acceptance is not None for s in pics if s.inv_pupil_distance == 0)
+    assert not any(s.acceptance is not None for s in pics if s.pupil_distance is None)
     for s in stray:
         spread = s.stray_spread / (2 * fam.reach(s.offsets, s.widths))
         assert fam.STRAY_SPREAD[0] * 0.999 <= spread <= fam.STRAY_SPREAD[1] * 1.001
     shares = np.array([s.stray_share for s in stray])
     assert fam.STRAY_SHARE[0] < shares.min() < 0.02 and 0.18 < shares.max() < fam.STRAY_SHARE[1]
-    # the tilt at the extent's edge over the mean half-angle, both signs, in PUPIL_TILT
+    # the pupil beyond every picture, its tilt at the extent's edge for the nearest over the
+    # mean half-angle in PUPIL_TILT, on both sides
     for s in tilted:
+        z = s.pupil_distance - np.asarray(s.distances)
+        assert np.all(z > 0) or np.all(z < 0)
         extent = 2 * max(max(abs(o[0]), abs(o[1])) + w / 2
                          for o, w in zip(s.offsets, s.widths, strict=True))
-        tilt = abs(s.inv_pupil_distance) * extent / 2 / np.mean(s.half_angles)
+        tilt = extent / 2 / np.min(np.abs(z)) / np.mean(s.half_angles)
         assert fam.PUPIL_TILT[0] * 0.999 <= tilt <= fam.PUPIL_TILT[1] * 1.001
         if s.lenslet_pitch is not None:
             pitch = s.lenslet_pitch * fam.FINEST_PIXELS / extent
             assert fam.LENSLET_PITCH[0] * 0.999 <= pitch <= fam.LENSLET_PITCH[1] * 1.001
-    signs = {np.sign(s.inv_pupil_distance) for s in tilted}
+    signs = {np.sign(s.pupil_distance - s.distances[0]) for s in tilted}
     assert signs == {-1.0, 1.0}
 
 
@@ -267,36 +270,62 @@ def test_stray_light_is_binomial_and_lands_off_the_picture():
 
 
 def test_exit_pupil_tilts_the_cone_centre_by_minus_position_over_its_distance():
-    """A flat 10 mm picture, slopes tilted by −x/z_pupil (1/z_pupil = 20 /m): the fitted slope
-    of θx on the picture-plane position is −20 /m within 5σ of the fit (the cone's own spread
-    θmax/√6 over the positions' spread w/√12, √n rays)."""
+    """A flat 10 mm picture, its exit pupil 50 mm beyond it (1/z_pupil = 20 /m): the fitted
+    slope of θx (and θy) on the picture-plane position is −20 /m within 5σ of the fit (the
+    cone's own spread θmax/√6 over the positions' spread w/√12, √n rays)."""
     from paraxial.lightfield import synthesize
 
-    n, inv, d, a, w = 200_000, 20.0, -0.03, 0.05, 0.010
+    n, d, a, w = 200_000, -0.03, 0.05, 0.010
     lf, truth = synthesize([_flat()], [d], n_rays=n, rng=8, widths=w, max_angle=a,
-                           inv_pupil_distance=inv)
+                           pupil_distance=d + 0.05)
     r = lf.rays
     x = r.x.astype(np.float64) + d * r.theta_x          # back in the picture's plane
     y = r.y.astype(np.float64) + d * r.theta_y
     sigma = (a / np.sqrt(6)) / (w / np.sqrt(12)) / np.sqrt(n)
-    assert abs(np.polyfit(x, r.theta_x, 1)[0] + inv) < 5 * sigma
-    assert abs(np.polyfit(y, r.theta_y, 1)[0] + inv) < 5 * sigma
+    assert abs(np.polyfit(x, r.theta_x, 1)[0] + 20.0) < 5 * sigma
+    assert abs(np.polyfit(y, r.theta_y, 1)[0] + 20.0) < 5 * sigma
     assert truth[0].n_rays == n
 
 
+def test_two_pictures_chief_rays_cross_in_one_pupil_plane():
+    """Two flat 10 mm pictures at −30 and −60 mm, one pupil at +20 mm: refocused there, a
+    ray's position is ``(d_P − d_i)·θ0`` whatever its place in its picture, so the bundle's
+    spread per axis is the cones' alone, ``√(Σ_i share_i (d_P − d_i)² θmax²/6)`` (reference
+    law: 1.36 mm), none of the pictures' 10 mm."""
+    from paraxial.lightfield import synthesize
+
+    n, a, dp, ds = 300_000, 0.05, 0.02, (-0.03, -0.06)
+    lf, _ = synthesize([_flat(), _flat()], list(ds), n_rays=n, rng=12, widths=0.010,
+                       max_angle=a, pupil_distance=dp)
+    r = lf.rays
+    want = np.sqrt(np.mean([(dp - d) ** 2 for d in ds]) * a * a / 6)
+    at = r.x.astype(np.float64) + dp * r.theta_x
+    assert abs(np.std(at) / want - 1) < 0.02, (np.std(at), want)
+    # 10 mm past it, the pictures reappear, scaled by δ/z_i: var = Σ share·((z_i + δ)²·θmax²/6
+    # + (δ/z_i)²·w²/12)
+    dl, w = 0.01, 0.010
+    want = np.sqrt(np.mean([(dp - d + dl) ** 2 * a * a / 6 + (dl / (dp - d)) ** 2 * w * w / 12
+                            for d in ds]))
+    off = r.x.astype(np.float64) + (dp + dl) * r.theta_x
+    assert abs(np.std(off) / want - 1) < 0.02, (np.std(off), want)
+    with pytest.raises(ValueError, match="pupil_distance"):
+        synthesize([_flat(), _flat()], list(ds), n_rays=1000, rng=1, widths=0.01,
+                   max_angle=a, pupil_distance=-0.04)     # between the pictures
+
+
 def test_vignetting_clips_the_tilted_cone_and_darkens_the_edges():
-    """The tilted cone (centre −x·20 /m, half-angle 0.05 rad) clipped at |θ| ≤ 0.08 rad: no
-    slope beyond it, the count kept, the centre untouched (|x| < 1 mm: the cone reaches at most
-    0.02 + 0.05 < 0.08) and the edges (|x| > 4 mm: the cone's centre at ≥ 0.08, so more than
-    half of it is cut) less than half as dense as the centre; without the clip the edges are
-    as dense (flat picture)."""
+    """The tilted cone (pupil 50 mm beyond: centre −x·20 /m, half-angle 0.05 rad) clipped at
+    |θ| ≤ 0.08 rad: no slope beyond it, the count kept, the centre untouched (|x| < 1 mm: the
+    cone reaches at most 0.02 + 0.05 < 0.08) and the edges (|x| > 4 mm: the cone's centre at
+    ≥ 0.08, so more than half of it is cut) less than half as dense as the centre; without
+    the clip the edges are as dense (flat picture)."""
     from paraxial.lightfield import synthesize
 
     n, d, acc = 200_000, -0.03, 0.08
     dens = {}
     for clip in (None, acc):
         lf, truth = synthesize([_flat()], [d], n_rays=n, rng=9, widths=0.010, max_angle=0.05,
-                               inv_pupil_distance=20.0, acceptance=clip)
+                               pupil_distance=d + 0.05, acceptance=clip)
         r = lf.rays
         norm = np.hypot(r.theta_x.astype(np.float64), r.theta_y)
         if clip is not None:
@@ -341,8 +370,9 @@ def test_same_seed_same_field_with_every_realism_feature():
     ({"stray_share": 1.0}, "stray_share"), ({"stray_share": -0.1}, "stray_share"),
     ({"stray_share": float("nan")}, "stray_share"), ({"acceptance": 0.0}, "acceptance"),
     ({"lenslet_pitch": -1e-5}, "lenslet_pitch"), ({"stray_spread": 0.0}, "stray_spread"),
-    ({"inv_pupil_distance": float("inf")}, "inv_pupil_distance"),
-    ({"inv_pupil_distance": 50.0, "acceptance": 1e-7}, "acceptance"),
+    ({"pupil_distance": float("inf")}, "pupil_distance"),
+    ({"pupil_distance": -0.02}, "pupil_distance"),
+    ({"pupil_distance": 0.0, "acceptance": 1e-7}, "acceptance"),
 ])
 def test_bad_realism_input_is_refused_naming_it(kw, name):
     from paraxial.lightfield import synthesize

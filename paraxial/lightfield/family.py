@@ -22,10 +22,12 @@ same with it on or off, and ``realism=False`` gives the family as it was before)
   of :data:`STRAY_SPREAD` times the extent, twice :func:`reach`, slopes over the widest
   cone): flare and veiling glare put light from no picture everywhere; a finder must not
   read its smooth envelope as a picture, and each picture's share of the file shrinks by it;
-* **an exit pupil at finite distance** (:data:`P_PUPIL`; slope tilt ``−x/z_pupil`` reaching
-  :data:`PUPIL_TILT` of the half-angle at the extent's edge, either sign): a real main lens
-  is not telecentric, so the cone's centre turns with position and the bundle converges or
-  diverges, moving its most compact plane and its envelope;
+* **an exit pupil at finite distance** (:data:`P_PUPIL`; one plane beyond every picture, on
+  either side; slope tilt ``−x/z_pupil``, ``z_pupil`` the pupil's distance from the picture,
+  reaching :data:`PUPIL_TILT` of the mean half-angle at the extent's edge for the nearest
+  picture): a real main lens is not telecentric, so the cone's centre turns with position
+  and every picture's chief rays cross in the pupil's plane, where the light gathers into
+  the pupil's disk;
 * **vignetting** (:data:`P_VIGNETTE` of the tilted members; slopes clipped at
   :data:`ACCEPTANCE` times the widest cone's largest slope): near the edge the tilted cone is
   cut by the lens's rim, so a picture's edges darken and lose one side of their cone;
@@ -126,8 +128,8 @@ class FieldSpec:
         Probability that a ray is stray light (0: none); the pictures share the rest.
     stray_spread : float or None
         Standard deviation (m) of the stray positions.
-    inv_pupil_distance : float
-        ``1/z_pupil`` (1/m) of the slope tilt ``−x/z_pupil`` (0: telecentric).
+    pupil_distance : float or None
+        Signed refocus distance (m) of the exit pupil's plane (None: telecentric).
     acceptance : float or None
         Largest slope norm (rad) a picture ray keeps (None: no vignetting).
     lenslet_pitch : float or None
@@ -152,7 +154,7 @@ class FieldSpec:
     separations_dof: tuple[float, ...]
     stray_share: float = 0.0
     stray_spread: float | None = None
-    inv_pupil_distance: float = 0.0
+    pupil_distance: float | None = None
     acceptance: float | None = None
     lenslet_pitch: float | None = None
 
@@ -173,7 +175,7 @@ class FieldSpec:
 
 #: The realism fields of :class:`FieldSpec` and their "off" values.
 REALISM_OFF: dict[str, Any] = {"stray_share": 0.0, "stray_spread": None,
-                               "inv_pupil_distance": 0.0, "acceptance": None,
+                               "pupil_distance": None, "acceptance": None,
                                "lenslet_pitch": None}
 
 
@@ -229,8 +231,8 @@ def reach(offsets: tuple[tuple[float, float], ...], widths: tuple[float, ...]) -
     return max(max(abs(o[0]), abs(o[1])) + w / 2 for o, w in zip(offsets, widths, strict=True))
 
 
-def _realism(seed: int, extent: float, half_angles: np.ndarray, laws: tuple[str, ...]
-             ) -> dict[str, Any]:
+def _realism(seed: int, extent: float, half_angles: np.ndarray, laws: tuple[str, ...],
+             distances: np.ndarray) -> dict[str, Any]:
     """The realism fields of member ``seed`` (module notes), from their own generator; each
     value is drawn whether its feature is on or not, so one feature's coin leaves the others'
     values alone. ``extent`` (m) is twice :func:`reach`."""
@@ -247,7 +249,9 @@ def _realism(seed: int, extent: float, half_angles: np.ndarray, laws: tuple[str,
     if on[0] and share > 0:
         out.update(stray_share=share, stray_spread=spread)
     if on[1]:
-        out["inv_pupil_distance"] = tilt * float(np.mean(half_angles)) / (extent / 2)
+        z = extent / 2 / (abs(tilt) * float(np.mean(half_angles)))
+        out["pupil_distance"] = (float(np.max(distances)) + z if tilt > 0
+                                 else float(np.min(distances)) - z)
         if on[2]:
             out["acceptance"] = accept * slope
     if on[3]:
@@ -316,7 +320,7 @@ def draw_spec(seed: int, *, n_rays_range: tuple[int, int] = N_RAYS,
         d = -d
     shares = SHARE[0] + (1 - SHARE[0] * n) * gen.dirichlet(np.ones(n))
     d = d[gen.permutation(n)]                    # which picture sits at which depth is random
-    extra = _realism(seed, 2 * reach(tuple(offsets), tuple(widths)), angles, laws) \
+    extra = _realism(seed, 2 * reach(tuple(offsets), tuple(widths)), angles, laws, d) \
         if realism else {}
     return FieldSpec(seed, n_rays, names, tuple(float(v) for v in d),
                      tuple(float(w) for w in widths), tuple(float(a) for a in angles), laws,

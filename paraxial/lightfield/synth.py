@@ -136,7 +136,7 @@ def synthesize(pictures: Sequence[ArrayLike], distances: Sequence[float], *,
                shares: ArrayLike | None = None, names: Sequence[str] | None = None,
                shuffle: bool = True, limits: Limits | None = None,
                stray_share: float = 0.0, stray_spread: float | None = None,
-               inv_pupil_distance: float = 0.0, acceptance: float | None = None,
+               pupil_distance: float | None = None, acceptance: float | None = None,
                lenslet_pitch: float | None = None) -> Synthesized:
     """Build a light field from pictures at known distances and return it with the truth.
 
@@ -176,10 +176,11 @@ def synthesize(pictures: Sequence[ArrayLike], distances: Sequence[float], *,
     stray_spread : float, optional
         Standard deviation (m) of the stray positions; default half the pictures' extent
         (largest ``|offset| + width/2``).
-    inv_pupil_distance : float
-        ``1/z_pupil`` (1/m): each picture ray's slope is tilted by ``−(x, y)·inv_pupil_distance``,
-        ``(x, y)`` its position in its picture's plane (a main lens's exit pupil at finite
-        distance); 0 is telecentric.
+    pupil_distance : float, optional
+        Signed refocus distance (m) of a main lens's exit pupil, beyond every picture: each
+        picture ray's slope is tilted by ``−(x, y)/z_pupil``, ``z_pupil = pupil_distance − d``,
+        ``(x, y)`` its position in its picture's plane, so that every picture's chief rays
+        cross the axis in the pupil's plane. Default: telecentric (no tilt).
     acceptance : float, optional
         Largest slope norm ``|θ|`` (rad) a picture ray may have (vignetting: the tilted cone is
         clipped near the edge); rays beyond it are redrawn, so each picture keeps its count and
@@ -217,9 +218,14 @@ def synthesize(pictures: Sequence[ArrayLike], distances: Sequence[float], *,
     stray_share = finite_scalar("stray_share", stray_share)
     if not 0 <= stray_share < 1:
         raise ValueError(f"stray_share must lie in [0, 1), got {stray_share!r}")
-    inv_pupil_distance = _float32_sized(
-        "inv_pupil_distance", finite_scalar("inv_pupil_distance", inv_pupil_distance),
-        scale=False)
+    if pupil_distance is not None:
+        pupil_distance = _float32_sized("pupil_distance",
+                                        finite_scalar("pupil_distance", pupil_distance),
+                                        scale=False)
+        z = np.asarray(dists) - pupil_distance
+        if not (np.all(z > 0) or np.all(z < 0)):
+            raise ValueError(f"pupil_distance={pupil_distance!r} must lie beyond every "
+                             f"picture's depth (distances {min(dists)!r} to {max(dists)!r})")
     if acceptance is not None:
         acceptance = positive_scalar("acceptance", acceptance)
     if lenslet_pitch is not None:
@@ -246,11 +252,11 @@ def synthesize(pictures: Sequence[ArrayLike], distances: Sequence[float], *,
         truth.append(TruthImage(label, d, w, h, (ox, oy), a, lw, m))
         if m == 0:
             continue
-        if inv_pupil_distance == 0 and acceptance is None:
+        if pupil_distance is None and acceptance is None:
             b = img2rays(rgba, w, m, a, rng=gen, law=lw, offset=(ox, oy), limits=limits)
         else:
-            b = _vignetted(rgba, w, m, a, lw, (ox, oy), gen, inv_pupil_distance, acceptance,
-                           label, limits)
+            inv = 0.0 if pupil_distance is None else 1.0 / (pupil_distance - d)
+            b = _vignetted(rgba, w, m, a, lw, (ox, oy), gen, inv, acceptance, label, limits)
         dt = b.x.dtype.type
         # Recorded at the plane: x_rec = x_picture − d·θ, so that refocusing by d restores it.
         x = b.theta_x * dt(-d)
@@ -315,7 +321,7 @@ def _vignetted(rgba: np.ndarray, w: float, m: int, a: float, law: str,
         drawn += draw
     if kept < m:
         raise ValueError(f"acceptance={acceptance!r} keeps too few rays of {label} "
-                         f"(inv_pupil_distance={inv_pupil!r}): {kept} of {m} after "
+                         f"(slope tilt {-inv_pupil!r} rad/m): {kept} of {m} after "
                          f"{VIGNETTE_ROUNDS} redraws")
     return parts[0] if len(parts) == 1 else RayBundle.concatenate(parts)
 

@@ -1,0 +1,116 @@
+"""Run tests/test_lightfield_model_cases.py under each mutation of the finders and print which
+tests fail (the mutation table in tests/README.md). Not collected by pytest (leading
+underscore); run from the repository root::
+
+    PYTHONPATH=$PWD python tests/_mutants_lightfield.py [NAME ...]
+
+Each mutant patches one module attribute for the run (``pytest.MonkeyPatch``), nothing on
+disk.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Callable
+
+import pytest
+
+
+def _exclude_wide(mp: pytest.MonkeyPatch) -> None:
+    """Model: a new layer's exclusion radius 10 DoF instead of 1 (greedy.py)."""
+    import paraxial.lightfield.model.greedy as g
+    mp.setattr(g, "EXCLUDE_DOF", 10.0)
+
+
+def _place_shifted(mp: pytest.MonkeyPatch) -> None:
+    """Model: every layer placed 1.5 grid steps (0.75 DoF) deeper (greedy.py ``_place``)."""
+    import paraxial.lightfield.model.greedy as g
+    orig = g._place
+
+    def shifted(st, d0, step, fit):
+        d, unc, s, sig = orig(st, d0, step, fit)
+        return d + 1.5 * step, unc, s, sig
+    mp.setattr(g, "_place", shifted)
+
+
+def _model_threshold_up(mp: pytest.MonkeyPatch) -> None:
+    """Model: the stopping threshold ×3 (greedy.py ``threshold``)."""
+    import paraxial.lightfield.model.greedy as g
+    orig = g.threshold
+    mp.setattr(g, "threshold", lambda *a, **k: 3.0 * orig(*a, **k))
+
+
+def _search_place_shifted(mp: pytest.MonkeyPatch) -> None:
+    """Search: every level-C picture placed 2.5 mm (0.76 model DoF, 2.4 of its own) deeper
+    (core.py's call of ``place``)."""
+    import paraxial.lightfield.finder.core as c
+    orig = c.place
+
+    def shifted(*a, **k):
+        kept = orig(*a, **k)
+        for cand in kept:
+            cand.distance += 0.0025
+        return kept
+    mp.setattr(c, "place", shifted)
+
+
+def _search_one_picture(mp: pytest.MonkeyPatch) -> None:
+    """Search: the verdict keeps only its most significant picture (as if every pair were
+    merged; core.py's call of ``verdict``)."""
+    import paraxial.lightfield.finder.core as c
+    orig = c.verdict
+
+    def one(*a, **k):
+        out = orig(*a, **k)
+        return sorted(out, key=lambda q: q.z_final)[-1:] if out else out
+    mp.setattr(c, "verdict", one)
+
+
+def _search_threshold_up(mp: pytest.MonkeyPatch) -> None:
+    """Search: every Bonferroni threshold ×3 (core.py ``bonferroni_k``)."""
+    import paraxial.lightfield.finder.core as c
+    orig = c.bonferroni_k
+    mp.setattr(c, "bonferroni_k", lambda *a, **k: 3.0 * orig(*a, **k))
+
+
+MUTANTS: dict[str, Callable[[pytest.MonkeyPatch], None]] = {
+    "exclude_wide": _exclude_wide, "place_shifted": _place_shifted,
+    "model_threshold_up": _model_threshold_up, "search_place_shifted": _search_place_shifted,
+    "search_one_picture": _search_one_picture, "search_threshold_up": _search_threshold_up}
+
+
+class _Report:
+    def __init__(self) -> None:
+        self.failed: list[str] = []
+        self.passed: list[str] = []
+
+    def pytest_runtest_logreport(self, report) -> None:
+        if report.when == "call":
+            (self.failed if report.outcome == "failed" else self.passed).append(
+                report.nodeid.split("::")[-1] + ("" if report.outcome != "skipped"
+                                                 else " (xfail)"))
+
+
+def main(names: list[str]) -> int:
+    """Each mutant in a process of its own (a fresh import of the finders and the tests)."""
+    import subprocess
+
+    if len(names) != 1:
+        for name in names or list(MUTANTS):
+            subprocess.run([sys.executable, __file__, name], check=False)
+        return 0
+    for name in names:
+        mp = pytest.MonkeyPatch()
+        MUTANTS[name](mp)
+        rep = _Report()
+        try:
+            pytest.main(["-q", "-p", "no:cacheprovider", "-p", "no:randomly",
+                         "tests/test_lightfield_model_cases.py"], plugins=[rep])
+        finally:
+            mp.undo()
+        print(f"MUTANT {name}: failed {rep.failed}; passed {rep.passed}", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
