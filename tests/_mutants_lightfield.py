@@ -55,15 +55,16 @@ def _search_place_shifted(mp: pytest.MonkeyPatch) -> None:
 
 
 def _search_one_picture(mp: pytest.MonkeyPatch) -> None:
-    """Search: the verdict keeps only its most significant picture (as if every pair were
-    merged; core.py's call of ``verdict``)."""
+    """Search: only the most significant picture kept (as if every pair were merged; the
+    result of core.py ``_resolve_all``, after the faint survey, which alone refills a
+    picture the verdict drops)."""
     import paraxial.lightfield.finder.core as c
-    orig = c.verdict
+    orig = c._resolve_all
 
     def one(*a, **k):
         out = orig(*a, **k)
-        return sorted(out, key=lambda q: q.z_final)[-1:] if out else out
-    mp.setattr(c, "verdict", one)
+        return [max(out, key=lambda q: q.prominence / q.noise)] if out else out
+    mp.setattr(c, "_resolve_all", one)
 
 
 def _search_threshold_up(mp: pytest.MonkeyPatch) -> None:

@@ -5,13 +5,14 @@ true one within a quarter of its own depth of field.
 
 Three fail, strict expected failures with what the finder reports (at 150-300 k rays):
 
-* seeds 1 and 4 (lenslet-quantised positions, pitch 0.36 and 0.45 of the finest pixel): a
-  picture at 0.0 mm, the lenslet grid itself, which is sharp at the recording plane; with the
-  positions continuous (the same member, ``lenslet_pitch=None``) nothing is found there;
-* seed 7 (exit pupil tilt 1/z_pupil = 1.64 /m, vignetting, lenslets): pictures at +1056 and
-  +1115 mm, past every true one (≤ 500 mm): the pictures at +443 and +500 mm seen where their
-  tilted cones converge, ``d_i + z_pupil`` (+1054 and +1112 mm), the clipped cones' sharp rim
-  — the exit pupil's image; and one at 0.0 (the lenslet grid).
+* seeds 1 and 4 (lenslet-quantised positions, pitch 24 and 92 µm): a picture at 0.0 and
+  +1.5 mm, the lenslet grid itself, which is sharp at the recording plane; with the positions
+  continuous (the same member, ``lenslet_pitch=None``) nothing is found there, and the true
+  pictures found are the same;
+* seed 7 (exit pupil at +1111.6 mm, vignetting at 0.068 rad, lenslets of 112 µm): a picture
+  at +1111.5 mm, past every true one (≤ 500 mm): the exit pupil's image, where every
+  picture's tilted cone gathers and the clip's rim is sharp (it stays with
+  ``lenslet_pitch=None``); and one at 0.0 mm (the lenslet grid).
 """
 
 from __future__ import annotations
@@ -21,9 +22,10 @@ import pytest
 from paraxial.lightfield import draw_spec, find_images, make_field
 from paraxial.lightfield.truth import match_depths
 
-_LENSLET = "the lenslet grid is sharp at the recording plane: a picture reported at 0.0 mm"
-_PUPIL = ("the exit pupil's image (each picture's tilted, clipped cone converges at "
-          "d_i + z_pupil): pictures reported at +1056 and +1115 mm")
+_LENSLET = ("the lenslet grid is sharp at the recording plane: a picture reported within "
+            "1.5 mm of it")
+_PUPIL = ("the exit pupil's image (every picture's tilted, clipped cone gathers there): a "
+          "picture reported at +1111.5 mm, the pupil at +1111.6 mm; and the lenslet grid")
 SLICE = (
     pytest.param(1, marks=pytest.mark.xfail(strict=True, reason=_LENSLET)),
     3,
