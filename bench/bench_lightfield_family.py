@@ -105,6 +105,9 @@ def main(argv: list[str] | None = None) -> int:
                     help="fields run at once, in separate processes (the finder's seconds "
                          "are then measured on a shared machine)")
     ap.add_argument("--no-speed", action="store_true", help="skip the 7.5 M-ray timing")
+    ap.add_argument("--no-realism", action="store_true",
+                    help="the family as drawn before its realism (stray light, exit pupil, "
+                         "vignetting, lenslets): the results recorded before it")
     ap.add_argument("--naive-steps-timed", type=int, default=200,
                     help="time this many of the naive sweep's 200 steps on 7.5 M rays and "
                          "project (the whole sweep takes minutes on a busy machine)")
@@ -118,7 +121,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"  field {done}/{total}, {time.perf_counter() - t0:.0f} s", flush=True)
 
     data = run_family(seeds, cache=args.cache, n_rays_range=(500_000, int(args.max_rays)),
-                      progress=tick, workers=args.workers)
+                      progress=tick, workers=args.workers, realism=not args.no_realism)
     speed = None if args.no_speed else speed_ratio(args.naive_steps_timed)
     data["speed"] = speed
     s = data["summary"]

@@ -45,9 +45,10 @@ def _timed(f: Any) -> tuple[Any, float]:
     return out, time.perf_counter() - t0
 
 
-def run_field(seed: int, cache: Path, k_naive: float) -> dict[str, Any]:
-    """The three finders on family member ``seed``: one JSON-ready row."""
-    field = make_field(draw_spec(seed))
+def run_field(seed: int, cache: Path, k_naive: float, realism: bool = True) -> dict[str, Any]:
+    """The three finders on family member ``seed`` (``realism``: :func:`draw_spec`'s): one
+    JSON-ready row."""
+    field = make_field(draw_spec(seed, realism=realism))
     curve, t_naive = cached_naive(field, cache)
     naive_d = [p.distance for p in naive_detect(curve, k_naive)]
     res, t_today = _timed(lambda: search(field.lightfield, render=False))
@@ -147,6 +148,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--check-noise", type=int, default=CHECK_NOISE,
                     help="first seed of the fresh pure-noise fields")
     ap.add_argument("--no-embedded", action="store_true")
+    ap.add_argument("--no-realism", action="store_true",
+                    help="the family as drawn before its realism (the results recorded "
+                         "before it)")
     ap.add_argument("--cache", type=Path, default=HERE / ".cache")
     ap.add_argument("--out", type=Path, default=HERE / "results" / "lightfield_model.json")
     args = ap.parse_args(argv)
@@ -162,7 +166,7 @@ def main(argv: list[str] | None = None) -> int:
           f"(z spread {data['noise_tuning']['median_z_spread']:.2f})", flush=True)
     rows = []
     for s in range(args.first_seed, args.first_seed + args.fields):
-        rows.append(run_field(s, args.cache, cal["k"]))
+        rows.append(run_field(s, args.cache, cal["k"], realism=not args.no_realism))
         r = rows[-1]
         print(f"  seed {s}: {r['n_rays'] / 1e6:.1f} M rays, {r['n_pictures']} pictures; hits "
               f"naive {sum(r['naive']['hit'])} today {sum(r['today']['hit'])} model "
@@ -170,6 +174,7 @@ def main(argv: list[str] | None = None) -> int:
               f"{r['naive']['seconds']:.1f} / {r['today']['seconds']:.2f} / "
               f"{r['model']['seconds']:.2f}  ({time.perf_counter() - t0:.0f} s)", flush=True)
     data["seeds"] = [args.first_seed, args.first_seed + args.fields - 1]
+    data["realism"] = not args.no_realism
     data["rows"] = rows
     data["summary"] = summarise(rows)
     if not args.no_embedded:

@@ -95,9 +95,10 @@ def judge(truth: Sequence[float], found: Sequence[float], reach: float) -> dict[
 
 
 def run_field(seed: int, *, cache: Path | None, k_naive: float,
-              n_rays_range: tuple[int, int]) -> dict[str, Any]:
-    """Both finders on family member ``seed``; one JSON-ready row."""
-    field = make_field(draw_spec(seed, n_rays_range=n_rays_range))
+              n_rays_range: tuple[int, int], realism: bool = True) -> dict[str, Any]:
+    """Both finders on family member ``seed`` (``realism``: :func:`draw_spec`'s); one
+    JSON-ready row."""
+    field = make_field(draw_spec(seed, n_rays_range=n_rays_range, realism=realism))
     curve, t_naive = cached_naive(field, cache)
     naive_d = [p.distance for p in naive_detect(curve, k_naive)]
     t0 = time.perf_counter()
@@ -199,15 +200,16 @@ def run_family(seeds: Sequence[int], *, cache: Path | None,
                n_rays_range: tuple[int, int] = (500_000, 10_000_000),
                calibration: dict[str, Any] | None = None,
                progress: Callable[[int, int], None] | None = None,
-               workers: int = 1) -> dict[str, Any]:
+               workers: int = 1, realism: bool = True) -> dict[str, Any]:
     """Rows for ``seeds`` and their summary (calibrating the naive threshold first).
 
     ``workers > 1`` runs that many fields at once in separate processes (the finder's
     seconds are then measured on a machine they share); the rows keep the order of
-    ``seeds``."""
+    ``seeds``. ``realism=False`` draws the family as it was before its realism
+    (:func:`paraxial.lightfield.family.draw_spec`)."""
     cal = calibration or calibrate(cache)
     one = functools.partial(run_field, cache=cache, k_naive=cal["k"],
-                            n_rays_range=n_rays_range)
+                            n_rays_range=n_rays_range, realism=realism)
     seeds = [int(s) for s in seeds]
     rows: list[dict[str, Any]] = []
     if workers <= 1:
@@ -222,7 +224,8 @@ def run_family(seeds: Sequence[int], *, cache: Path | None,
                 if progress is not None:
                     progress(done, len(seeds))
             rows = [f.result() for f in futures]
-    return {"calibration": cal, "n_rays_range": list(n_rays_range), "rows": rows,
+    return {"calibration": cal, "n_rays_range": list(n_rays_range), "realism": realism,
+            "rows": rows,
             "summary": summarise(rows)}
 
 
