@@ -174,8 +174,8 @@ def synthesize(pictures: Sequence[ArrayLike], distances: Sequence[float], *,
         over the disk of the widest picture's largest slope, grey colour. In focus nowhere;
         no :class:`TruthImage` counts them.
     stray_spread : float, optional
-        Standard deviation (m) of the stray positions; default half the pictures' extent
-        (largest ``|offset| + width/2``).
+        Standard deviation (m) of the stray positions; default half the pictures' reach from
+        the axis (the largest ``max(|ox|, |oy|) + width/2``).
     pupil_distance : float, optional
         Signed refocus distance (m) of a main lens's exit pupil, beyond every picture: each
         picture ray's slope is tilted by ``−(x, y)/z_pupil``, ``z_pupil = pupil_distance − d``,
