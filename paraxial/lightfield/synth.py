@@ -25,6 +25,7 @@ from .._validate import finite_scalar, positive_int, positive_scalar
 from ..bundle import RayBundle
 from ..limits import Limits, check_count
 from ..pixels import as_rgba
+from ._realism import snap, stray, vignetted
 from .io import LightField
 
 FLOAT32_SCALE = 1e30
@@ -128,6 +129,32 @@ def _split(n_rays: int, shares: ArrayLike | None, n: int) -> list[int]:
     return [int(c) for c in counts]
 
 
+def _realism_args(dists: list[float], stray_share: float, stray_spread: float | None,
+                  pupil_distance: float | None, acceptance: float | None,
+                  lenslet_pitch: float | None) -> tuple[Any, ...]:
+    """:func:`synthesize`'s realism arguments checked (a ``ValueError`` naming the bad one)."""
+    stray_share = finite_scalar("stray_share", stray_share)
+    if not 0 <= stray_share < 1:
+        raise ValueError(f"stray_share must lie in [0, 1), got {stray_share!r}")
+    if pupil_distance is not None:
+        pupil_distance = _float32_sized("pupil_distance",
+                                        finite_scalar("pupil_distance", pupil_distance),
+                                        scale=False)
+        z = np.asarray(dists) - pupil_distance
+        if not (np.all(z > 0) or np.all(z < 0)):
+            raise ValueError(f"pupil_distance={pupil_distance!r} must lie beyond every "
+                             f"picture's depth (distances {min(dists)!r} to {max(dists)!r})")
+    if acceptance is not None:
+        acceptance = positive_scalar("acceptance", acceptance)
+    if lenslet_pitch is not None:
+        lenslet_pitch = _float32_sized("lenslet_pitch",
+                                       positive_scalar("lenslet_pitch", lenslet_pitch))
+    if stray_spread is not None:
+        stray_spread = _float32_sized("stray_spread", positive_scalar("stray_spread",
+                                                                      stray_spread))
+    return stray_share, stray_spread, pupil_distance, acceptance, lenslet_pitch
+
+
 def synthesize(pictures: Sequence[ArrayLike], distances: Sequence[float], *,
                n_rays: int, rng: RandomLike, widths: float | Sequence[float] = 0.01,
                max_angle: float | Sequence[float] = DEFAULT_MAX_ANGLE,
@@ -215,25 +242,8 @@ def synthesize(pictures: Sequence[ArrayLike], distances: Sequence[float], *,
     labels = [f"picture {i + 1}" for i in range(n)] if names is None else list(names)
     if len(labels) != n:
         raise ValueError(f"names must have {n} entries, got {len(labels)}")
-    stray_share = finite_scalar("stray_share", stray_share)
-    if not 0 <= stray_share < 1:
-        raise ValueError(f"stray_share must lie in [0, 1), got {stray_share!r}")
-    if pupil_distance is not None:
-        pupil_distance = _float32_sized("pupil_distance",
-                                        finite_scalar("pupil_distance", pupil_distance),
-                                        scale=False)
-        z = np.asarray(dists) - pupil_distance
-        if not (np.all(z > 0) or np.all(z < 0)):
-            raise ValueError(f"pupil_distance={pupil_distance!r} must lie beyond every "
-                             f"picture's depth (distances {min(dists)!r} to {max(dists)!r})")
-    if acceptance is not None:
-        acceptance = positive_scalar("acceptance", acceptance)
-    if lenslet_pitch is not None:
-        lenslet_pitch = _float32_sized("lenslet_pitch",
-                                       positive_scalar("lenslet_pitch", lenslet_pitch))
-    if stray_spread is not None:
-        stray_spread = _float32_sized("stray_spread", positive_scalar("stray_spread",
-                                                                      stray_spread))
+    stray_share, stray_spread, pupil_distance, acceptance, lenslet_pitch = _realism_args(
+        dists, stray_share, stray_spread, pupil_distance, acceptance, lenslet_pitch)
     gen = as_generator(rng)
     # the stray count is drawn only when there is stray light, so that fields without it
     # draw the same numbers as before it existed
@@ -256,7 +266,7 @@ def synthesize(pictures: Sequence[ArrayLike], distances: Sequence[float], *,
             b = img2rays(rgba, w, m, a, rng=gen, law=lw, offset=(ox, oy), limits=limits)
         else:
             inv = 0.0 if pupil_distance is None else 1.0 / (pupil_distance - d)
-            b = _vignetted(rgba, w, m, a, lw, (ox, oy), gen, inv, acceptance, label, limits)
+            b = vignetted(rgba, w, m, a, lw, (ox, oy), gen, inv, acceptance, label, limits)
         dt = b.x.dtype.type
         # Recorded at the plane: x_rec = x_picture − d·θ, so that refocusing by d restores it.
         x = b.theta_x * dt(-d)
@@ -270,7 +280,7 @@ def synthesize(pictures: Sequence[ArrayLike], distances: Sequence[float], *,
                                             np.asarray(col, dtype=np.float32)))
         del b
     if n_stray:
-        bundles.append(_stray(n_stray, gen, stray_spread if stray_spread is not None else
+        bundles.append(stray(n_stray, gen, stray_spread if stray_spread is not None else
                               max(max(abs(o[0]), abs(o[1])) + w / 2
                                   for o, w in zip(offs, ws, strict=True)) / 2,
                               max(float(np.tan(a)) if lw == "uniform" else a
@@ -278,7 +288,7 @@ def synthesize(pictures: Sequence[ArrayLike], distances: Sequence[float], *,
     rays = bundles[0] if len(bundles) == 1 else RayBundle.concatenate(bundles)
     del bundles
     if lenslet_pitch is not None:
-        rays = RayBundle._unchecked(_snap(rays.x, lenslet_pitch), _snap(rays.y, lenslet_pitch),
+        rays = RayBundle._unchecked(snap(rays.x, lenslet_pitch), snap(rays.y, lenslet_pitch),
                                     rays.theta_x, rays.theta_y, rays.color)
     if shuffle:
         perm = gen.permutation(len(rays))
@@ -287,61 +297,6 @@ def synthesize(pictures: Sequence[ArrayLike], distances: Sequence[float], *,
         del perm
     lf = LightField(rays, source="synthetic", layout="synthetic", file_format="memory")
     return Synthesized(lf, tuple(sorted(truth, key=lambda t: t.distance)))
-
-
-#: Most redraws of a vignetted picture's clipped rays before :func:`synthesize` gives up.
-VIGNETTE_ROUNDS = 60
-
-
-def _vignetted(rgba: np.ndarray, w: float, m: int, a: float, law: str,
-               offset: tuple[float, float], gen: np.random.Generator, inv_pupil: float,
-               acceptance: float | None, label: str, limits: Limits | None) -> RayBundle:
-    """``m`` rays of one picture whose slopes are tilted by ``−position·inv_pupil`` and kept
-    only where ``|θ| ≤ acceptance`` (the clipped ones redrawn: each kept ray is a draw of the
-    clipped law)."""
-    from ..rays import img2rays
-
-    parts: list[RayBundle] = []
-    kept = drawn = 0
-    for _ in range(VIGNETTE_ROUNDS):
-        want = m - kept
-        if want <= 0:
-            break
-        rate = kept / drawn if drawn else 1.0          # the clip's pass rate so far
-        draw = int(min(want / max(rate, 1e-3) * 1.1 + 64, 4 * m + 64))
-        b = img2rays(rgba, w, draw, a, rng=gen, law=law, offset=offset, limits=limits)
-        tx = b.theta_x - b.x * b.x.dtype.type(inv_pupil)
-        ty = b.theta_y - b.y * b.y.dtype.type(inv_pupil)
-        ok = (np.ones(draw, dtype=bool) if acceptance is None
-              else tx.astype(np.float64) ** 2 + ty.astype(np.float64) ** 2 <= acceptance ** 2)
-        idx = np.flatnonzero(ok)[:want]
-        col = b.color if b.color is not None else np.full((3, draw), 1.0 / 3.0, np.float32)
-        parts.append(RayBundle._unchecked(b.x[idx], b.y[idx], tx[idx], ty[idx], col[:, idx]))
-        kept += idx.size
-        drawn += draw
-    if kept < m:
-        raise ValueError(f"acceptance={acceptance!r} keeps too few rays of {label} "
-                         f"(slope tilt {-inv_pupil!r} rad/m): {kept} of {m} after "
-                         f"{VIGNETTE_ROUNDS} redraws")
-    return parts[0] if len(parts) == 1 else RayBundle.concatenate(parts)
-
-
-def _stray(n: int, gen: np.random.Generator, spread: float, slope: float) -> RayBundle:
-    """``n`` stray rays: Gaussian positions (``spread`` m per axis), slopes uniform over the
-    disk of radius ``slope``, grey."""
-    x = gen.standard_normal(n) * spread
-    y = gen.standard_normal(n) * spread
-    r = slope * np.sqrt(gen.random(n))
-    phi = gen.uniform(0.0, 2 * np.pi, n)
-    f32 = np.float32
-    return RayBundle._unchecked(x.astype(f32), y.astype(f32), (r * np.cos(phi)).astype(f32),
-                                (r * np.sin(phi)).astype(f32),
-                                np.full((3, n), 1.0 / 3.0, dtype=f32))
-
-
-def _snap(v: np.ndarray, pitch: float) -> np.ndarray:
-    """Positions ``v`` (m) moved to the centre of their cell of a grid of ``pitch`` (m)."""
-    return ((np.floor(v.astype(np.float64) / pitch) + 0.5) * pitch).astype(np.float32)
 
 
 def noise_lightfield(n_rays: int, *, rng: RandomLike, spread: float = 0.005,
