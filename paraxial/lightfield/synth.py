@@ -25,6 +25,7 @@ from .._validate import finite_scalar, positive_int, positive_scalar
 from ..bundle import RayBundle
 from ..limits import Limits, check_count
 from ..pixels import as_rgba
+from ._realism import snap, stray, vignetted
 from .io import LightField
 
 FLOAT32_SCALE = 1e30
@@ -128,13 +129,42 @@ def _split(n_rays: int, shares: ArrayLike | None, n: int) -> list[int]:
     return [int(c) for c in counts]
 
 
+def _realism_args(dists: list[float], stray_share: float, stray_spread: float | None,
+                  pupil_distance: float | None, acceptance: float | None,
+                  lenslet_pitch: float | None) -> tuple[Any, ...]:
+    """:func:`synthesize`'s realism arguments checked (a ``ValueError`` naming the bad one)."""
+    stray_share = finite_scalar("stray_share", stray_share)
+    if not 0 <= stray_share < 1:
+        raise ValueError(f"stray_share must lie in [0, 1), got {stray_share!r}")
+    if pupil_distance is not None:
+        pupil_distance = _float32_sized("pupil_distance",
+                                        finite_scalar("pupil_distance", pupil_distance),
+                                        scale=False)
+        z = np.asarray(dists) - pupil_distance
+        if not (np.all(z > 0) or np.all(z < 0)):
+            raise ValueError(f"pupil_distance={pupil_distance!r} must lie beyond every "
+                             f"picture's depth (distances {min(dists)!r} to {max(dists)!r})")
+    if acceptance is not None:
+        acceptance = positive_scalar("acceptance", acceptance)
+    if lenslet_pitch is not None:
+        lenslet_pitch = _float32_sized("lenslet_pitch",
+                                       positive_scalar("lenslet_pitch", lenslet_pitch))
+    if stray_spread is not None:
+        stray_spread = _float32_sized("stray_spread", positive_scalar("stray_spread",
+                                                                      stray_spread))
+    return stray_share, stray_spread, pupil_distance, acceptance, lenslet_pitch
+
+
 def synthesize(pictures: Sequence[ArrayLike], distances: Sequence[float], *,
                n_rays: int, rng: RandomLike, widths: float | Sequence[float] = 0.01,
                max_angle: float | Sequence[float] = DEFAULT_MAX_ANGLE,
                law: str | Sequence[str] = DEFAULT_LAW,
                offsets: Sequence[tuple[float, float]] | None = None,
                shares: ArrayLike | None = None, names: Sequence[str] | None = None,
-               shuffle: bool = True, limits: Limits | None = None) -> Synthesized:
+               shuffle: bool = True, limits: Limits | None = None,
+               stray_share: float = 0.0, stray_spread: float | None = None,
+               pupil_distance: float | None = None, acceptance: float | None = None,
+               lenslet_pitch: float | None = None) -> Synthesized:
     """Build a light field from pictures at known distances and return it with the truth.
 
     Parameters
@@ -164,6 +194,28 @@ def synthesize(pictures: Sequence[ArrayLike], distances: Sequence[float], *,
         Shuffle the rays so that the file order says nothing about the pictures.
     limits : paraxial.limits.Limits, optional
         Budgets (default: those in force; :data:`SYNTH_BYTES_PER_RAY` a ray).
+    stray_share : float
+        Probability in [0, 1) that a ray comes from no picture (stray light, flare): the
+        stray count is binomial, its rays have Gaussian positions at the recording plane
+        (standard deviation ``stray_spread`` per axis, centred on the axis), slopes uniform
+        over the disk of the widest picture's largest slope, grey colour. In focus nowhere;
+        no :class:`TruthImage` counts them.
+    stray_spread : float, optional
+        Standard deviation (m) of the stray positions; default half the pictures' reach from
+        the axis (the largest ``max(|ox|, |oy|) + width/2``).
+    pupil_distance : float, optional
+        Signed refocus distance (m) of a main lens's exit pupil, beyond every picture: each
+        picture ray's slope is tilted by ``−(x, y)/z_pupil``, ``z_pupil = pupil_distance − d``,
+        ``(x, y)`` its position in its picture's plane, so that every picture's chief rays
+        cross the axis in the pupil's plane. Default: telecentric (no tilt).
+    acceptance : float, optional
+        Largest slope norm ``|θ|`` (rad) a picture ray may have (vignetting: the tilted cone is
+        clipped near the edge); rays beyond it are redrawn, so each picture keeps its count and
+        its edges darken. Default: no clip.
+    lenslet_pitch : float, optional
+        Recorded positions (every ray's, stray included) snapped to the centres of a square
+        grid of this pitch (m), ``(⌊x/p⌋ + ½)·p`` (a plenoptic camera's lenslets). Default:
+        continuous.
 
     Returns
     -------
@@ -190,8 +242,16 @@ def synthesize(pictures: Sequence[ArrayLike], distances: Sequence[float], *,
     labels = [f"picture {i + 1}" for i in range(n)] if names is None else list(names)
     if len(labels) != n:
         raise ValueError(f"names must have {n} entries, got {len(labels)}")
+    stray_share, stray_spread, pupil_distance, acceptance, lenslet_pitch = _realism_args(
+        dists, stray_share, stray_spread, pupil_distance, acceptance, lenslet_pitch)
     gen = as_generator(rng)
-    counts = _split(n_rays, shares, n)
+    # the stray count is drawn only when there is stray light, so that fields without it
+    # draw the same numbers as before it existed
+    n_stray = int(gen.binomial(n_rays, stray_share)) if stray_share > 0 else 0
+    if n_stray >= n_rays:
+        raise ValueError(f"stray_share={stray_share!r} left no ray to the pictures "
+                         f"(n_rays={n_rays})")
+    counts = _split(n_rays - n_stray, shares, n)
 
     bundles: list[RayBundle] = []
     truth: list[TruthImage] = []
@@ -202,7 +262,11 @@ def synthesize(pictures: Sequence[ArrayLike], distances: Sequence[float], *,
         truth.append(TruthImage(label, d, w, h, (ox, oy), a, lw, m))
         if m == 0:
             continue
-        b = img2rays(rgba, w, m, a, rng=gen, law=lw, offset=(ox, oy), limits=limits)
+        if pupil_distance is None and acceptance is None:
+            b = img2rays(rgba, w, m, a, rng=gen, law=lw, offset=(ox, oy), limits=limits)
+        else:
+            inv = 0.0 if pupil_distance is None else 1.0 / (pupil_distance - d)
+            b = vignetted(rgba, w, m, a, lw, (ox, oy), gen, inv, acceptance, label, limits)
         dt = b.x.dtype.type
         # Recorded at the plane: x_rec = x_picture − d·θ, so that refocusing by d restores it.
         x = b.theta_x * dt(-d)
@@ -215,8 +279,17 @@ def synthesize(pictures: Sequence[ArrayLike], distances: Sequence[float], *,
                                             b.theta_y.astype(np.float32),
                                             np.asarray(col, dtype=np.float32)))
         del b
+    if n_stray:
+        bundles.append(stray(n_stray, gen, stray_spread if stray_spread is not None else
+                              max(max(abs(o[0]), abs(o[1])) + w / 2
+                                  for o, w in zip(offs, ws, strict=True)) / 2,
+                              max(float(np.tan(a)) if lw == "uniform" else a
+                                  for a, lw in zip(angs, laws, strict=True))))
     rays = bundles[0] if len(bundles) == 1 else RayBundle.concatenate(bundles)
     del bundles
+    if lenslet_pitch is not None:
+        rays = RayBundle._unchecked(snap(rays.x, lenslet_pitch), snap(rays.y, lenslet_pitch),
+                                    rays.theta_x, rays.theta_y, rays.color)
     if shuffle:
         perm = gen.permutation(len(rays))
         rays = RayBundle._unchecked(rays.x[perm], rays.y[perm], rays.theta_x[perm],
