@@ -24,10 +24,12 @@ from typing import Any
 
 import numpy as np
 
+from paraxial import limits
 from paraxial.atomic import write_text
 from paraxial.lightfield.family import FamilyField, draw_spec, make_field
 from paraxial.lightfield.finder import FocusCurve, ray_geometry, search
 from paraxial.lightfield.naive import (
+    NAIVE_STEPS,
     calibrate_noise_scale,
     naive_curve,
     naive_detect,
@@ -60,7 +62,11 @@ def cached_naive(field: FamilyField, cache: Path | None, *,
                           int(z["n_rays"]), float(z["dof"])), float(z["seconds"])
     geo = ray_geometry(field.lightfield)
     t0 = time.perf_counter()
-    curve = naive_curve(field.lightfield, geo.d_range, geo.window, full_noise=full_noise)
+    # the reference sweep bins every ray at each of its steps by design (its cost is what the
+    # benches measure): its ray budget is raised to exactly that, for this call only
+    with limits.raised(max_rays=max(limits.current().max_rays,
+                                    NAIVE_STEPS * len(field.lightfield))):
+        curve = naive_curve(field.lightfield, geo.d_range, geo.window, full_noise=full_noise)
     seconds = time.perf_counter() - t0
     if path is not None:
         path.parent.mkdir(parents=True, exist_ok=True)
