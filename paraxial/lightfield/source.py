@@ -136,6 +136,62 @@ class InMemorySource(RaySource):
         yield b if color else RayBundle._unchecked(b.x, b.y, b.theta_x, b.theta_y, None)
 
 
+class CountingSource(RaySource):
+    """``inner`` with its reads counted, to check how often a finder reads the rays.
+
+    Every call goes to ``inner``; the counts are plain attributes (start at 0):
+
+    - ``passes``: :meth:`chunks` iterations begun (a full pass over the rays each, when
+      run to the end), with ``chunks_read`` bundles and ``rays_read`` rays yielded in all;
+    - ``spread_calls`` and ``spread_rays``: :meth:`spread` subsets asked for and rays
+      returned.
+
+    Parameters
+    ----------
+    inner : RaySource
+        The source read (in memory or streamed).
+    """
+
+    def __init__(self, inner: RaySource) -> None:
+        if not isinstance(inner, RaySource):
+            raise TypeError(f"inner must be a RaySource, got {type(inner).__name__}")
+        self.inner = inner
+        self.n_dropped = inner.n_dropped
+        self.passes = 0
+        self.chunks_read = 0
+        self.rays_read = 0
+        self.spread_calls = 0
+        self.spread_rays = 0
+
+    def __len__(self) -> int:
+        return len(self.inner)
+
+    @property
+    def has_color(self) -> bool:
+        """True if the rays carry RGB weights."""
+        return self.inner.has_color
+
+    @property
+    def full_passes(self) -> float:
+        """Rays yielded by :meth:`chunks` over the number of rays (1.0 per completed pass)."""
+        return self.rays_read / max(len(self), 1)
+
+    def spread(self, n: int) -> RayBundle:
+        """``inner.spread(n)``, counted."""
+        b = self.inner.spread(n)
+        self.spread_calls += 1
+        self.spread_rays += len(b)
+        return b
+
+    def chunks(self, *, color: bool) -> Iterator[RayBundle]:
+        """``inner.chunks(color=color)``, counted."""
+        self.passes += 1
+        for b in self.inner.chunks(color=color):
+            self.chunks_read += 1
+            self.rays_read += len(b)
+            yield b
+
+
 def as_source(lf: LightField | RayBundle | RaySource) -> RaySource:
     """A :class:`RaySource` for ``lf`` (a source passes through)."""
     if isinstance(lf, RaySource):

@@ -80,6 +80,12 @@ class ChunkedSource(RaySource):
         As for :func:`~paraxial.lightfield.load`.
     chunk_rays : int
         Rays per read.
+
+    Attributes
+    ----------
+    rays_read_from_file : int
+        Rays read from the file so far (each counted once per read, whatever the columns),
+        the opening's NaN/inf scan included: over ``n_raw``, the passes over the file.
     """
 
     def __init__(self, path: str | os.PathLike[str], *, invalid: Invalid = "raise",
@@ -108,6 +114,7 @@ class ChunkedSource(RaySource):
                     declared_bytes(1, self._has_color))
         if self.n_raw == 0:
             raise LightFieldFileError(f"{self.path}: the light field holds no rays")
+        self.rays_read_from_file = 0
         self.n_dropped = self._scan()
         self.n_rays = self.n_raw - self.n_dropped
 
@@ -167,6 +174,7 @@ class ChunkedSource(RaySource):
             use = cols + (col_cols if need_color else [])
             for start, stop in ranges:
                 arrs = [c.read(start, stop) for c in use]
+                self.rays_read_from_file += stop - start
                 if self.n_dropped:
                     good = _finite(arrs)
                     arrs = [a[good] for a in arrs]
@@ -197,6 +205,7 @@ class ChunkedSource(RaySource):
         with self._pass() as (_, cols, col_cols):
             for s, e in self._all_ranges():
                 good = _finite([c.read(s, e) for c in cols + col_cols])
+                self.rays_read_from_file += e - s
                 bad = good.size - int(np.count_nonzero(good))
                 if bad and first < 0:
                     first = s + int(np.argmin(good))
