@@ -8,7 +8,15 @@ import numpy as np
 import pytest
 
 from paraxial.bundle import RayBundle
-from paraxial.lightfield import LightField, LightFieldFileError, load, refocus, save, search
+from paraxial.lightfield import (
+    LightField,
+    LightFieldFileError,
+    chunked,
+    load,
+    refocus,
+    save,
+    search,
+)
 from paraxial.lightfield.refocus import CHUNK_RAYS
 from paraxial.lightfield.source import InMemorySource
 from paraxial.lightfield.stream import SPREAD_BLOCKS, ChunkedSource, open_lightfield
@@ -157,6 +165,55 @@ def test_spread_subset_reaches_every_part_of_an_ordered_file(tmp_path):
     # fresh arrays: the caller may shift them in place
     sub.x[:] = -1
     assert src.spread(20_000).x.min() >= 0
+
+
+@pytest.mark.parametrize("invalid", ["raise", "drop"])
+def test_spread_decodes_each_zarr_chunk_once_and_keeps_its_rays(tmp_path, monkeypatch,
+                                                               invalid):
+    """A zarr chunk is decoded whole: a 20 k-ray spread of 200 k rays in 4 chunks read its
+    64 blocks one by one, 16 decodes of each chunk; now each is read once, for the same rays
+    as an uncompressed HDF5 file gives (read block by block)."""
+    n, unit = 200_000, 50_000
+    b = _rays(n)
+    if invalid == "drop":
+        b.x[[0, 3, unit - 1, unit, n - 1]] = np.nan          # in blocks, and at unit edges
+        b.color[2, 7] = np.inf
+    zpath = write_zarr(tmp_path / "lf.zarr", _pieces(b), n, color=True, zarr_chunk=unit)
+    hpath = write_hdf5(tmp_path / "lf.mat", _pieces(b), n, color=True)
+    reads: list[tuple[int, int]] = []
+    original = chunked.Column.read
+
+    def read(self, start, stop):
+        if self.name == "ray_x":
+            reads.append((start, stop))
+        return original(self, start, stop)
+
+    zsrc, hsrc = ChunkedSource(zpath, invalid="drop"), ChunkedSource(hpath, invalid="drop")
+    assert (zsrc.storage_unit, hsrc.storage_unit) == (unit, 0)
+    monkeypatch.setattr(chunked.Column, "read", read)
+    got = zsrc.spread(20_000)
+    per_unit = np.zeros(n // unit, dtype=int)
+    for s, e in reads:
+        per_unit[s // unit:-(-e // unit)] += 1
+    assert per_unit.max() == 1, per_unit
+    want = hsrc.spread(20_000)
+    assert len(got) == len(want) > 19_900
+    for name in ("x", "y", "theta_x", "theta_y"):
+        np.testing.assert_array_equal(getattr(got, name), getattr(want, name))
+
+
+def test_passes_read_whole_storage_units(tmp_path):
+    """3000-ray zarr chunks read 10 007 rays at a time: a read ending inside a chunk would
+    decode it twice, so the reads are whole chunks (9000 rays); same rays, same order."""
+    b = _rays(40_000)
+    p = write_zarr(tmp_path / "lf.zarr", _pieces(b), len(b), color=True, zarr_chunk=3000)
+    src = ChunkedSource(p, chunk_rays=SMALL)
+    ranges = src._all_ranges()
+    assert all(s % 3000 == 0 and e - s <= SMALL for s, e in ranges)
+    assert ranges[-1][1] == len(b)
+    got = src.to_lightfield().rays
+    np.testing.assert_array_equal(got.x, b.x)
+    np.testing.assert_array_equal(got.color, b.color)
 
 
 def test_open_lightfield_streams_only_above_the_budget(tmp_path):

@@ -41,6 +41,10 @@ class Column:
     reader: Reader
     row: int
     path: Path
+    #: Rays per storage unit along the ray axis that a read decodes whole (a zarr chunk, a
+    #: filtered HDF5 chunk): reading any ray of a unit costs the whole unit. 0 where a read
+    #: of rays ``[start, stop)`` costs only those rays (uncompressed HDF5, ``.npz``).
+    unit: int = 0
 
     def read(self, start: int, stop: int) -> NDArray[np.float32]:
         """Rays ``[start, stop)`` of this column as float32 (finite float64 values beyond
@@ -60,6 +64,8 @@ class ArrayInfo:
     shape: tuple[int, ...]
     dtype: np.dtype
     reader_for_axis: Callable[[int], Reader]
+    #: The storage unit (rays) along a logical axis, as :attr:`Column.unit`.
+    unit_for_axis: Callable[[int], int] = lambda axis: 0
 
 
 # ------------------------------------------------------------------------------ layouts
@@ -102,7 +108,7 @@ def columns(arrays: dict[str, ArrayInfo], p: Path) -> tuple[str, list[Column], l
             _numeric(name, info, p)
             axis = _ray_axis(name, info.shape, p)
             cols.append(Column(name, info.shape[axis] if info.shape else 0,
-                               info.reader_for_axis(axis), 0, p))
+                               info.reader_for_axis(axis), 0, p, info.unit_for_axis(axis)))
         lengths = {c.name: c.n for c in cols}
         if len(set(lengths.values())) != 1:
             raise LightFieldFileError(f"{p}: mismatched lengths {lengths}")
@@ -121,7 +127,8 @@ def columns(arrays: dict[str, ArrayInfo], p: Path) -> tuple[str, list[Column], l
                     f"{shape}")
             _numeric(COLOR_NAME, info, p)
             reader = _last_read(info.reader_for_axis(axis))
-            color = [Column(COLOR_NAME, n, reader, k, p) for k in range(3)]
+            unit = info.unit_for_axis(axis)
+            color = [Column(COLOR_NAME, n, reader, k, p, unit) for k in range(3)]
         return "course", cols, color
     if RAYS_NAME in arrays:
         info = arrays[RAYS_NAME]
@@ -135,7 +142,8 @@ def columns(arrays: dict[str, ArrayInfo], p: Path) -> tuple[str, list[Column], l
         reader = _last_read(info.reader_for_axis(axis))
         n = shape[axis]
         rows = {"ray_x": 0, "ray_theta_x": 1, "ray_y": 2, "ray_theta_y": 3}
-        return "rays", [Column(RAYS_NAME, n, reader, rows[name], p)
+        unit = info.unit_for_axis(axis)
+        return "rays", [Column(RAYS_NAME, n, reader, rows[name], p, unit)
                         for name in COURSE_NAMES], []
     # ``arrays`` holds only the wanted names: "holds: nothing" was said of files holding x, y
     found = (f"the file holds: {', '.join(sorted(arrays))}" if arrays
@@ -190,7 +198,16 @@ def hdf5_arrays(f: Any, p: Path, stored_bytes: int) -> dict[str, ArrayInfo]:
             # terms, which for a transposed 2-D array is already (k, m) in logical terms
             return _slicing_reader(ds, raw_ndim - 1 - axis if raw_ndim == 2 else 0, raw_ndim)
 
-        out[name] = ArrayInfo(shape, ds.dtype, for_axis)
+        def unit_for_axis(axis: int, ds=ds, raw_ndim=raw_ndim) -> int:
+            # a filtered (compressed, shuffled, checksummed) chunk is decoded whole; an
+            # uncompressed one is read in part
+            if ds.chunks is None or not (ds.compression or ds.shuffle or ds.fletcher32
+                                         or ds.scaleoffset is not None
+                                         or getattr(ds, "_filters", None)):
+                return 0
+            return int(ds.chunks[raw_ndim - 1 - axis if raw_ndim == 2 else 0])
+
+        out[name] = ArrayInfo(shape, ds.dtype, for_axis, unit_for_axis)
     return out
 
 
@@ -217,8 +234,10 @@ def zarr_arrays(group: Any, p: Path, listing: StoreListing) -> dict[str, ArrayIn
         if not hasattr(arr, "dtype"):
             raise LightFieldFileError(f"{shown(p)}: {name} is a zarr group, not an array")
         check_zarr_array(arr, name, listing)
+        # zarr decodes a (inner) chunk whole, whatever part of it is read
         out[name] = ArrayInfo(tuple(arr.shape), np.dtype(arr.dtype),
-                              lambda axis, arr=arr, name=name: _zarr_reader(arr, axis, name, p))
+                              lambda axis, arr=arr, name=name: _zarr_reader(arr, axis, name, p),
+                              lambda axis, arr=arr: int(arr.chunks[axis]))
     return out
 
 

@@ -11,7 +11,9 @@ memory. :class:`ChunkedSource` reads MATLAB v7.3 (HDF5), ``.npz`` and zarr files
   :data:`~paraxial.lightfield.refocus.CHUNK_RAYS`, the chunks the in-memory refocus uses, so a
   streamed refocus adds the same histograms in the same order: its image is bit-identical;
 - :meth:`~ChunkedSource.spread` reads :data:`SPREAD_BLOCKS` contiguous blocks spread evenly
-  over the file, not the file.
+  over the file, not the file; where a read decodes a storage unit whole (zarr chunks,
+  filtered HDF5 chunks) it reads each unit the blocks touch once, so a subset never costs
+  more than one pass.
 
 Memory: one read chunk (``chunk_rays`` rays, 16 B each plus 12 B of colour) and its
 re-buffered copy, plus whatever subsets the caller keeps. :func:`open_lightfield` picks
@@ -108,6 +110,8 @@ class ChunkedSource(RaySource):
             self.layout = layout
             self.n_raw = cols[0].n
             self._has_color = bool(color)
+            # the largest unit a read decodes whole (0: reads cost only the rays read)
+            self.storage_unit = max(c.unit for c in cols + color)
         # one read chunk in memory (two copies while decoding, as declared_bytes)
         check_count(f"{self.source}: chunk_rays={self.chunk_rays} of {self.n_raw} rays: "
                     f"rays a read", min(self.chunk_rays, self.n_raw),
@@ -159,7 +163,11 @@ class ChunkedSource(RaySource):
         blocks = min(SPREAD_BLOCKS, n)
         length = math.ceil(n / blocks)
         starts = np.linspace(0, self.n_raw - length, blocks).round().astype(np.int64)
-        got = _join(list(self._pieces([(int(s), int(s) + length) for s in starts], False)))
+        ranges = [(int(s), int(s) + length) for s in starts]
+        if 0 < self.storage_unit <= self.chunk_rays:
+            got = self._blocks_by_unit(ranges)
+        else:
+            got = _join(list(self._pieces(ranges, False)))
         idx = spread_index(got[0].size, n)
         return _bundle([np.array(a[idx], copy=True) for a in got])
 
@@ -180,6 +188,38 @@ class ChunkedSource(RaySource):
                     arrs = [a[good] for a in arrs]
                 yield arrs if color else arrs[:4]
 
+    def _blocks_by_unit(self, blocks: list[tuple[int, int]]) -> list[NDArray[np.float32]]:
+        """The rays of ``blocks`` (increasing ``[start, stop)``), invalid ones dropped, as
+        :meth:`_pieces` joined gives them, but each storage unit read once: a unit is decoded
+        whole (zarr, filtered HDF5), so reading 64 blocks block by block from a file of a
+        few units decoded each unit once per block it holds (a 250 k-ray spread of a
+        10⁶-ray zarr store in one unit: 1.7 s, against 0.04 s read by unit and 0.05 s for
+        the opening's whole scan; bench/bench_lightfield_model_scale.py's field)."""
+        unit, n_raw = self.storage_unit, self.n_raw
+        reads: list[list[int]] = []
+        for u in sorted({u for s, e in blocks for u in range(s // unit, (e - 1) // unit + 1)}):
+            s, e = u * unit, min((u + 1) * unit, n_raw)
+            if reads and reads[-1][1] == s and e - reads[-1][0] <= self.chunk_rays:
+                reads[-1][1] = e                 # consecutive units, one read of chunk_rays
+            else:
+                reads.append([s, e])
+        need_color = self.n_dropped > 0 and self._has_color
+        parts: list[list[list[NDArray[np.float32]]]] = [[] for _ in blocks]
+        with self._pass() as (_, cols, col_cols):
+            use = cols + (col_cols if need_color else [])
+            for s, e in reads:
+                arrs = [c.read(s, e) for c in use]
+                self.rays_read_from_file += e - s
+                for j, (bs, be) in enumerate(blocks):
+                    if bs < e and be > s:
+                        parts[j].append([a[max(bs, s) - s:min(be, e) - s].copy()
+                                         for a in arrs])     # not views of the unit
+        got = _join([piece for block in parts for piece in block])
+        if self.n_dropped:
+            good = _finite(got)
+            got = [a[good] for a in got]
+        return got[:4]
+
     @contextmanager
     def _pass(self) -> Iterator[tuple[str, list[Column], list[Column]]]:
         """The file's columns for one pass, refused if the file is not the one opened (its
@@ -196,8 +236,13 @@ class ChunkedSource(RaySource):
         check_identity(self.path, self._identity)
 
     def _all_ranges(self) -> list[tuple[int, int]]:
-        return [(s, min(s + self.chunk_rays, self.n_raw))
-                for s in range(0, self.n_raw, self.chunk_rays)]
+        """Reads of at most ``chunk_rays`` covering the file; whole storage units where a
+        unit is decoded whole and fits (a read ending inside a unit decodes it twice: reads
+        of 2²⁰ rays from 10⁶-ray zarr chunks touch two units each)."""
+        step = self.chunk_rays
+        if 0 < self.storage_unit <= step:
+            step -= step % self.storage_unit
+        return [(s, min(s + step, self.n_raw)) for s in range(0, self.n_raw, step)]
 
     def _scan(self) -> int:
         """Count the NaN/inf rays (one pass); refuse the file for ``invalid="raise"``."""
