@@ -4,8 +4,12 @@ For each size N one family-like field (``draw_spec(SEED, n_pictures=4)``, its ra
 replaced by N: four pictures at known depths) is synthesized in chunks of 10⁶ rays (each
 chunk its own random stream, every picture its share of it; float32 with colour, 28 B a
 ray, never more than one chunk in memory) and written to a MATLAB v7.3 (HDF5) file with
-:func:`paraxial.lightfield.stream_write.write_hdf5`; the file is then evicted from the page
-cache (``posix_fadvise(DONTNEED)``, unless ``--warm``), and a fresh process opens it as a
+:func:`paraxial.lightfield.stream_write.write_hdf5` (``--format zarr``: a zarr store of
+10⁶-ray chunks, :func:`~paraxial.lightfield.stream_write.write_zarr`, without colour: the
+family's grey pictures give every ray the colour 1/3, which compresses past the reader's
+expansion limit, ``paraxial/lightfield/store_checks.py``); the file is then evicted from
+the page cache (``posix_fadvise(DONTNEED)``, unless ``--warm``), and a fresh process opens
+it as a
 :class:`~paraxial.lightfield.stream.ChunkedSource` (one NaN/inf scan over the file) and runs
 :func:`paraxial.lightfield.model.find_pictures_model` on it through a
 :class:`~paraxial.lightfield.source.CountingSource`. Per size it records the result's
@@ -19,11 +23,12 @@ no renders) runs on the same file in another fresh process. Files are deleted af
 
 Growth: seconds per 10⁷ rays between successive sizes; targets (issue 34): 10⁸ rays
 streamed in <= 60 s (opening scan + finder) and <= 2 GB peak memory. Exits 1 if a target
-fails at the largest size run. About 6 min on 2 shared cores, most of it writing the
-10⁸-ray file (2.8 GB; ``--dir`` must have ~8 GB free).
+fails at the largest size run. About a minute on 2 shared cores (47 s at a load of 1-2),
+most of it writing the 10⁸-ray file (2.8 GB; ``--dir`` must have ~8 GB free).
 
 Usage: python bench/bench_lightfield_model_scale.py [--max-rays 1e8] [--seed 5001]
-       [--dir DIR] [--warm] [--out bench/results/lightfield_model_scale.json]
+       [--format hdf5|zarr] [--dir DIR] [--warm] [--today-rays 1e7]
+       [--out bench/results/lightfield_model_scale[_zarr].json]
 """
 
 from __future__ import annotations
@@ -60,8 +65,9 @@ def _spec(seed: int, n: int) -> Any:
     return replace(draw_spec(seed, n_pictures=4), n_rays=n)
 
 
-def generate(path: Path, n: int, seed: int) -> dict[str, Any]:
-    """Write ``n`` rays of field ``seed`` to ``path`` chunk by chunk.
+def generate(path: Path, n: int, seed: int, fmt: str = "hdf5") -> dict[str, Any]:
+    """Write ``n`` rays of field ``seed`` to ``path`` chunk by chunk (``fmt`` ``"hdf5"``,
+    with colour, or ``"zarr"``, without).
 
     Returns
     -------
@@ -71,7 +77,7 @@ def generate(path: Path, n: int, seed: int) -> dict[str, Any]:
     import numpy as np
 
     from paraxial.lightfield.family import _picture
-    from paraxial.lightfield.stream_write import write_hdf5
+    from paraxial.lightfield.stream_write import write_hdf5, write_zarr
     from paraxial.lightfield.synth import synthesize
 
     spec = _spec(seed, n)
@@ -87,22 +93,34 @@ def generate(path: Path, n: int, seed: int) -> dict[str, Any]:
             yield out.lightfield.rays
 
     t0 = time.perf_counter()
-    write_hdf5(path, chunks(), n, color=True)
+    if fmt == "zarr":
+        write_zarr(path, chunks(), n, color=False, zarr_chunk=CHUNK)
+    else:
+        write_hdf5(path, chunks(), n, color=True)
     return {"seconds": time.perf_counter() - t0, "truth": list(spec.distances),
             "finest_dof": spec.finest_dof, "pictures": list(spec.pictures)}
 
 
 def evict(path: Path) -> bool:
-    """Drop ``path`` from the page cache, so the run reads the disk; False if unsupported."""
+    """Drop ``path`` (a file, or every file under a folder) from the page cache, so the run
+    reads the disk (this machine's cache; a virtual disk's host may still hold it); False
+    if unsupported."""
     if not hasattr(os, "posix_fadvise"):
         return False
-    fd = os.open(path, os.O_RDONLY)
-    try:
-        os.fsync(fd)
-        os.posix_fadvise(fd, 0, 0, os.POSIX_FADV_DONTNEED)
-    finally:
-        os.close(fd)
+    for f in ([path] if path.is_file() else [q for q in path.rglob("*") if q.is_file()]):
+        fd = os.open(f, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+            os.posix_fadvise(fd, 0, 0, os.POSIX_FADV_DONTNEED)
+        finally:
+            os.close(fd)
     return True
+
+
+def _size(path: Path) -> int:
+    if path.is_file():
+        return path.stat().st_size
+    return sum(q.stat().st_size for q in path.rglob("*") if q.is_file())
 
 
 def run_finder(path: Path, finder: str) -> dict[str, Any]:
@@ -127,7 +145,8 @@ def run_finder(path: Path, finder: str) -> dict[str, Any]:
         r = search(src, render=False)
         found, seconds, extra = [f.distance for f in r.found], dict(r.seconds), {}
     t_find = time.perf_counter() - t1
-    return {"finder": finder, "n_rays": len(inner), "file_bytes": path.stat().st_size,
+    return {"finder": finder, "n_rays": len(inner), "file_bytes": _size(path),
+            "storage_unit": inner.storage_unit,
             "open_seconds": t_open, "find_seconds": t_find, "total_seconds": t_open + t_find,
             "seconds": seconds, "found": found,
             "chunk_passes": src.passes, "chunks_read": src.chunks_read,
@@ -164,6 +183,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--max-rays", type=float, default=1e8)
     ap.add_argument("--seed", type=int, default=SEED)
+    ap.add_argument("--format", choices=("hdf5", "zarr"), default="hdf5")
     ap.add_argument("--dir", type=Path, default=None,
                     help="where the light-field files are written (default: a temporary "
                          "folder in the system's temporary directory)")
@@ -171,17 +191,22 @@ def main(argv: list[str] | None = None) -> int:
                     help="leave each file in the page cache (default: evict it)")
     ap.add_argument("--today-rays", type=float, default=TODAY_RAYS,
                     help="size at which today's finder also runs (0: never)")
-    ap.add_argument("--out", type=Path, default=HERE / "results" / "lightfield_model_scale.json")
+    ap.add_argument("--out", type=Path, default=None,
+                    help="default bench/results/lightfield_model_scale.json (hdf5), "
+                         "..._scale_zarr.json (zarr)")
     ap.add_argument("--_generate", nargs=2, help=argparse.SUPPRESS)
     ap.add_argument("--_find", nargs=2, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args._generate:
-        print(json.dumps(generate(Path(args._generate[0]), int(args._generate[1]), args.seed)))
+        print(json.dumps(generate(Path(args._generate[0]), int(args._generate[1]), args.seed,
+                                  args.format)))
         return 0
     if args._find:
         print(json.dumps(run_finder(Path(args._find[0]), args._find[1])))
         return 0
 
+    out = args.out or HERE / "results" / ("lightfield_model_scale" +
+                                          ("_zarr" if args.format == "zarr" else "") + ".json")
     sizes = [n for n in SIZES if n <= args.max_rays]
     if not sizes:
         raise SystemExit(f"--max-rays must be >= {SIZES[0]:.0e}, got {args.max_rays!r}")
@@ -192,8 +217,9 @@ def main(argv: list[str] | None = None) -> int:
             need = 28 * n * 1.1
             if shutil.disk_usage(work).free < need + 5e9:
                 raise SystemExit(f"under {need / 1e9 + 5:.1f} GB free in {work} for {n:,} rays")
-            path = work / f"lf_{n}.mat"
-            gen = _child(["--_generate", str(path), str(n), "--seed", str(args.seed)])
+            path = work / (f"lf_{n}.zarr" if args.format == "zarr" else f"lf_{n}.mat")
+            gen = _child(["--_generate", str(path), str(n), "--seed", str(args.seed),
+                          "--format", args.format])
             cold = not args.warm and evict(path)
             row = _child(["--_find", str(path), "model"])
             row |= {"generate_seconds": gen["seconds"], "cold_cache": cold}
@@ -204,7 +230,10 @@ def main(argv: list[str] | None = None) -> int:
                 t = _child(["--_find", str(path), "today"]) | {"cold_cache": cold}
                 _judge(t, gen["truth"], gen["finest_dof"])
                 today.append(t)
-            path.unlink()
+            if path.is_dir():
+                shutil.rmtree(path)
+            else:
+                path.unlink()
             s = row["seconds"]
             print(f"{n:>12,} rays  open {row['open_seconds']:5.1f} s  plan {s['plan']:5.2f}  "
                   f"histogram {s['histogram']:5.1f}  decompose {s['decompose']:5.2f}  "
@@ -225,13 +254,14 @@ def main(argv: list[str] | None = None) -> int:
                "memory_ok": big["peak_rss_bytes"] <= MEMORY_LIMIT}
     from paraxial.atomic import write_text
 
-    doc = {"seed": args.seed, "cpus": os.cpu_count(), "cold_cache": not args.warm,
+    doc = {"seed": args.seed, "format": args.format, "cpus": os.cpu_count(),
+           "cold_cache": not args.warm,
            "model": rows, "today": today, "targets": targets}
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    write_text(args.out, json.dumps(doc, indent=2) + "\n")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    write_text(out, json.dumps(doc, indent=2) + "\n")
     print(f"targets at {big['n_rays']:,} rays: {big['total_seconds']:.1f} s (<= "
           f"{SECONDS_LIMIT:.0f}: {targets['seconds_ok']}), {big['peak_rss_bytes'] / 1e9:.2f} "
-          f"GB (<= 2: {targets['memory_ok']}); wrote {args.out}")
+          f"GB (<= 2: {targets['memory_ok']}); wrote {out}")
     for t in today:
         print(f"today's finder at {t['n_rays']:,} rays: {t['total_seconds']:.1f} s, found "
               f"{sum(t['hit'])}/{len(t['hit'])} +{t['spurious']}, peak RSS "

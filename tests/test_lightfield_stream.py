@@ -202,6 +202,30 @@ def test_spread_decodes_each_zarr_chunk_once_and_keeps_its_rays(tmp_path, monkey
         np.testing.assert_array_equal(getattr(got, name), getattr(want, name))
 
 
+def test_a_compressed_hdf5_chunk_is_a_storage_unit(tmp_path):
+    """gzip HDF5 chunks are decoded whole (a unit, read once by a spread); uncompressed
+    ones are read in part (no unit); both give the same subset."""
+    import h5py
+
+    from paraxial.lightfield.io import COURSE_NAMES
+
+    n = 60_000
+    b = _rays(n, color=False)
+    cols = dict(zip(COURSE_NAMES, (b.x, b.y, b.theta_x, b.theta_y), strict=True))
+    paths = {}
+    for name, opts in (("gzip", {"compression": "gzip"}), ("plain", {})):
+        paths[name] = tmp_path / f"{name}.mat"
+        with h5py.File(paths[name], "w", userblock_size=512) as f:
+            for key, col in cols.items():
+                f.create_dataset(key, data=col[:, None], chunks=(4000, 1), **opts)
+    gz, plain = ChunkedSource(paths["gzip"]), ChunkedSource(paths["plain"])
+    assert (gz.storage_unit, plain.storage_unit) == (4000, 0)
+    got, want = gz.spread(5000), plain.spread(5000)
+    assert gz.rays_read_from_file == 2 * n    # the scan, then 64 blocks in 15 units: each once
+    for name in ("x", "y", "theta_x", "theta_y"):
+        np.testing.assert_array_equal(getattr(got, name), getattr(want, name))
+
+
 def test_passes_read_whole_storage_units(tmp_path):
     """3000-ray zarr chunks read 10 007 rays at a time: a read ending inside a chunk would
     decode it twice, so the reads are whole chunks (9000 rays); same rays, same order."""
