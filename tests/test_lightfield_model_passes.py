@@ -18,6 +18,7 @@ import pytest
 from paraxial.lightfield import chunked, synthesize
 from paraxial.lightfield.model import find as model_find
 from paraxial.lightfield.model import find_pictures_model
+from paraxial.lightfield.refocus import CHUNK_RAYS
 from paraxial.lightfield.source import CountingSource
 from paraxial.lightfield.stream import ChunkedSource
 from paraxial.lightfield.stream_write import write_hdf5, write_zarr
@@ -100,3 +101,17 @@ def test_a_second_histogram_pass_breaks_the_bound(files, monkeypatch):
     inner, src, _, reads = _run_counted(files["hdf5"], monkeypatch)
     with pytest.raises(AssertionError):
         _check_reads(inner, src, reads)
+
+
+def test_counting_source_counts_and_changes_nothing(files):
+    inner = ChunkedSource(files["hdf5"])
+    src = CountingSource(inner)
+    assert len(src) == len(inner) == N and src.has_color
+    img = src.refocus(0.02, 0.012, 32, color=False)
+    np.testing.assert_array_equal(img, inner.refocus(0.02, 0.012, 32, color=False))
+    assert (src.passes, src.full_passes) == (1, 1.0)
+    assert src.chunks_read == -(-N // CHUNK_RAYS)           # re-buffered refocus chunks
+    sub = src.spread(1000)
+    assert (src.spread_calls, src.spread_rays) == (1, len(sub))
+    with pytest.raises(TypeError, match="inner must be a RaySource, got str"):
+        CountingSource("lf.mat")

@@ -88,6 +88,10 @@ class ChunkedSource(RaySource):
     rays_read_from_file : int
         Rays read from the file so far (each counted once per read, whatever the columns),
         the opening's NaN/inf scan included: over ``n_raw``, the passes over the file.
+    storage_unit : int
+        Rays of the largest storage unit a read decodes whole (a zarr chunk, a filtered HDF5
+        chunk; :attr:`~paraxial.lightfield.chunked.Column.unit`), 0 where a read costs only
+        the rays read. Reads are cut to whole units when a unit fits in ``chunk_rays``.
     """
 
     def __init__(self, path: str | os.PathLike[str], *, invalid: Invalid = "raise",
