@@ -195,7 +195,7 @@ class ChunkedSource(RaySource):
                 arrs = [c.read(start, stop) for c in use]
                 self.rays_read_from_file += stop - start
                 if self.n_dropped:
-                    good = _finite(arrs)
+                    good = np.logical_and.reduce([np.isfinite(a) for a in arrs])
                     arrs = [a[good] for a in arrs]
                 yield arrs if color else arrs[:4]
 
@@ -227,7 +227,7 @@ class ChunkedSource(RaySource):
                                          for a in arrs])     # not views of the unit
         got = _join([piece for block in parts for piece in block])
         if self.n_dropped:
-            good = _finite(got)
+            good = np.logical_and.reduce([np.isfinite(a) for a in got])
             got = [a[good] for a in got]
         return got[:4]
 
@@ -267,7 +267,7 @@ class ChunkedSource(RaySource):
                       for c in cols + col_cols]
             for s, e in self._all_ranges():
                 arrs = [c.read(s, e) for c in cols + col_cols]
-                good = _finite(arrs)
+                good = np.logical_and.reduce([np.isfinite(a) for a in arrs])
                 self.rays_read_from_file += e - s
                 bad = good.size - int(np.count_nonzero(good))
                 if bad and first < 0:
@@ -336,13 +336,6 @@ def declared_size(path: str | os.PathLike[str]) -> tuple[int, bool]:
     p = Path(path)
     with _open_columns(p, file_format(p)) as (_, cols, color):
         return cols[0].n, bool(color)
-
-
-def _finite(arrs: list[NDArray]) -> NDArray[np.bool_]:
-    good = np.isfinite(arrs[0])
-    for a in arrs[1:]:
-        good &= np.isfinite(a)
-    return good
 
 
 def _join(pieces: list[list[NDArray]]) -> list[NDArray]:
