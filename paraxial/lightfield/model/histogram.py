@@ -36,6 +36,14 @@ MARGIN = 1.25
 #: Percent of the angles left out at each end per axis (the plan's trim): a few stray
 #: angles would otherwise widen every bin.
 ANGLE_TRIM = 0.5
+#: Pixels binned per histogram pixel and axis. The views are counted this much finer and
+#: their spectra cropped to the histogram's band, so that a view holds no aliased detail:
+#: a view's fine texture shifted by a fraction of a pixel is then exactly a phase, as the
+#: model's shifts assume. With plain pixels the aliased band (above 0.3 cycles/px) held
+#: 20-70 % of the model's residual energy (seed 1005, fitted at the true depths); with 2 the
+#: aliases reaching the band come from past 1.5 cycles/px, damped by the fine pixels to
+#: below 0.3 in amplitude (set a priori from that bound).
+OVERSAMPLE = 2
 #: Rays binned per ``bincount`` (a bound on the temporaries, not a model constant).
 SUB_CHUNK = 1 << 20
 
@@ -62,6 +70,9 @@ class RayHistogram:
         Rays read (on the grid or not).
     passes : int
         Passes over the rays made to build it (1).
+    spectra : ndarray of complex, shape (A, A, G, G//2 + 1), optional
+        Band-limited spectra of the views (counted :data:`OVERSAMPLE` times finer, cropped
+        to the grid's band); ``None``: the ``rfft2`` of ``counts``.
     """
 
     counts: NDArray[np.float64]
@@ -73,6 +84,7 @@ class RayHistogram:
     n_pixels: int
     n_rays: int
     passes: int = 1
+    spectra: NDArray[np.complex128] | None = None
 
     @property
     def grid(self) -> int:
@@ -107,9 +119,24 @@ def _edges(theta: NDArray, n: int) -> tuple[float, float]:
 HISTOGRAM_BYTES_PER_CELL = 24
 
 
+def _band(fine: NDArray[np.float64], g: int) -> NDArray[np.complex128]:
+    """The ``rfft2`` of each fine view, cropped to the frequencies of a ``g``-px grid (``g``
+    odd, so no Nyquist bin is cut in two), its samples moved from the first fine pixel's
+    centre of each histogram pixel to the pixel's own centre."""
+    gf = fine.shape[-1]
+    spec = np.fft.rfft2(fine, axes=(-2, -1))
+    h = g // 2
+    out = np.concatenate([spec[..., :h + 1, :h + 1], spec[..., -h:, :h + 1]], axis=-2)
+    k_row = np.fft.fftfreq(g, 1.0 / g)
+    half = (gf // g - 1) / 2                       # fine pixels from first to centre
+    shift = np.exp(2j * np.pi * half / gf * (k_row[:, None] + np.arange(h + 1)[None, :]))
+    return np.ascontiguousarray(out * shift)
+
+
 def build_histogram(src: RaySource, reference: float, window: Window, *,
                     n_pixels: int = N_PIXELS, n_angles: int = N_ANGLES,
-                    pilot: tuple[NDArray, NDArray] | None = None) -> RayHistogram:
+                    pilot: tuple[NDArray, NDArray] | None = None,
+                    oversample: int = OVERSAMPLE) -> RayHistogram:
     """Count every ray of ``src`` once into a :class:`RayHistogram`.
 
     Parameters
@@ -122,24 +149,32 @@ def build_histogram(src: RaySource, reference: float, window: Window, *,
         Search window (m).
     n_pixels, n_angles : int
         Pixels across the window; angle bins per axis.
+    oversample : int
+        Fine pixels per histogram pixel and axis the views are counted in
+        (:data:`OVERSAMPLE`; 1: plain counts, no band-limited spectra).
     pilot : (theta_x, theta_y), optional
         Angles of a spread subset, for the angle bins' span (default: 250 k spread rays).
     """
     n = positive_int("n_pixels", n_pixels)
     a = positive_int("n_angles", n_angles)
-    g = n + 2 * int(np.ceil(n * (MARGIN - 1) / 2))
+    ov = positive_int("oversample", oversample)
+    # the enlarged grid, odd so that its band has no Nyquist bin
+    g = n + 2 * int(np.ceil(n * (MARGIN - 1) / 2)) + 1
     width = window.width * g / n
+    gf = g * ov
     if pilot is None:
         p = src.spread(250_000)
         pilot = (p.theta_x, p.theta_y)
     (x0, dx), (y0, dy) = (_edges(np.asarray(t, dtype=np.float64), a) for t in pilot)
-    cells = g * g
+    cells = gf * gf
     # the counts (8 B a cell) and, later, their half-plane spectra (complex, 16 B a cell for
     # about half the cells) and one working copy of those: charged 24 B a cell
     limits.check_memory(f"the model finder's ray histogram (n_angles={a}: {a}² angle bins, "
-                        f"n_pixels={n}: {g}² px with the margin)",
+                        f"n_pixels={n}: {g}² px with the margin, oversample={ov})",
                         HISTOGRAM_BYTES_PER_CELL * a * a * (cells + 1))
     counts = np.zeros(a * a * (cells + 1))
+    # per axis: rays and their summed angle in each bin (the bins' centroids)
+    moments = np.zeros((2, 2, a))
     dt = None
     for chunk in src.chunks(color=False):
         for s in range(0, len(chunk), SUB_CHUNK):
@@ -147,16 +182,30 @@ def build_histogram(src: RaySource, reference: float, window: Window, *,
                             (chunk.x, chunk.y, chunk.theta_x, chunk.theta_y))
             dt = x.dtype.type
             flat = flat_index(x + dt(reference) * tx - dt(window.center_x),
-                              y + dt(reference) * ty - dt(window.center_y), width, g)
+                              y + dt(reference) * ty - dt(window.center_y), width, gf)
             ia = np.floor((tx - dt(x0)) / dt(dx))
             ib = np.floor((ty - dt(y0)) / dt(dy))
             out = (ia < 0) | (ia >= a) | (ib < 0) | (ib >= a)
             flat[out] = cells                    # beyond the binned angles: not counted
+            keep = ~out
+            for k, (i, t) in enumerate(((ia, tx), (ib, ty))):
+                ik = i[keep].astype(np.intp)
+                moments[k, 0] += np.bincount(ik, minlength=a)
+                moments[k, 1] += np.bincount(ik, weights=t[keep].astype(np.float64),
+                                             minlength=a)
             ia[out] = 0
             ib[out] = 0
             flat += (ia.astype(np.intp) * a + ib.astype(np.intp)) * (cells + 1)
             counts += np.bincount(flat, minlength=counts.size)
-    hist = counts.reshape(a, a, cells + 1)[:, :, :cells].reshape(a, a, g, g)
+    fine = counts.reshape(a, a, cells + 1)[:, :, :cells].reshape(a, a, gf, gf)
+    del counts
+    hist = fine.reshape(a, a, g, ov, g, ov).sum(axis=(3, 5))
+    spectra = _band(fine, g) if ov > 1 else None
+    del fine
     centres = np.arange(a) + 0.5
-    return RayHistogram(np.ascontiguousarray(hist), x0 + dx * centres, y0 + dy * centres,
-                        (dx, dy), float(reference), window, n, len(src))
+    # each bin stands for its rays' mean angle (the bin's centre where it holds none): a
+    # peaked angle law fills its central bins unevenly
+    cx, cy = (np.where(m[0] > 0, m[1] / np.maximum(m[0], 1.0), o + w * centres)
+              for m, o, w in zip(moments, (x0, y0), (dx, dy), strict=True))
+    return RayHistogram(np.ascontiguousarray(hist), cx, cy,
+                        (dx, dy), float(reference), window, n, len(src), spectra=spectra)

@@ -32,7 +32,10 @@ BATCH = 32
 
 
 def view_spectra(hist: RayHistogram) -> NDArray[np.complex128]:
-    """``rfft2`` of every angle view, shape ``(A, A, G, G//2 + 1)``."""
+    """Spectrum of every angle view, shape ``(A, A, G, G//2 + 1)``: the histogram's
+    band-limited spectra where it has them, else the ``rfft2`` of its counts."""
+    if hist.spectra is not None:
+        return hist.spectra
     return np.fft.rfft2(hist.counts, axes=(-2, -1))
 
 
@@ -101,18 +104,27 @@ def laplacian_weights(g: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]
 
 
 def score(stack: NDArray[np.complex128], n_rays: float,
-          data: NDArray[np.complex128] | None = None) -> tuple[NDArray, NDArray]:
+          data: NDArray[np.complex128] | None = None, only: NDArray | None = None
+          ) -> tuple[NDArray, NDArray]:
     """Noise-corrected Laplacian energy of each image of ``stack`` and its σ (see notes).
 
     ``n_rays`` is the number of counted rays (the Poisson noise power per frequency);
     ``data`` (default ``stack``) the stack whose counts carry the noise (``stack`` may be a
-    residual of it).
+    residual of it); ``only`` (indices) limits the σ, the costly part, to those images (NaN
+    elsewhere).
     """
     g = stack.shape[-2]
     l2, mult = laplacian_weights(g)
     ener = np.einsum("krc,rc->k", np.abs(stack) ** 2, l2 * mult) / g ** 2
     noise_mean = n_rays * float((l2 * mult).sum()) / g ** 2
-    return ener - noise_mean, np.sqrt(_variance(stack, stack if data is None else data, l2))
+    data = stack if data is None else data
+    if only is None:
+        return ener - noise_mean, np.sqrt(_variance(stack, data, l2))
+    sig = np.full(ener.shape, np.nan)
+    idx = np.asarray(only, dtype=np.intp)
+    if idx.size:
+        sig[idx] = np.sqrt(_variance(stack[idx], data[idx], l2))
+    return ener - noise_mean, sig
 
 
 def _variance(stack: NDArray[np.complex128], data: NDArray[np.complex128],
