@@ -158,3 +158,93 @@ def test_bad_alpha_is_refused_by_name():
 def test_threshold_is_the_bonferroni_quantile():
     from scipy.stats import norm
     assert threshold(0.01, 100) == pytest.approx(norm.isf(1e-4))
+
+
+def _fine_texture_rays(n_rays: int, shift: float, seed: int = 0):
+    """Rays on a 1-texel random texture finer than the histogram's pixels (strong aliasing at
+    plain pixels), all through the plane d = 0 with tiny angles, moved by ``shift`` (m) in x."""
+    from paraxial.lightfield.io import LightField
+    from paraxial.rays import img2rays
+    tex = (np.random.default_rng(seed).random((256, 256)) > 0.5).astype(np.float64)
+    b = img2rays(tex, 0.012, n_rays, 1e-4, rng=seed, law="uniform")
+    return LightField.from_arrays(b.x + np.float32(shift), b.y, b.theta_x, b.theta_y)
+
+
+@pytest.mark.parametrize("shift_px", [0.3, 0.5])
+def test_band_limited_views_turn_a_sub_pixel_shift_into_a_phase(shift_px):
+    # the model assumes a view shifted by s is the view times exp(−2πi f s); with plain
+    # pixels a texture finer than a pixel breaks that (aliasing), with the band-limited
+    # spectra it holds up to the fine pixels' own aliasing and the shot noise
+    win = Window(0.0, 0.0, 0.016)
+    err = {}
+    for ov in (1, 2):
+        h0 = build_histogram(InMemorySource(_fine_texture_rays(400_000, 0.0)), 0.0, win,
+                             n_angles=1, oversample=ov)
+        s = shift_px * h0.pixel
+        h1 = build_histogram(InMemorySource(_fine_texture_rays(400_000, s)), 0.0, win,
+                             n_angles=1, oversample=ov)
+        f_col = np.fft.rfftfreq(h0.grid, h0.pixel)
+        moved = view_spectra(h0) * np.exp(-2j * np.pi * f_col * s)
+        w = np.prod(laplacian_weights(h0.grid), axis=0)
+        err[ov] = (float(np.sum(np.abs(view_spectra(h1) - moved) ** 2 * w))
+                   / float(np.sum(np.abs(view_spectra(h0)) ** 2 * w)))
+    assert err[2] < 0.5 * err[1]
+
+
+def test_angle_bins_stand_for_their_rays_mean_angle():
+    # the peaked ("reference") law fills its central bins unevenly: each bin's angle is its
+    # rays' mean, computed here from the same edges with np.digitize
+    from paraxial.lightfield.model.histogram import ANGLE_TRIM
+    syn = synthesize([_texture(2)], [0.01], n_rays=300_000, rng=2, widths=0.01,
+                     max_angle=0.08, law="reference")
+    b = syn.lightfield.rays
+    tx, ty = b.theta_x.astype(np.float64), b.theta_y.astype(np.float64)
+    h = build_histogram(InMemorySource(syn.lightfield), 0.0, Window(0.0, 0.0, 0.014),
+                        n_angles=8, pilot=(tx, ty))
+    span = [np.percentile(t, [ANGLE_TRIM, 100 - ANGLE_TRIM]) for t in (tx, ty)]
+    counted = np.ones(tx.size, dtype=bool)
+    for t, (lo, hi) in zip((tx, ty), span, strict=True):
+        counted &= (t >= lo) & (t < hi)
+    for t, (lo, hi), centre in zip((tx, ty), span, (h.theta_x, h.theta_y), strict=True):
+        k = np.clip(np.digitize(t, np.linspace(lo, hi, 9)) - 1, 0, 7)
+        want = np.array([t[counted & (k == i)].mean() for i in range(8)])
+        # within 0.1 % of the span; the bins' centres are off by up to ~1 %
+        np.testing.assert_allclose(centre, want, rtol=0, atol=1e-3 * (hi - lo))
+
+
+@settings(max_examples=6, deadline=None)
+@given(st.integers(0, 2 ** 31 - 1))
+def test_band_limited_score_of_poisson_counts_is_zero_mean_with_the_stated_sigma(seed):
+    # as the plain test above, on counts binned twice finer and cropped to the grid's band:
+    # each fine view's Poisson noise has the same power per frequency, so the same σ holds
+    from paraxial.lightfield.model.histogram import _band
+    g = np.random.default_rng(seed)
+    xx = np.mgrid[:34, :34][1]
+    lam = 1.5 * (1.2 + np.cos(2 * np.pi * xx / 34)) * np.ones((2, 2, 1, 1))
+    z = []
+    for _ in range(150):
+        fine = g.poisson(lam).astype(np.float64)
+        h = _hist(fine.reshape(2, 2, 17, 2, 17, 2).sum(axis=(3, 5)))
+        h = RayHistogram(h.counts, h.theta_x, h.theta_y, h.bin_width, 0.0, h.window, 17,
+                         h.n_rays, spectra=_band(fine, 17))
+        s, sig = score(refocus_spectra(view_spectra(h), h, [0.0, 0.3]), h.n_on_grid)
+        z.extend(s / sig)
+    assert abs(np.mean(z)) < 0.3
+    assert 0.7 < np.std(z) < 1.3
+
+
+def test_sigma_on_a_subset_equals_the_full_sigma_there():
+    h = _hist(np.random.default_rng(4).poisson(3.0, (3, 3, 16, 16)))
+    stack = refocus_spectra(view_spectra(h), h, np.linspace(-0.2, 0.2, 7))
+    s_all, sig_all = score(stack, h.n_on_grid)
+    s_sub, sig_sub = score(stack, h.n_on_grid, only=np.array([1, 4]))
+    np.testing.assert_allclose(s_sub, s_all)
+    np.testing.assert_allclose(sig_sub[[1, 4]], sig_all[[1, 4]])
+    assert np.isnan(sig_sub[[0, 2, 3, 5, 6]]).all()
+
+
+def test_the_scan_grid_is_bounded_on_a_long_range():
+    from paraxial.lightfield.model.greedy import MAX_SAMPLES
+    syn = _field([0.03], n_rays=150_000, angle=0.3)
+    r = find_pictures_model(syn.lightfield)
+    assert r.decomposition.grid.size <= MAX_SAMPLES

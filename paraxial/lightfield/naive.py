@@ -93,17 +93,26 @@ def _peaks_and_bases(score: NDArray) -> list[int]:
                                                    props["right_bases"]])})
 
 
-def peak_z(score: NDArray, noise: NDArray) -> tuple[NDArray, NDArray]:
-    """Local maxima of ``score`` and their prominence over ``hypot(σ_peak, σ_base)``, the base
-    being the higher of the two bases :func:`scipy.signal.find_peaks` finds."""
+def peak_bases(score: NDArray) -> tuple[NDArray, NDArray, NDArray]:
+    """Local maxima of ``score``, the higher of the two bases :func:`scipy.signal.find_peaks`
+    finds for each, and their prominences (indices, indices, score units)."""
     peaks, props = find_peaks(score, prominence=0.0)
     if peaks.size == 0:
-        return peaks, np.zeros(0)
+        return peaks, peaks, np.zeros(0)
     lb, rb = props["left_bases"], props["right_bases"]
-    base = np.where(score[lb] >= score[rb], lb, rb)
+    return peaks, np.where(score[lb] >= score[rb], lb, rb), props["prominences"]
+
+
+def peak_z(score: NDArray, noise: NDArray) -> tuple[NDArray, NDArray]:
+    """Local maxima of ``score`` and their prominence over ``hypot(σ_peak, σ_base)``, the base
+    being the higher of the two bases :func:`scipy.signal.find_peaks` finds (``noise`` is
+    read at those indices only)."""
+    peaks, base, prominences = peak_bases(score)
+    if peaks.size == 0:
+        return peaks, np.zeros(0)
     sd = np.hypot(noise[peaks], noise[base])
     with np.errstate(divide="ignore", invalid="ignore"):
-        z = np.where(sd > 0, props["prominences"] / sd, np.inf)
+        z = np.where(sd > 0, prominences / sd, np.inf)
     return peaks, z
 
 

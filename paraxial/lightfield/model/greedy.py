@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from ..naive import peak_z
+from ..naive import peak_bases, peak_z
 from .decompose import (
     EXCLUDE_DOF,
     MAX_LAYERS,
@@ -28,11 +28,15 @@ from .spectra import energy, refocus_spectra, score
 #: Depth grid step, in the model's DoF (pixel/θ_rms): half a DoF, as the naive sweep and
 #: the finder's levels (set a priori: a focus peak is about a DoF wide).
 STEP_DOF = 0.5
+#: Most depths of the scan grid: where half a DoF would need more, the step is the range over
+#: this many (twice the naive sweep's 200 steps, set a priori: the scan is never coarser
+#: than half of naive's step, and its cost no longer grows as the range over the DoF).
+MAX_SAMPLES = 400
 #: Relative error of the model's focal stack, in Laplacian energy: the residual of a layer
 #: that holds ``E`` of energy at a depth is not trusted below ``MODEL_ERROR·E`` there (angle
 #: bins' centres, the bins' own blur, the grid's edges). Chosen on tuning seeds 1000-1011
 #: among 0, 0.03, 0.1, 0.3: found/spurious 19/60, 21/22, 18/5, 14/2 of 30 true pictures.
-MODEL_ERROR = 0.1
+MODEL_ERROR = 0.05
 #: Samples of the local grid a layer is placed on, over ±1 step (a quarter step, as the
 #: finder's placement sweep; set a priori). A mean shift over ±1 DoF placed the tuning
 #: seeds 1000-1011 better (error median/p95/max 0.059/0.68/0.87 against 0.079/0.77/1.08
@@ -79,11 +83,25 @@ class _Stack:
                        ) -> tuple[NDArray, NDArray]:
         """Residual focus score and its σ: shot noise and the model's own error, a fraction
         ``MODEL_ERROR`` of the model stack's Laplacian energy at each depth."""
+        return self.residual_peaks(ds, data, fit, every=True)[:2]
+
+    def residual_peaks(self, ds: NDArray, data: NDArray, fit: LayerFit | None, *,
+                       every: bool = False) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+        """Residual score, its σ (at every depth, or at its peaks and their bases only: the
+        σ is the costly part), and the peaks with their prominence z (naive's test)."""
         m = model_stack(self.hist, np.asarray(ds) - self.hist.reference, fit)
-        s, sig = score(data - m, self.n, data)
-        if fit is None:
-            return s, sig
-        return s, np.hypot(sig, MODEL_ERROR * energy(m))
+        r = data - m
+        peaks, base, prom = peak_bases(score(r, self.n, data, only=np.zeros(0, np.intp))[0])
+        s, sig = score(r, self.n, data,
+                       only=None if every else np.union1d(peaks, base).astype(np.intp))
+        if fit is not None:
+            sig = np.hypot(sig, MODEL_ERROR * energy(m))
+        if not peaks.size:
+            return s, sig, peaks, np.zeros(0)
+        sd = np.hypot(sig[peaks], sig[base])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            z = np.where(sd > 0, prom / sd, np.inf)
+        return s, sig, peaks, z
 
 
 def _place(st: _Stack, d0: float, step: float, fit: LayerFit | None
@@ -103,8 +121,9 @@ def _place(st: _Stack, d0: float, step: float, fit: LayerFit | None
 
 def decompose(hist: RayHistogram, spec: NDArray[np.complex128], d_range: tuple[float, float],
               dof: float, *, alpha: float, scale: float) -> Decomposition:
-    """Run the greedy decomposition over ``d_range`` (m) with grid step ``STEP_DOF·dof``."""
-    step = STEP_DOF * dof
+    """Run the greedy decomposition over ``d_range`` (m) with grid step ``STEP_DOF·dof``
+    (or the range over :data:`MAX_SAMPLES` where that is coarser)."""
+    step = max(STEP_DOF * dof, (d_range[1] - d_range[0]) / (MAX_SAMPLES - 1))
     grid = np.arange(d_range[0], d_range[1] + step / 2, step)
     st = _Stack(hist, spec)
     data = st.data(grid)
@@ -114,8 +133,10 @@ def decompose(hist: RayHistogram, spec: NDArray[np.complex128], d_range: tuple[f
     fit: LayerFit | None = None
     tries = 0
     for tries in range(1, MAX_LAYERS + 1):  # noqa: B007 (reported)
-        s, sig = (s0, sig0) if fit is None else st.residual_score(grid, data, fit)
-        peaks, z = peak_z(s, sig)
+        if fit is None:
+            peaks, z = peak_z(s0, sig0)
+        else:
+            peaks, z = st.residual_peaks(grid, data, fit)[2:]
         for d in dist:
             z[np.abs(grid[peaks] - d) < EXCLUDE_DOF * dof] = -np.inf
         if not peaks.size or not z.max() > k:
