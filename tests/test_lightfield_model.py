@@ -144,7 +144,7 @@ def test_the_rays_are_read_the_number_of_times_claimed(render):
     src = _Counting(syn.lightfield)
     r = find_pictures_model(src, render=render)
     assert src.full_passes == r.passes == (2 if render and r.layers else 1)
-    assert src.spread_rays <= 2 * 250_000          # the plan's pilot and the angle bins'
+    assert src.spread_rays <= 250_000              # one pilot: the plan's and the angle bins'
 
 
 def test_bad_alpha_is_refused_by_name():

@@ -132,8 +132,12 @@ def _check_spread(x: NDArray[np.float64], y: NDArray[np.float64],
     return dth[0], dth[1]
 
 
-def ray_geometry(lf: LightField | RayBundle | RaySource) -> RayGeometry:
+def ray_geometry(lf: LightField | RayBundle | RaySource, *, pilot: RayBundle | None = None
+                 ) -> RayGeometry:
     """Where the rays are most compact, the window there, their spread and the range.
+
+    ``pilot`` is the spread subset to read it from (default: :data:`PILOT_RAYS` spread rays
+    of ``lf``), for a caller that reads that subset once for several uses.
 
     Raises
     ------
@@ -144,7 +148,9 @@ def ray_geometry(lf: LightField | RayBundle | RaySource) -> RayGeometry:
     b = as_source(lf)
     if len(b) < MIN_RAYS:
         raise ValueError(f"lf must hold at least {MIN_RAYS} rays to search, got {len(b)}")
-    x, y, tx, ty = _pilot(b)
+    x, y, tx, ty = _pilot(b) if pilot is None else (
+        np.asarray(a, dtype=np.float64) for a in (pilot.x, pilot.y, pilot.theta_x,
+                                                  pilot.theta_y))
     dth = _check_spread(x, y, {"theta_x": tx, "theta_y": ty})
     keep = np.ones(x.size, dtype=bool)
     for a in (x, y, tx, ty):

@@ -8,7 +8,7 @@ from typing import Any
 
 from ..._validate import finite_scalar, positive_int
 from ...bundle import RayBundle
-from ..finder.plan import ray_geometry
+from ..finder.plan import PILOT_RAYS, ray_geometry
 from ..finder.records import FoundImage
 from ..io import LightField
 from ..source import RaySource, as_source
@@ -74,7 +74,8 @@ def find_pictures_model(lf: LightField | RayBundle | RaySource, *, alpha: float 
     """Find the pictures of ``lf`` as the layers of a model of its focal stack.
 
     See :mod:`paraxial.lightfield.model`. Rays are read once for the histogram (plus a
-    250 k-ray spread pilot for the plan), once more for the renders when ``render``.
+    250 k-ray spread pilot for the plan and the angle bins, read once), once more for the
+    renders when ``render``.
 
     Parameters
     ----------
@@ -97,10 +98,11 @@ def find_pictures_model(lf: LightField | RayBundle | RaySource, *, alpha: float 
     n_pixels, n_angles = positive_int("n_pixels", n_pixels), positive_int("n_angles", n_angles)
     t0 = time.perf_counter()
     src = as_source(lf)
-    geo = ray_geometry(src)
+    pilot = src.spread(PILOT_RAYS)                    # read once: the plan's and the bins'
+    geo = ray_geometry(src, pilot=pilot)
     t1 = time.perf_counter()
     hist = build_histogram(src, geo.compact_distance, geo.window, n_pixels=n_pixels,
-                           n_angles=n_angles)
+                           n_angles=n_angles, pilot=(pilot.theta_x, pilot.theta_y))
     t2 = time.perf_counter()
     dof = hist.pixel / geo.theta_rms
     dec = decompose(hist, view_spectra(hist), geo.d_range, dof, alpha=alpha,
@@ -116,4 +118,4 @@ def find_pictures_model(lf: LightField | RayBundle | RaySource, *, alpha: float 
     seconds = {"plan": t1 - t0, "histogram": t2 - t1, "decompose": t3 - t2,
                "render": t4 - t3, "total": t4 - t0}
     passes = hist.passes + (1 if render and dec.layers else 0)
-    return ModelResult(found, dec.layers, dec, dof, passes, min(len(src), 250_000), seconds)
+    return ModelResult(found, dec.layers, dec, dof, passes, min(len(src), PILOT_RAYS), seconds)
