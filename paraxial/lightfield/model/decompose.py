@@ -31,10 +31,11 @@ ROUNDS = 1
 #: Tikhonov weight of the refit's start, relative to the normal matrix's diagonal (the
 #: separation's value).
 REGULARIZATION = 3e-3
-#: A new layer within this many DoF of an accepted one is the same picture's misfit (the
-#: model's angle weights are shared by all layers), not a new picture: those depths are
-#: masked. Set a priori: one DoF is the model's resolution.
-EXCLUDE_DOF = 1.0
+#: A new layer within this many DoF of an accepted one is the same picture's misfit, not a
+#: new picture: those depths are masked. With the band-limited views the misfit near a layer
+#: is small, and a wider mask hid close pairs: chosen with MODEL_ERROR on tuning seeds
+#: 1000-1039 (1.0, 0.75, 0.5, 0.25; see paraxial/lightfield/model/greedy.py).
+EXCLUDE_DOF = 0.25
 #: Most layers (a bound, the family holds at most 8 pictures).
 MAX_LAYERS = 12
 

@@ -34,9 +34,13 @@ STEP_DOF = 0.5
 MAX_SAMPLES = 400
 #: Relative error of the model's focal stack, in Laplacian energy: the residual of a layer
 #: that holds ``E`` of energy at a depth is not trusted below ``MODEL_ERROR·E`` there (angle
-#: bins' centres, the bins' own blur, the grid's edges). Chosen on tuning seeds 1000-1011
-#: among 0, 0.03, 0.1, 0.3: found/spurious 19/60, 21/22, 18/5, 14/2 of 30 true pictures.
-MODEL_ERROR = 0.05
+#: bins' centroids, the bins' own blur, the grid's edges); it also widens each depth's
+#: uncertainty. Chosen on tuning seeds 1000-1039 with the band-limited views, with
+#: EXCLUDE_DOF, among (ε, exclusion) = (0.03, 1), (0.05, 1), (0.1, 1), (0.05, 0.5),
+#: (0.1, 0.5), (0.1, 0.75), (0.05, 0.25), (0.07, 0.5), (0.07, 0.25): recall of naive's
+#: detections 0.90 0.90 0.86 0.94 0.90 0.88 0.94 0.94 0.94, spurious 33 12 4.5 5.2 1.4 2.9
+#: 5.1 1.4 1.3 %; the last, which also found most true pictures (74 of 110), is taken.
+MODEL_ERROR = 0.07
 #: Samples of the local grid a layer is placed on, over ±1 step (a quarter step, as the
 #: finder's placement sweep; set a priori). A mean shift over ±1 DoF placed the tuning
 #: seeds 1000-1011 better (error median/p95/max 0.059/0.68/0.87 against 0.079/0.77/1.08
@@ -109,13 +113,15 @@ def _place(st: _Stack, d0: float, step: float, fit: LayerFit | None
     """Depth (m) of the residual's peak near ``d0`` (the vertex of its highest sample on
     a quarter-step grid over ±1 step), its 1σ uncertainty (m), score and σ."""
     fine = d0 + step * np.linspace(-1.0, 1.0, FINE_SAMPLES)
-    s, _ = st.residual_score(fine, st.data(fine), fit)
+    s = st.residual_peaks(fine, st.data(fine), fit)[0]
     d = vertex(fine, s, int(np.argmax(s)))
     three = d + step * np.array([-1.0, 0.0, 1.0])
     s3, sig3 = st.residual_score(three, st.data(three), fit)
     curv = s3[0] - 2 * s3[1] + s3[2]
-    # the 3-point vertex moves by h·(δS₋ − δS₊)/(2·curv): independent δS± of σ each
-    unc = step * float(sig3[1]) / (np.sqrt(2.0) * abs(curv)) if curv < 0 else step
+    # the 3-point vertex moves by h·(δS₋ − δS₊)/(2·curv): independent δS± of σ± each, the
+    # shot noise and the model's relative error on the layer's own score
+    side = np.hypot(sig3[[0, 2]], MODEL_ERROR * np.abs(s3[[0, 2]]))
+    unc = step * float(np.hypot(*side)) / (2 * abs(curv)) if curv < 0 else step
     return d, min(unc, step), float(s3[1]), float(sig3[1])
 
 
