@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from ..naive import peak_z
+from ..naive import peak_bases, peak_z
 from .decompose import (
     EXCLUDE_DOF,
     MAX_LAYERS,
@@ -28,11 +28,19 @@ from .spectra import energy, refocus_spectra, score
 #: Depth grid step, in the model's DoF (pixel/θ_rms): half a DoF, as the naive sweep and
 #: the finder's levels (set a priori: a focus peak is about a DoF wide).
 STEP_DOF = 0.5
+#: Most depths of the scan grid: where half a DoF would need more, the step is the range over
+#: this many (twice the naive sweep's 200 steps, set a priori: the scan is never coarser
+#: than half of naive's step, and its cost no longer grows as the range over the DoF).
+MAX_SAMPLES = 400
 #: Relative error of the model's focal stack, in Laplacian energy: the residual of a layer
 #: that holds ``E`` of energy at a depth is not trusted below ``MODEL_ERROR·E`` there (angle
-#: bins' centres, the bins' own blur, the grid's edges). Chosen on tuning seeds 1000-1011
-#: among 0, 0.03, 0.1, 0.3: found/spurious 19/60, 21/22, 18/5, 14/2 of 30 true pictures.
-MODEL_ERROR = 0.1
+#: bins' centroids, the bins' own blur, the grid's edges); it also widens each depth's
+#: uncertainty. Chosen on tuning seeds 1000-1039 with the band-limited views, with
+#: EXCLUDE_DOF, among (ε, exclusion) = (0.03, 1), (0.05, 1), (0.1, 1), (0.05, 0.5),
+#: (0.1, 0.5), (0.1, 0.75), (0.05, 0.25), (0.07, 0.5), (0.07, 0.25): recall of naive's
+#: detections 0.90 0.90 0.86 0.94 0.90 0.88 0.94 0.94 0.94, spurious 33 12 4.5 5.2 1.4 2.9
+#: 5.1 1.4 1.3 %; the last, which also found most true pictures (74 of 110), is taken.
+MODEL_ERROR = 0.07
 #: Samples of the local grid a layer is placed on, over ±1 step (a quarter step, as the
 #: finder's placement sweep; set a priori). A mean shift over ±1 DoF placed the tuning
 #: seeds 1000-1011 better (error median/p95/max 0.059/0.68/0.87 against 0.079/0.77/1.08
@@ -79,11 +87,25 @@ class _Stack:
                        ) -> tuple[NDArray, NDArray]:
         """Residual focus score and its σ: shot noise and the model's own error, a fraction
         ``MODEL_ERROR`` of the model stack's Laplacian energy at each depth."""
+        return self.residual_peaks(ds, data, fit, every=True)[:2]
+
+    def residual_peaks(self, ds: NDArray, data: NDArray, fit: LayerFit | None, *,
+                       every: bool = False) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+        """Residual score, its σ (at every depth, or at its peaks and their bases only: the
+        σ is the costly part), and the peaks with their prominence z (naive's test)."""
         m = model_stack(self.hist, np.asarray(ds) - self.hist.reference, fit)
-        s, sig = score(data - m, self.n, data)
-        if fit is None:
-            return s, sig
-        return s, np.hypot(sig, MODEL_ERROR * energy(m))
+        r = data - m
+        peaks, base, prom = peak_bases(score(r, self.n, data, only=np.zeros(0, np.intp))[0])
+        s, sig = score(r, self.n, data,
+                       only=None if every else np.union1d(peaks, base).astype(np.intp))
+        if fit is not None:
+            sig = np.hypot(sig, MODEL_ERROR * energy(m))
+        if not peaks.size:
+            return s, sig, peaks, np.zeros(0)
+        sd = np.hypot(sig[peaks], sig[base])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            z = np.where(sd > 0, prom / sd, np.inf)
+        return s, sig, peaks, z
 
 
 def _place(st: _Stack, d0: float, step: float, fit: LayerFit | None
@@ -91,20 +113,23 @@ def _place(st: _Stack, d0: float, step: float, fit: LayerFit | None
     """Depth (m) of the residual's peak near ``d0`` (the vertex of its highest sample on
     a quarter-step grid over ±1 step), its 1σ uncertainty (m), score and σ."""
     fine = d0 + step * np.linspace(-1.0, 1.0, FINE_SAMPLES)
-    s, _ = st.residual_score(fine, st.data(fine), fit)
+    s = st.residual_peaks(fine, st.data(fine), fit)[0]
     d = vertex(fine, s, int(np.argmax(s)))
     three = d + step * np.array([-1.0, 0.0, 1.0])
     s3, sig3 = st.residual_score(three, st.data(three), fit)
     curv = s3[0] - 2 * s3[1] + s3[2]
-    # the 3-point vertex moves by h·(δS₋ − δS₊)/(2·curv): independent δS± of σ each
-    unc = step * float(sig3[1]) / (np.sqrt(2.0) * abs(curv)) if curv < 0 else step
+    # the 3-point vertex moves by h·(δS₋ − δS₊)/(2·curv): independent δS± of σ± each, the
+    # shot noise and the model's relative error on the layer's own score
+    side = np.hypot(sig3[[0, 2]], MODEL_ERROR * np.abs(s3[[0, 2]]))
+    unc = step * float(np.hypot(*side)) / (2 * abs(curv)) if curv < 0 else step
     return d, min(unc, step), float(s3[1]), float(sig3[1])
 
 
 def decompose(hist: RayHistogram, spec: NDArray[np.complex128], d_range: tuple[float, float],
               dof: float, *, alpha: float, scale: float) -> Decomposition:
-    """Run the greedy decomposition over ``d_range`` (m) with grid step ``STEP_DOF·dof``."""
-    step = STEP_DOF * dof
+    """Run the greedy decomposition over ``d_range`` (m) with grid step ``STEP_DOF·dof``
+    (or the range over :data:`MAX_SAMPLES` where that is coarser)."""
+    step = max(STEP_DOF * dof, (d_range[1] - d_range[0]) / (MAX_SAMPLES - 1))
     grid = np.arange(d_range[0], d_range[1] + step / 2, step)
     st = _Stack(hist, spec)
     data = st.data(grid)
@@ -114,8 +139,10 @@ def decompose(hist: RayHistogram, spec: NDArray[np.complex128], d_range: tuple[f
     fit: LayerFit | None = None
     tries = 0
     for tries in range(1, MAX_LAYERS + 1):  # noqa: B007 (reported)
-        s, sig = (s0, sig0) if fit is None else st.residual_score(grid, data, fit)
-        peaks, z = peak_z(s, sig)
+        if fit is None:
+            peaks, z = peak_z(s0, sig0)
+        else:
+            peaks, z = st.residual_peaks(grid, data, fit)[2:]
         for d in dist:
             z[np.abs(grid[peaks] - d) < EXCLUDE_DOF * dof] = -np.inf
         if not peaks.size or not z.max() > k:
