@@ -75,9 +75,12 @@ def _check(found: list[float], truth: tuple[float, ...], dof: float) -> None:
         assert abs(f - t) <= TOLERANCE_DOF * dof, (found, truth, dof)
 
 
-_FAINT_MODEL = ("the model finder misses the 12 % picture 8 model DoF from the bright one: it "
-                "reports only the bright one (at 74σ; the faint one alone it places 0.35 DoF "
-                "off at 7.5σ), docs/lightfield_model.md 'Where it falls short'")
+_FAINT_MODEL = ("the model finder misses the 12 % picture 8 model DoF from the bright one: with "
+                "the bright layer fitted, the residual at the faint depth stands 1.9σ (a "
+                "prominence of ~2.7σ, threshold 3.8σ); the bright layer's modelled tail there "
+                "is off by ~30 % of its Laplacian energy, as large as the faint picture's own "
+                "score (both ~1e6); 24 or 32 angle bins or 3-4x oversampling change nothing. "
+                "docs/lightfield_model.md 'Where it falls short'")
 
 
 @pytest.mark.parametrize("finder", ["model", "search"])
