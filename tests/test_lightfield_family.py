@@ -172,3 +172,45 @@ def test_run_family_in_parallel_gives_the_same_rows_in_the_same_order():
 
     assert [r["seed"] for r in two["rows"]] == [4, 1]
     assert [strip(r) for r in two["rows"]] == [strip(r) for r in one["rows"]]
+
+
+def test_field_spec_derives_the_depth_of_field_and_builds_its_field():
+    from paraxial.lightfield import field_spec
+
+    # 10 mm over 200 px = 50 µm pixels; reference law r.m.s. slope 0.1/√6 rad
+    dof = 50e-6 / (0.1 / np.sqrt(6.0))
+    s = field_spec(7, 40_000, ("coins", "moon"), (-0.02, -0.02 - 2 * dof),
+                   widths=(0.01, 0.01), half_angles=(0.1, 0.1), laws=("reference",) * 2,
+                   shares=(0.75, 0.25))
+    assert s.finest_dof == pytest.approx(dof, rel=1e-12)
+    assert s.separations_dof == pytest.approx((2.0,))
+    assert s.layout == "concentric" and s.offsets == ((0.0, 0.0), (0.0, 0.0))
+    f = make_field(s)
+    assert len(f.lightfield) == 40_000
+    got = {t.name: (t.distance, t.n_rays) for t in f.truth}   # truth comes sorted by depth
+    assert got == {"coins #1": (-0.02, 30_000), "moon #2": (-0.02 - 2 * dof, 10_000)}
+    off = field_spec(7, 100, ("coins",), (0.01,), widths=(0.01,), half_angles=(0.1,),
+                     laws=("uniform",), shares=(1.0,), offsets=((0.002, 0.0),))
+    # extent 2·2 mm + 10 mm = 14 mm; uniform law r.m.s. tan(0.1)/2
+    assert off.layout == "offset"
+    assert off.finest_dof == pytest.approx(0.014 / 200 / (np.tan(0.1) / 2), rel=1e-12)
+
+
+@pytest.mark.parametrize(("change", "message"), [
+    ({"pictures": ("coins", "nope")}, "pictures must be from PICTURES"),
+    ({"distances": (0.01,)}, "distances must have one entry per picture"),
+    ({"distances": (0.01, 0.0)}, "distances must be non-zero"),
+    ({"widths": (0.01, -1.0)}, "widths must be > 0"),
+    ({"half_angles": (0.1, 2.0)}, "half_angles must be below"),
+    ({"laws": ("reference", "flat")}, "laws must be from"),
+    ({"shares": (0.5, 0.6)}, "shares must sum to 1"),
+    ({"n_rays": 0}, "n_rays"),
+])
+def test_field_spec_refuses_bad_input_by_name(change, message):
+    from paraxial.lightfield import field_spec
+
+    kw = {"seed": 1, "n_rays": 1000, "pictures": ("coins", "moon"), "distances": (0.01, 0.02),
+          "widths": (0.01, 0.01), "half_angles": (0.1, 0.1), "laws": ("reference",) * 2,
+          "shares": (0.5, 0.5)} | change
+    with pytest.raises(ValueError, match=message):
+        field_spec(**kw)

@@ -5,7 +5,7 @@ distance ``d`` is free-space propagation ``x' = x + d·θx`` followed by binning
 sweeps ``d`` coarse to fine and reports every picture it can prove is there.
 """
 
-from .family import FamilyField, FieldSpec, draw_spec, make_field
+from .family import FamilyField, FieldSpec, draw_spec, field_spec, make_field
 from .finder import (
     DetectionLimit,
     FocusCurve,
@@ -56,6 +56,7 @@ __all__ = [
     "default_lightfield",
     "depth_errors",
     "draw_spec",
+    "field_spec",
     "find_images",
     "find_pictures_model",
     "focus_measure",
