@@ -5,16 +5,22 @@ The report shows the benchmark's results (``bench/bench_lightfield_family.py`` w
 targets, and a sentence for the "how well does the metric work" answer. Where the benchmark
 has not been run, a small slice of the family is run here instead (finder only, judged against
 the truth; :data:`SLICE_SEEDS`, :data:`SLICE_RAYS`), and the page says which it shows.
+Two more figures come from other benches' committed results
+(:mod:`compare.parts.light_field.bench_report`): close-pair resolution and speed over the
+family.
 """
 
 from __future__ import annotations
 
 import json
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from compare.parts import Figure
+from compare.parts.light_field.bench_report import resolution_figure, speed_figure
+from compare.parts.light_field.bench_results import RESOLUTION_JSON
 from compare.parts.light_field.family import (
     TARGET_DEPTH_ERROR_DOF,
     TARGET_RECALL_OF_NAIVE,
@@ -102,8 +108,12 @@ def _table(data: dict[str, Any]) -> list[dict[str, Any]]:
     return rows
 
 
-def family_section(out_dir: Path, *, bench_json: Path = BENCH_JSON) -> FamilySection:
-    """Read the benchmark's results (or run the slice) and write the plots and the table."""
+def family_section(out_dir: Path, *, bench_json: Path = BENCH_JSON,
+                   resolution_json: Path = RESOLUTION_JSON,
+                   speed_jsons: Sequence[Path] | None = None) -> FamilySection:
+    """Read the benchmark's results (or run the slice) and write the plots and the table;
+    add the resolution figure (from ``resolution_json``) and the speed figure (from
+    ``speed_jsons``, default every ``bench/results/lightfield_model*.json``)."""
     sec = FamilySection()
     if bench_json.exists():
         data = json.loads(bench_json.read_text())
@@ -144,4 +154,8 @@ def family_section(out_dir: Path, *, bench_json: Path = BENCH_JSON) -> FamilySec
           f"({near['counts'][1]}); holding < 15 % of the rays: {pct(faint['finder'][0])} "
           f"({faint['counts'][0]}), more: {pct(faint['finder'][1])} ({faint['counts'][1]}).")
     sec.metrics = {"origin": origin, "summary": s}
+    for fig, met in (resolution_figure(out_dir, resolution_json),
+                     speed_figure(out_dir, speed_jsons)):
+        sec.figures.append(fig)
+        sec.metrics |= met
     return sec

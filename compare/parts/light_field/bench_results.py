@@ -1,0 +1,134 @@
+"""Numbers the report's Part 4 reads from two bench results: close-pair resolution and speed.
+
+* Resolution (``bench/bench_lightfield_resolution.py`` writes :data:`RESOLUTION_JSON`): per
+  finder, the fraction of two-picture cases in which both pictures are found, per separation
+  and share, and the resolution limit (:func:`resolution_limit`).
+* Speed (``bench/bench_lightfield_model.py`` writes :data:`SPEED_JSONS`): per field, the naive
+  sweep's seconds over each finder's, both from the same run (:func:`speed_rows`,
+  :func:`speed_stats`).
+
+Numbers only; the figures are drawn by :mod:`paraxial.plotting.lightfield_bench`.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+RESULTS = Path(__file__).resolve().parents[3] / "bench" / "results"
+#: Where the resolution bench writes its results.
+RESOLUTION_JSON = RESULTS / "lightfield_resolution.json"
+#: The model bench's result files (every slice), read for the speed figure.
+SPEED_GLOB = "lightfield_model*.json"
+#: Finders of the resolution bench, in the order shown.
+FINDERS: tuple[str, ...] = ("naive", "today", "model")
+#: Fraction of cases a separation must be resolved in to count as resolved.
+RESOLVED_LEVEL = 0.9
+#: Speed targets of issue 34: (lowest rays, highest rays, least speed-up over naive).
+SPEED_TARGETS: tuple[tuple[float, float, float], ...] = ((5e6, float("inf"), 15.0),
+                                                         (1e6, 5e6, 5.0))
+
+
+def resolved_fractions(rows: Sequence[dict[str, Any]], separations: Sequence[float],
+                       shares: Sequence[float], finder: str
+                       ) -> tuple[list[list[float]], list[list[int]], list[list[int]]]:
+    """Per share (outer) and separation (inner): the fraction of rows in which ``finder``
+    found both pictures, the rows counted, and its spurious pictures summed (NaN fraction
+    where a cell holds no row).
+
+    Each row has ``separation_dof``, ``share`` and ``row[finder]["hit"]`` (one bool per true
+    picture) and ``row[finder]["spurious"]``.
+    """
+    if finder not in FINDERS:
+        raise ValueError(f"finder must be one of {FINDERS!r}, got {finder!r}")
+    both = [[0] * len(separations) for _ in shares]
+    count = [[0] * len(separations) for _ in shares]
+    spur = [[0] * len(separations) for _ in shares]
+    for r in rows:
+        i = _index(shares, r["share"], "share")
+        j = _index(separations, r["separation_dof"], "separation_dof")
+        both[i][j] += all(r[finder]["hit"])
+        count[i][j] += 1
+        spur[i][j] += int(r[finder]["spurious"])
+    frac = [[b / n if n else float("nan") for b, n in zip(bi, ni, strict=True)]
+            for bi, ni in zip(both, count, strict=True)]
+    return frac, count, spur
+
+
+def _index(values: Sequence[float], v: float, name: str) -> int:
+    hit = [i for i, u in enumerate(values) if abs(float(u) - float(v)) <= 1e-9 * abs(float(u))]
+    if not hit:
+        raise ValueError(f"{name} {v!r} is not one of the bench's values {list(values)!r}")
+    return hit[0]
+
+
+def resolution_limit(separations: Sequence[float], fractions: Sequence[float], *,
+                     level: float = RESOLVED_LEVEL) -> float | None:
+    """The smallest separation from which every separation up to the largest is resolved in
+    at least ``level`` of its cases; None when the largest is not (an empty cell, NaN, breaks
+    the run)."""
+    s = np.asarray(separations, dtype=np.float64)
+    f = np.asarray(fractions, dtype=np.float64)
+    if s.shape != f.shape or s.ndim != 1:
+        raise ValueError(f"separations and fractions must be 1-D of one length, got "
+                         f"{s.shape} and {f.shape}")
+    if not 0 < level <= 1:
+        raise ValueError(f"level must be in (0, 1], got {level!r}")
+    order = np.argsort(s)
+    out = None
+    for k in order[::-1]:
+        if not f[k] >= level:
+            break
+        out = float(s[k])
+    return out
+
+
+def summarise_resolution(rows: Sequence[dict[str, Any]], separations: Sequence[float],
+                         shares: Sequence[float]) -> dict[str, Any]:
+    """Per finder: resolved fractions, counts, spurious pictures and the limit per share."""
+    out: dict[str, Any] = {"separations_dof": [float(s) for s in separations],
+                           "shares": [float(s) for s in shares], "level": RESOLVED_LEVEL}
+    for who in FINDERS:
+        frac, count, spur = resolved_fractions(rows, separations, shares, who)
+        out[who] = {"resolved": frac, "cases": count, "spurious": spur,
+                    "spurious_total": int(sum(map(sum, spur))),
+                    "limit_dof": [resolution_limit(separations, f) for f in frac]}
+    return out
+
+
+def speed_rows(paths: Sequence[Path]) -> list[dict[str, Any]]:
+    """One entry per field of the model bench's files: ``file``, ``seed``, ``n_rays`` and
+    ``today``/``model`` speed-up over naive (naive seconds / finder seconds, same run)."""
+    out = []
+    for p in paths:
+        data = json.loads(Path(p).read_text())
+        for r in data["rows"]:
+            t_naive = float(r["naive"]["seconds"])
+            out.append({"file": Path(p).name, "seed": r["seed"], "n_rays": int(r["n_rays"]),
+                        **{who: t_naive / float(r[who]["seconds"]) for who in ("today",
+                                                                                 "model")}})
+    return out
+
+
+def speed_stats(rows: Sequence[dict[str, Any]], finder: str) -> dict[str, Any]:
+    """Median and worst speed-up of ``finder`` over all ``rows``, and per target range (its
+    ``n_rays`` bounds, None for no upper one): the fields, their worst and median, and how
+    many reach the target."""
+    if not rows:
+        raise ValueError("rows must hold at least one field, got none")
+    q = np.array([r[finder] for r in rows], dtype=np.float64)
+    n = np.array([r["n_rays"] for r in rows], dtype=np.float64)
+    out: dict[str, Any] = {"fields": int(q.size), "median": float(np.median(q)),
+                           "worst": float(q.min()), "ranges": []}
+    for lo, hi, target in SPEED_TARGETS:
+        sel = q[(n >= lo) & (n < hi)]
+        out["ranges"].append({"n_rays": [lo, hi if np.isfinite(hi) else None],
+                              "target": target, "fields": int(sel.size),
+                              "worst": float(sel.min()) if sel.size else None,
+                              "median": float(np.median(sel)) if sel.size else None,
+                              "meeting": int((sel >= target).sum())})
+    return out

@@ -1,0 +1,152 @@
+"""Figures for two light-field benches: close-pair resolution and speed over the family.
+
+Figures only (and the two numbers the speed figure prints): the bench results are read and
+summarised in ``compare/parts/light_field/bench_results.py``.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ._save import new_figure, save_figure
+
+__all__ = ["plot_not_run", "plot_resolution", "plot_speed"]
+
+#: Colours of the finders, in the order given (pass ``colours`` to choose).
+PALETTE: tuple[str, ...] = ("tab:blue", "tab:orange", "tab:green", "0.4")
+SHARE_STYLES = ("o-", "s--", "^:", "D-.")
+
+
+def plot_not_run(path: str | os.PathLike[str], title: str, note: str) -> Path:
+    """A small figure that says what was not run and how to run it (``note``)."""
+    fig = new_figure(figsize=(6.5, 2.4))
+    ax = fig.subplots()
+    ax.set_axis_off()
+    ax.text(0.5, 0.62, "not run", ha="center", va="center", fontsize=16, weight="bold",
+            color="tab:red", transform=ax.transAxes)
+    ax.text(0.5, 0.3, note, ha="center", va="center", fontsize=11, wrap=True,
+            transform=ax.transAxes)
+    ax.set_title(title)
+    return save_figure(fig, path)
+
+
+def plot_resolution(path: str | os.PathLike[str], separations: ArrayLike,
+                    shares: Sequence[float], resolved: Mapping[str, ArrayLike], *,
+                    level: float = 0.9, title: str = "",
+                    colours: Sequence[str] = PALETTE) -> Path:
+    """One panel per finder: fraction of cases resolved against separation, a line per share.
+
+    Parameters
+    ----------
+    separations : array_like, shape (m,)
+        Separations of the two pictures (finest depths of field, > 0).
+    shares : sequence of float, length n
+        The fainter picture's share of the rays, one per line.
+    resolved : mapping of str to array_like, shape (n, m)
+        Per finder (the panel's title): the fraction of cases in which both pictures were
+        found (NaN for a cell with no case).
+    level : float
+        The resolved level drawn as a dotted line (fraction).
+    colours : sequence of str
+        Matplotlib colours of the panels' lines, in the order of ``resolved`` (cycled).
+    """
+    s = np.asarray(separations, dtype=np.float64)
+    if s.ndim != 1 or s.size == 0 or not np.all(s > 0):
+        raise ValueError(f"separations must be a non-empty 1-D array of values > 0, got {s!r}")
+    if not resolved:
+        raise ValueError("resolved must hold at least one finder, got none")
+    fr = {k: np.asarray(v, dtype=np.float64) for k, v in resolved.items()}
+    for k, v in fr.items():
+        if v.shape != (len(shares), s.size):
+            raise ValueError(f"resolved[{k!r}] must have shape ({len(shares)}, {s.size}), "
+                             f"got {v.shape}")
+    fig = new_figure(figsize=(4.6 * len(fr), 4.3))
+    axes = np.atleast_1d(fig.subplots(1, len(fr), sharey=True))
+    for k, (ax, (who, f)) in enumerate(zip(axes, fr.items(), strict=True)):
+        for i, share in enumerate(shares):
+            ax.plot(s, f[i], SHARE_STYLES[i % len(SHARE_STYLES)],
+                    color=colours[k % len(colours)], alpha=1.0 - 0.25 * i,
+                    label=f"fainter share {share:g}")
+        ax.axhline(level, color="0.5", lw=1, ls=":")
+        ax.set_xscale("log")
+        ax.set_xticks(s, [f"{v:g}" for v in s])
+        ax.minorticks_off()
+        ax.set_ylim(-0.03, 1.05)
+        ax.set_title(who)
+        ax.set_xlabel("separation (finest depths of field)")
+        ax.grid(alpha=0.3)
+        ax.legend(loc="lower right", fontsize=10)
+    axes[0].set_ylabel("fraction of cases, both found")
+    if title:
+        fig.suptitle(title)
+    return save_figure(fig, path)
+
+
+def plot_speed(path: str | os.PathLike[str], n_rays: ArrayLike,
+               speedups: Mapping[str, ArrayLike],
+               targets: Sequence[tuple[float, float, float]], *, title: str = "",
+               colours: Sequence[str] = PALETTE) -> tuple[Path, dict[str, dict[str, float]]]:
+    """Per-field speed-up over naive against ray count, a colour per finder, the targets
+    drawn as dashed segments over their ray ranges; each finder's median and worst are
+    printed in its legend entry.
+
+    Parameters
+    ----------
+    n_rays : array_like, shape (k,)
+        Rays of each field (> 0).
+    speedups : mapping of str to array_like, shape (k,)
+        Per finder: naive seconds / finder seconds of each field (> 0).
+    targets : sequence of (float, float, float)
+        ``(lowest rays, highest rays, least speed-up)``; an infinite highest is drawn to the
+        plot's edge.
+    colours : sequence of str
+        Matplotlib colours of the finders, in the order of ``speedups`` (cycled).
+
+    Returns
+    -------
+    (Path, dict)
+        The figure and, per finder, ``{"median": ..., "worst": ...}`` (speed-up, ×).
+    """
+    n = np.asarray(n_rays, dtype=np.float64)
+    if n.ndim != 1 or n.size == 0 or not np.all(n > 0):
+        raise ValueError(f"n_rays must be a non-empty 1-D array of values > 0, got {n!r}")
+    stats: dict[str, dict[str, float]] = {}
+    fig = new_figure(figsize=(6.9, 4.6))
+    ax = fig.subplots()
+    for k, (who, q) in enumerate(speedups.items()):
+        q = np.asarray(q, dtype=np.float64)
+        if q.shape != n.shape or not np.all(q > 0):
+            raise ValueError(f"speedups[{who!r}] must be {n.size} values > 0, got {q!r}")
+        stats[who] = {"median": float(np.median(q)), "worst": float(q.min())}
+        ax.scatter(n, q, s=22, color=colours[k % len(colours)], alpha=0.75,
+                   label=f"{who}: median {stats[who]['median']:.1f}×, "
+                         f"worst {stats[who]['worst']:.1f}×")
+    hi_edge = max(float(n.max()) * 1.3, max(lo for lo, _, _ in targets) * 1.5) \
+        if targets else float(n.max()) * 1.3
+    for lo, hi, target in targets:
+        ax.plot([lo, min(hi, hi_edge)], [target, target], "--", color="tab:red", lw=2)
+        ax.annotate(f"target {target:g}×", (lo, target), xytext=(2, 7),
+                    textcoords="offset points", color="tab:red", fontsize=10)
+    ax.axhline(1.0, color="0.5", lw=1, ls=":")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlim(float(n.min()) / 1.3, hi_edge)
+    lo_y, hi_y = ax.get_ylim()
+    ys = [v for v in (0.1, 0.2, 0.5, 1, 2, 5, 10, 20, 50, 100, 200) if lo_y <= v <= hi_y]
+    ax.set_yticks(ys, [f"{v:g}×" for v in ys])
+    xs = [v * 1e6 for v in (0.1, 0.2, 0.5, 1, 2, 5, 10, 20, 50, 100)
+          if n.min() / 1.3 <= v * 1e6 <= hi_edge]
+    ax.set_xticks(xs, [f"{v / 1e6:g} M" for v in xs])
+    ax.minorticks_off()
+    ax.set_xlabel("rays in the field")
+    ax.set_ylabel("speed-up over naive (naive s / finder s)")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(loc="upper left", fontsize=10)
+    if title:
+        ax.set_title(title)
+    return save_figure(fig, path), stats
