@@ -49,14 +49,17 @@ from paraxial.lightfield.family import (
 from paraxial.lightfield.naive import naive_detect
 
 HERE = Path(__file__).resolve().parent
-#: Separations of the two pictures (finest depths of field).
-SEPARATIONS: tuple[float, ...] = (0.75, 1.0, 1.25, 1.5, 2.0, 3.0)
+#: Separations of the two pictures (finest depths of field); 4.5 and 6 reach past the model
+#: finder's own depth of field (64 px over the window: about 3 finest ones,
+#: docs/lightfield_model.md).
+SEPARATIONS: tuple[float, ...] = (0.75, 1.0, 1.25, 1.5, 2.0, 3.0, 4.5, 6.0)
 #: Share of the rays the fainter picture holds.
 SHARES: tuple[float, ...] = (0.5, 0.25, 0.1)
 #: Range of total rays (log-uniform).
 N_RAYS = (1_000_000, 3_000_000)
-#: Seeds: case k draws from [FIRST_SEED, k]; its field in cell c has seed FIRST_SEED +
-#: 100 k + c (disjoint from the other benches' seeds, bench/bench_lightfield_model.py).
+#: Seeds: case k draws from [FIRST_SEED, k]; its field at share i, separation j has seed
+#: FIRST_SEED + 100 k + 10 i + j (disjoint from the other benches' seeds,
+#: bench/bench_lightfield_model.py).
 FIRST_SEED = 60_000
 
 
@@ -82,7 +85,7 @@ def case_specs(k: int) -> list[FieldSpec]:
         for j, sep in enumerate(SEPARATIONS):
             shares = (share, 1 - share) if faint_near else (1 - share, share)
             specs.append(field_spec(
-                FIRST_SEED + 100 * k + i * len(SEPARATIONS) + j, n_rays, pics,
+                FIRST_SEED + 100 * k + 10 * i + j, n_rays, pics,
                 (sign * nearest, sign * (nearest + sep * dof)), widths=(width, width),
                 half_angles=(angle, angle), laws=(law, law), shares=shares))
     return specs

@@ -83,7 +83,9 @@ def test_embedded_light_field_part(tmp_path):
     for f, t in zip(found, truth, strict=True):      # within a quarter of its own level's DoF
         assert abs(f["distance"] - t) < 0.25 * f["depth_of_field"]
     assert {f.path for f in result.figures} == {"focus_curve.png", "found.png", "raw.png",
-                                                "separated.png", "family_recall.png"}
+                                                "separated.png", "family_recall.png",
+                                                "lightfield_resolution.png",
+                                                "lightfield_speed.png"}
     assert (tmp_path / "family_table.json").exists()
     assert checks["separation_gain"].passed, checks["separation_gain"].value
     assert (tmp_path / result.metrics["movie"]).is_file()

@@ -80,7 +80,7 @@ def plot_resolution(path: str | os.PathLike[str], separations: ArrayLike,
         ax.set_title(who)
         ax.set_xlabel("separation (finest depths of field)")
         ax.grid(alpha=0.3)
-        ax.legend(loc="lower right", fontsize=10)
+        ax.legend(loc="best", fontsize=10)
     axes[0].set_ylabel("fraction of cases, both found")
     if title:
         fig.suptitle(title)
