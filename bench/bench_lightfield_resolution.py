@@ -51,8 +51,9 @@ from paraxial.lightfield.naive import naive_detect
 HERE = Path(__file__).resolve().parent
 #: Separations of the two pictures (finest depths of field); 4.5 and 6 reach past the model
 #: finder's own depth of field (64 px over the window: about 3 finest ones,
-#: docs/lightfield_model.md).
-SEPARATIONS: tuple[float, ...] = (0.75, 1.0, 1.25, 1.5, 2.0, 3.0, 4.5, 6.0)
+#: docs/lightfield_model.md); 12 is a far reference: how often a finder finds both when they
+#: hardly interact (a picture it misses even alone caps the fraction at every separation).
+SEPARATIONS: tuple[float, ...] = (0.75, 1.0, 1.25, 1.5, 2.0, 3.0, 4.5, 6.0, 12.0)
 #: Share of the rays the fainter picture holds.
 SHARES: tuple[float, ...] = (0.5, 0.25, 0.1)
 #: Range of total rays (log-uniform).
@@ -97,9 +98,9 @@ def _timed(f: Any) -> tuple[Any, float]:
     return out, time.perf_counter() - t0
 
 
-def run_case(spec: FieldSpec, sep: float, share: float, cache: Path,
+def run_case(spec: FieldSpec, case: int, sep: float, share: float, cache: Path,
              k_naive: float) -> dict[str, Any]:
-    """The three finders on one field: a JSON-ready row."""
+    """The three finders on one field of case ``case``: a JSON-ready row."""
     field = make_field(spec)
     curve, t_naive = cached_naive(field, cache)
     naive_d = [p.distance for p in naive_detect(curve, k_naive)]
@@ -107,7 +108,8 @@ def run_case(spec: FieldSpec, sep: float, share: float, cache: Path,
     mod, t_model = _timed(lambda: find_pictures_model(field.lightfield))
     truth = [t.distance for t in field.truth]
     reach = max(curve.depth_of_field, float(curve.distance[1] - curve.distance[0]))
-    row: dict[str, Any] = {"seed": spec.seed, "separation_dof": sep, "share": share,
+    row: dict[str, Any] = {"seed": spec.seed, "case": case, "separation_dof": sep,
+                           "share": share,
                            "n_rays": spec.n_rays, "truth": truth, "spec": spec.to_dict(),
                            "finest_dof": spec.finest_dof, "naive_dof": curve.depth_of_field}
     for name, found, secs in (("naive", naive_d, t_naive),
@@ -131,7 +133,7 @@ def main(argv: list[str] | None = None) -> int:
     rows = []
     for k in range(args.cases):
         for spec, (sep, share) in zip(case_specs(k), cells, strict=True):
-            r = run_case(spec, sep, share, args.cache, cal["k"])
+            r = run_case(spec, k, sep, share, args.cache, cal["k"])
             rows.append(r)
             print(f"  case {k} sep {sep:g} share {share:g}: {r['n_rays'] / 1e6:.1f} M rays; "
                   + "; ".join(f"{w} {sum(r[w]['hit'])}+{r[w]['spurious']}" for w in FINDERS)

@@ -12,6 +12,7 @@ import pytest
 from compare.parts.light_field.bench_report import (
     RESOLUTION_PNG,
     SPEED_PNG,
+    _limits,
     resolution_figure,
     speed_figure,
 )
@@ -58,6 +59,26 @@ def test_resolved_fractions_and_limits_from_a_hand_table():
     assert s["model"]["spurious_total"] == 3
     assert s["today"]["limit_dof"] == [1.0, 2.0]
     assert s["naive"]["limit_dof"] == [None, None]
+
+
+def test_resolution_given_the_far_reference_from_a_hand_table():
+    # model, share 0.5: case 0 resolves at 2 and 3, case 1 never (it misses a picture even
+    # far apart): all cases [0, 0.5, 0.5], no limit; given far, only case 0: [0, 1, 1], 2
+    rows = []
+    for case, model in ((0, (HALF, YES, YES)), (1, (HALF, HALF, HALF))):
+        for sep, m in zip(SEPS, model, strict=True):
+            rows.append(_row(sep, 0.5, HALF, YES, m) | {"case": case})
+    s = summarise_resolution(rows, SEPS, (0.5,))
+    assert s["model"]["resolved"] == [[0.0, 0.5, 0.5]] and s["model"]["limit_dof"] == [None]
+    assert s["model"]["resolved_given_far"] == [[0.0, 1.0, 1.0]]
+    assert s["model"]["cases_given_far"] == [1] and s["model"]["limit_given_far_dof"] == [2.0]
+    assert s["naive"]["cases_given_far"] == [0] and s["naive"]["limit_given_far_dof"] == [None]
+    assert "resolved_given_far" not in summarise_resolution(ROWS, SEPS, SHARES)["model"]
+    text = _limits(s)
+    assert "model finder > 3 at share 0.5 (spurious 0) [over the cases it resolves at 3: 2 " \
+           "at share 0.5 (1 case)]" in text
+    assert "naive 200-step sweep > 3 at share 0.5 (spurious 0) [over the cases it resolves " \
+           "at 3: - at share 0.5 (0 cases)]" in text
 
 
 def test_resolution_limit_edges():

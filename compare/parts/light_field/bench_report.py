@@ -32,14 +32,28 @@ NAMES = {"naive": "naive 200-step sweep", "today": "today's finder", "model": "m
 
 
 def _limits(summary: dict[str, Any]) -> str:
-    """Each finder's limit per share, in words (``> largest`` where even that is not)."""
+    """Each finder's limit per share in words (``> largest`` where even that is not), and
+    where the summary has it, the limit over the cases it resolves at the largest
+    separation."""
     top = f"> {summary['separations_dof'][-1]:g}"
+
+    def one(values: list[float | None], counts: list[int] | None = None) -> str:
+        return ", ".join(("-" if counts is not None and not counts[i] else
+                          top if v is None else format(v, "g"))
+                         + f" at share {s:g}"
+                         + ("" if counts is None else
+                            f" ({counts[i]} case{'' if counts[i] == 1 else 's'})")
+                         for i, (s, v) in enumerate(zip(summary["shares"], values,
+                                                        strict=True)))
+
     parts = []
     for who in FINDERS:
-        lim = ", ".join(f"{top if v is None else format(v, 'g')} at share {s:g}"
-                        for s, v in zip(summary["shares"], summary[who]["limit_dof"],
-                                        strict=True))
-        parts.append(f"{NAMES[who]} {lim} (spurious {summary[who]['spurious_total']})")
+        d = summary[who]
+        text = f"{NAMES[who]} {one(d['limit_dof'])} (spurious {d['spurious_total']})"
+        if "limit_given_far_dof" in d:
+            text += (f" [over the cases it resolves at {summary['separations_dof'][-1]:g}: "
+                     f"{one(d['limit_given_far_dof'], d['cases_given_far'])}]")
+        parts.append(text)
     return "; ".join(parts)
 
 

@@ -89,14 +89,35 @@ def resolution_limit(separations: Sequence[float], fractions: Sequence[float], *
 
 def summarise_resolution(rows: Sequence[dict[str, Any]], separations: Sequence[float],
                          shares: Sequence[float]) -> dict[str, Any]:
-    """Per finder: resolved fractions, counts, spurious pictures and the limit per share."""
+    """Per finder: resolved fractions, counts, spurious pictures and the limit per share.
+
+    Where the rows carry ``case`` (one draw of pictures, cone, rays and depth used in every
+    cell), also the same over only the cases in which the finder found both pictures at the
+    largest separation, per share (``resolved_given_far``, ``limit_given_far_dof``): the
+    resolution of the pictures the finder can see at all.
+    """
     out: dict[str, Any] = {"separations_dof": [float(s) for s in separations],
                            "shares": [float(s) for s in shares], "level": RESOLVED_LEVEL}
+    far = max(separations)
     for who in FINDERS:
         frac, count, spur = resolved_fractions(rows, separations, shares, who)
         out[who] = {"resolved": frac, "cases": count, "spurious": spur,
                     "spurious_total": int(sum(map(sum, spur))),
                     "limit_dof": [resolution_limit(separations, f) for f in frac]}
+        if not rows or not all("case" in r for r in rows):
+            continue
+        given, n_given = [], []
+        for share in shares:
+            mine = [r for r in rows if np.isclose(r["share"], share, rtol=1e-9, atol=0)]
+            seen = {r["case"] for r in mine
+                    if np.isclose(r["separation_dof"], far, rtol=1e-9, atol=0)
+                    and all(r[who]["hit"])}
+            sub = [r for r in mine if r["case"] in seen]
+            given.append(resolved_fractions(sub, separations, (share,), who)[0][0])
+            n_given.append(len(seen))
+        out[who] |= {"resolved_given_far": given, "cases_given_far": n_given,
+                     "limit_given_far_dof": [resolution_limit(separations, f) if n else None
+                                             for f, n in zip(given, n_given, strict=True)]}
     return out
 
 
