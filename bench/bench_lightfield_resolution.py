@@ -16,8 +16,9 @@ the model finder (:func:`paraxial.lightfield.find_pictures_model`): whether both
 found (each matched to the truth within the pairing radius, as the other benches judge,
 :func:`compare.parts.light_field.family.judge`) and the spurious count; the summary gives the
 resolved fraction per cell and the resolution limit (the smallest separation from which every
-larger one is resolved in >= 90 % of cases,
-:func:`compare.parts.light_field.bench_results.resolution_limit`). Naive curves are cached in
+larger one up to 6 is resolved in >= 90 % of cases,
+:func:`compare.parts.light_field.bench_results.resolution_limit`), over all cases and over
+those the finder resolves at the far reference :data:`FAR`. Naive curves are cached in
 ``bench/.cache`` (first run ~15 min on 2 shared cores, ~6 min with the cache).
 
 Usage: python bench/bench_lightfield_resolution.py [--cases 4]
@@ -54,6 +55,7 @@ HERE = Path(__file__).resolve().parent
 #: docs/lightfield_model.md); 12 is a far reference: how often a finder finds both when they
 #: hardly interact (a picture it misses even alone caps the fraction at every separation).
 SEPARATIONS: tuple[float, ...] = (0.75, 1.0, 1.25, 1.5, 2.0, 3.0, 4.5, 6.0, 12.0)
+FAR = 12.0
 #: Share of the rays the fainter picture holds.
 SHARES: tuple[float, ...] = (0.5, 0.25, 0.1)
 #: Range of total rays (log-uniform).
@@ -138,15 +140,18 @@ def main(argv: list[str] | None = None) -> int:
             print(f"  case {k} sep {sep:g} share {share:g}: {r['n_rays'] / 1e6:.1f} M rays; "
                   + "; ".join(f"{w} {sum(r[w]['hit'])}+{r[w]['spurious']}" for w in FINDERS)
                   + f"  ({time.perf_counter() - t0:.0f} s)", flush=True)
-    summary = summarise_resolution(rows, SEPARATIONS, SHARES)
+    summary = summarise_resolution(rows, SEPARATIONS, SHARES, far=FAR)
     data = {"calibration": cal, "layout": "concentric", "separations_dof": list(SEPARATIONS),
             "shares": list(SHARES), "cases_per_cell": args.cases, "n_rays_range": list(N_RAYS),
             "first_seed": FIRST_SEED, "seconds": time.perf_counter() - t0, "rows": rows,
             "summary": summary}
     for who in FINDERS:
-        lim = ", ".join(f"share {s:g}: {'-' if v is None else f'{v:g}'}"
-                        for s, v in zip(SHARES, summary[who]["limit_dof"], strict=True))
-        print(f"{who}: limit (finest DoF) {lim}; spurious {summary[who]['spurious_total']}")
+        d = summary[who]
+        lim = ", ".join(f"share {s:g}: {'-' if v is None else f'{v:g}'} (given far "
+                        f"{'-' if g is None else f'{g:g}'}, {n} cases)"
+                        for s, v, g, n in zip(SHARES, d["limit_dof"], d["limit_given_far_dof"],
+                                              d["cases_given_far"], strict=True))
+        print(f"{who}: limit (finest DoF) {lim}; spurious {d['spurious_total']}")
     write_json(args.out, data)
     print(f"wrote {args.out} ({data['seconds']:.0f} s)")
     return 0

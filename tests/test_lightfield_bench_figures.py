@@ -62,22 +62,31 @@ def test_resolved_fractions_and_limits_from_a_hand_table():
 
 
 def test_resolution_given_the_far_reference_from_a_hand_table():
-    # model, share 0.5: case 0 resolves at 2 and 3, case 1 never (it misses a picture even
-    # far apart): all cases [0, 0.5, 0.5], no limit; given far, only case 0: [0, 1, 1], 2
+    # model, share 0.5, far reference 3: case 0 resolves at 2 and 3, case 1 never (it misses a
+    # picture even far apart): all cases [0, 0.5 | 0.5], no limit over (1, 2); given far,
+    # only case 0: [0, 1 | 1], limit 2
     rows = []
     for case, model in ((0, (HALF, YES, YES)), (1, (HALF, HALF, HALF))):
         for sep, m in zip(SEPS, model, strict=True):
             rows.append(_row(sep, 0.5, HALF, YES, m) | {"case": case})
-    s = summarise_resolution(rows, SEPS, (0.5,))
+    s = summarise_resolution(rows, SEPS, (0.5,), far=3.0)
     assert s["model"]["resolved"] == [[0.0, 0.5, 0.5]] and s["model"]["limit_dof"] == [None]
     assert s["model"]["resolved_given_far"] == [[0.0, 1.0, 1.0]]
     assert s["model"]["cases_given_far"] == [1] and s["model"]["limit_given_far_dof"] == [2.0]
     assert s["naive"]["cases_given_far"] == [0] and s["naive"]["limit_given_far_dof"] == [None]
     assert "resolved_given_far" not in summarise_resolution(ROWS, SEPS, SHARES)["model"]
+    # the far reference is not in the limit's grid: today misses one of three cases at 3
+    more = [*rows, _row(3.0, 0.5, HALF, HALF, YES) | {"case": 2}]
+    with_far = summarise_resolution(more, SEPS, (0.5,), far=3.0)
+    assert with_far["today"]["resolved"] == [[1.0, 1.0, 2 / 3]]
+    assert with_far["today"]["limit_dof"] == [1.0]
+    assert summarise_resolution(more, SEPS, (0.5,))["today"]["limit_dof"] == [None]
+    with pytest.raises(ValueError, match="far 5"):
+        summarise_resolution(rows, SEPS, (0.5,), far=5.0)
     text = _limits(s)
-    assert "model finder > 3 at share 0.5 (spurious 0) [over the cases it resolves at 3: 2 " \
+    assert "model finder > 2 at share 0.5 (spurious 0) [over the cases it resolves at 3: 2 " \
            "at share 0.5 (1 case)]" in text
-    assert "naive 200-step sweep > 3 at share 0.5 (spurious 0) [over the cases it resolves " \
+    assert "naive 200-step sweep > 2 at share 0.5 (spurious 0) [over the cases it resolves " \
            "at 3: - at share 0.5 (0 cases)]" in text
 
 

@@ -35,7 +35,9 @@ def _limits(summary: dict[str, Any]) -> str:
     """Each finder's limit per share in words (``> largest`` where even that is not), and
     where the summary has it, the limit over the cases it resolves at the largest
     separation."""
-    top = f"> {summary['separations_dof'][-1]:g}"
+    far = summary.get("far_dof")
+    grid = [v for v in summary["separations_dof"] if far is None or v != far]
+    top = f"> {max(grid):g}"
 
     def one(values: list[float | None], counts: list[int] | None = None) -> str:
         return ", ".join(("-" if counts is not None and not counts[i] else
@@ -51,7 +53,7 @@ def _limits(summary: dict[str, Any]) -> str:
         d = summary[who]
         text = f"{NAMES[who]} {one(d['limit_dof'])} (spurious {d['spurious_total']})"
         if "limit_given_far_dof" in d:
-            text += (f" [over the cases it resolves at {summary['separations_dof'][-1]:g}: "
+            text += (f" [over the cases it resolves at {far:g}: "
                      f"{one(d['limit_given_far_dof'], d['cases_given_far'])}]")
         parts.append(text)
     return "; ".join(parts)
@@ -76,12 +78,17 @@ def resolution_figure(out_dir: Path, path: Path = RESOLUTION_JSON
                     level=s["level"], colours=("0.4", "tab:blue", "tab:orange"),
                     title=f"two {data['layout']} pictures, {data['cases_per_cell']} cases "
                           f"per point: both found")
+    far = s.get("far_dof")
     cap = (f"Close-pair resolution ({path.name}): two {data['layout']} pictures at a "
            f"separation in finest depths of field (the family's, 200² px), the fainter "
            f"holding a share of the rays; the fraction of {data['cases_per_cell']} cases per "
            f"point (varied picture, cone, 1–3 M rays, depth) in which both were found within "
-           f"the pairing radius. Resolution limit (smallest separation from which every "
-           f"larger one is resolved in ≥ {s['level']:.0%} of cases): {_limits(s)}.")
+           f"the pairing radius"
+           + ("" if far is None else f"; {far:g} is a far reference, where the pair hardly "
+                                     f"interacts")
+           + ". Resolution limit (smallest separation from which every larger one"
+           + ("" if far is None else f" below {far:g}")
+           + f" is resolved in ≥ {s['level']:.0%} of cases): {_limits(s)}.")
     return Figure(RESOLUTION_PNG, cap), {"resolution": {w: s[w]["limit_dof"] for w in FINDERS}
                                          | {"shares": s["shares"]}}
 

@@ -88,23 +88,33 @@ def resolution_limit(separations: Sequence[float], fractions: Sequence[float], *
 
 
 def summarise_resolution(rows: Sequence[dict[str, Any]], separations: Sequence[float],
-                         shares: Sequence[float]) -> dict[str, Any]:
+                         shares: Sequence[float], *, far: float | None = None
+                         ) -> dict[str, Any]:
     """Per finder: resolved fractions, counts, spurious pictures and the limit per share.
 
-    Where the rows carry ``case`` (one draw of pictures, cone, rays and depth used in every
-    cell), also the same over only the cases in which the finder found both pictures at the
-    largest separation, per share (``resolved_given_far``, ``limit_given_far_dof``): the
-    resolution of the pictures the finder can see at all.
+    With ``far`` (one of ``separations``, finest DoF), that separation is a reference, not
+    part of the limit's grid: the limit runs over the others, and where the rows carry
+    ``case`` (one draw of pictures, cone, rays and depth used in every cell) the summary also
+    gives, per share, the fractions and the limit over only the cases in which the finder
+    found both pictures at ``far`` (``resolved_given_far``, ``cases_given_far``,
+    ``limit_given_far_dof``): the resolution of the pairs it can see at all.
     """
-    out: dict[str, Any] = {"separations_dof": [float(s) for s in separations],
-                           "shares": [float(s) for s in shares], "level": RESOLVED_LEVEL}
-    far = max(separations)
+    sep = [float(s) for s in separations]
+    if far is not None:
+        _index(sep, far, "far")
+    close = [i for i, s in enumerate(sep) if far is None or not np.isclose(s, far)]
+
+    def limit(frac: list[float]) -> float | None:
+        return resolution_limit([sep[i] for i in close], [frac[i] for i in close])
+
+    out: dict[str, Any] = {"separations_dof": sep, "shares": [float(s) for s in shares],
+                           "level": RESOLVED_LEVEL, "far_dof": far}
     for who in FINDERS:
-        frac, count, spur = resolved_fractions(rows, separations, shares, who)
+        frac, count, spur = resolved_fractions(rows, sep, shares, who)
         out[who] = {"resolved": frac, "cases": count, "spurious": spur,
                     "spurious_total": int(sum(map(sum, spur))),
-                    "limit_dof": [resolution_limit(separations, f) for f in frac]}
-        if not rows or not all("case" in r for r in rows):
+                    "limit_dof": [limit(f) for f in frac]}
+        if far is None or not rows or not all("case" in r for r in rows):
             continue
         given, n_given = [], []
         for share in shares:
@@ -113,10 +123,10 @@ def summarise_resolution(rows: Sequence[dict[str, Any]], separations: Sequence[f
                     if np.isclose(r["separation_dof"], far, rtol=1e-9, atol=0)
                     and all(r[who]["hit"])}
             sub = [r for r in mine if r["case"] in seen]
-            given.append(resolved_fractions(sub, separations, (share,), who)[0][0])
+            given.append(resolved_fractions(sub, sep, (share,), who)[0][0])
             n_given.append(len(seen))
         out[who] |= {"resolved_given_far": given, "cases_given_far": n_given,
-                     "limit_given_far_dof": [resolution_limit(separations, f) if n else None
+                     "limit_given_far_dof": [limit(f) if n else None
                                              for f, n in zip(given, n_given, strict=True)]}
     return out
 
