@@ -7,6 +7,7 @@ import json
 import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from compare.parts.light_field.bench_report import (
@@ -156,6 +157,13 @@ def test_plot_resolution_is_legible_and_checks_shapes(tmp_path):
         plot_resolution(tmp_path / "r.png", SEPS, SHARES, {"x": [[1.0, 1.0, 1.0]]})
     with pytest.raises(ValueError, match="separations"):
         plot_resolution(tmp_path / "r.png", (0.0, 1.0), SHARES, {"x": [[1, 1], [1, 1]]})
+
+
+def test_tick_labels_skip_crowded_ticks_and_name_the_far_reference():
+    from paraxial.plotting.lightfield_bench import _tick_labels
+
+    got = _tick_labels(np.array([0.75, 1.0, 1.25, 1.5, 2.0, 12.0]), 12.0)
+    assert got == ["0.75", "1", "", "1.5", "2", "12\n(far)"]
 
 
 def test_not_run_when_the_files_are_absent(tmp_path):

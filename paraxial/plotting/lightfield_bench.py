@@ -37,7 +37,7 @@ def plot_not_run(path: str | os.PathLike[str], title: str, note: str) -> Path:
 
 def plot_resolution(path: str | os.PathLike[str], separations: ArrayLike,
                     shares: Sequence[float], resolved: Mapping[str, ArrayLike], *,
-                    level: float = 0.9, title: str = "",
+                    level: float = 0.9, far: float | None = None, title: str = "",
                     colours: Sequence[str] = PALETTE) -> Path:
     """One panel per finder: fraction of cases resolved against separation, a line per share.
 
@@ -52,6 +52,8 @@ def plot_resolution(path: str | os.PathLike[str], separations: ArrayLike,
         found (NaN for a cell with no case).
     level : float
         The resolved level drawn as a dotted line (fraction).
+    far : float, optional
+        A separation that is a far reference rather than part of the grid: its tick says so.
     colours : sequence of str
         Matplotlib colours of the panels' lines, in the order of ``resolved`` (cycled).
     """
@@ -74,7 +76,7 @@ def plot_resolution(path: str | os.PathLike[str], separations: ArrayLike,
                     label=f"fainter share {share:g}")
         ax.axhline(level, color="0.5", lw=1, ls=":")
         ax.set_xscale("log")
-        ax.set_xticks(s, [f"{v:g}" for v in s])
+        ax.set_xticks(s, _tick_labels(s, far))
         ax.minorticks_off()
         ax.set_ylim(-0.03, 1.05)
         ax.set_title(who)
@@ -85,6 +87,22 @@ def plot_resolution(path: str | os.PathLike[str], separations: ArrayLike,
     if title:
         fig.suptitle(title)
     return save_figure(fig, path)
+
+
+def _tick_labels(s: np.ndarray, far: float | None) -> list[str]:
+    """Labels of log-spaced ticks, blank for a tick within a factor 1.3 of the last labelled
+    one (they would overlap), ``(far)`` under the far reference."""
+    out, last = [], None
+    for v in s:
+        if far is not None and np.isclose(v, far):
+            out.append(f"{v:g}\n(far)")
+        elif last is None or v >= 1.3 * last:
+            out.append(f"{v:g}")
+        else:
+            out.append("")
+            continue
+        last = v
+    return out
 
 
 def plot_speed(path: str | os.PathLike[str], n_rays: ArrayLike,

@@ -75,7 +75,8 @@ def resolution_figure(out_dir: Path, path: Path = RESOLUTION_JSON
     plot_resolution(out_dir / RESOLUTION_PNG, s["separations_dof"], s["shares"],
                     {NAMES[w]: [[float("nan") if v is None else v for v in row]
                                 for row in s[w]["resolved"]] for w in FINDERS},
-                    level=s["level"], colours=("0.4", "tab:blue", "tab:orange"),
+                    level=s["level"], far=s.get("far_dof"),
+                    colours=("0.4", "tab:blue", "tab:orange"),
                     title=f"two {data['layout']} pictures, {data['cases_per_cell']} cases "
                           f"per point: both found")
     far = s.get("far_dof")
