@@ -19,7 +19,7 @@ resolved fraction per cell and the resolution limit (the smallest separation fro
 larger one up to 6 is resolved in >= 90 % of cases,
 :func:`compare.parts.light_field.bench_results.resolution_limit`), over all cases and over
 those the finder resolves at the far reference :data:`FAR`. Naive curves are cached in
-``bench/.cache`` (first run ~15 min on 2 shared cores, ~6 min with the cache).
+``bench/.cache`` (108 fields: 11 min on 2 shared cores the first time, 4 min with the cache).
 
 Usage: python bench/bench_lightfield_resolution.py [--cases 4]
        [--out bench/results/lightfield_resolution.json]
