@@ -14,3 +14,11 @@ def test_bench_results_file_is_found_from_the_module():
     assert BENCH_JSON.is_file(), f"{BENCH_JSON} missing: the report would fall back to a slice"
     data = json.loads(BENCH_JSON.read_text())
     assert data, "the benchmark results file is empty"
+
+
+def test_resolution_results_file_is_found_from_the_module():
+    from compare.parts.light_field.bench_results import RESOLUTION_JSON
+
+    assert RESOLUTION_JSON.is_file(), f"{RESOLUTION_JSON} missing: Part 4 would say 'not run'"
+    summary = json.loads(RESOLUTION_JSON.read_text())["summary"]
+    assert {"naive", "today", "model"} <= set(summary)
