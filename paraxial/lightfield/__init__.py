@@ -6,6 +6,7 @@ sweeps ``d`` coarse to fine and reports every picture it can prove is there.
 """
 
 from .family import FamilyField, FieldSpec, draw_spec, make_field
+from .family_spec import field_spec
 from .finder import (
     DetectionLimit,
     FocusCurve,
@@ -56,6 +57,7 @@ __all__ = [
     "default_lightfield",
     "depth_errors",
     "draw_spec",
+    "field_spec",
     "find_images",
     "find_pictures_model",
     "focus_measure",

@@ -40,8 +40,10 @@ more, so the truth would list pictures the rays cannot show); pictures cut by th
 window (the window is the rays' own 99 % square, so it holds every picture's core); per-ray
 intensity noise (the finders count rays, they do not weigh them).
 
-:func:`draw_spec` draws the parameters only (cheap), :func:`make_field` builds the rays
-(float32, vectorised, through :func:`paraxial.lightfield.synthesize`).
+:func:`draw_spec` draws the parameters only (cheap),
+:func:`paraxial.lightfield.family_spec.field_spec` states them explicitly (for benches that
+set the separations and shares themselves), :func:`make_field` builds the rays (float32,
+vectorised, through :func:`paraxial.lightfield.synthesize`).
 """
 
 from __future__ import annotations
