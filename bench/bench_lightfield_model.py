@@ -1,19 +1,19 @@
 """Benchmark: the model finder against the naive sweep and today's finder.
 
 On (a) the embedded 7.5 M-ray light field and (b) family members
-(``paraxial.lightfield.family``) on fresh seeds (3150-3209 have been used by this bench, in
-slices of 20, ``bench/results/lightfield_model*.json``; ``--first-seed 3210`` draws the next;
-see ``bench/bench_lightfield_family.py`` for the family bench's used seeds), and (c)
-pure-noise family fields (``draw_spec(seed, n_pictures=0)``; tuning 20000-20019 measure the
-noise scale, fresh ones from ``--check-noise``, 22000-22039 used). For each: recall of
-naive's detections, spurious pictures, noise fields with a detection, depth error over the
-finest depth of field (the naive sweep's, 200² px), seconds and passes over the rays. The
-naive curves are cached in ``bench/.cache`` (20 fields: ~5 min on 2 shared cores, ~4 with
-the cache).
+(``paraxial.lightfield.family``, with its realism) on fresh seeds, and (c) pure-noise family
+fields (``draw_spec(seed, n_pictures=0)``; tuning 20000-20019 measure the noise scale, fresh
+ones from ``--check-noise``). Seeds used: 3150-3209 by the first stage (slices of 20,
+``bench/results/stage1/``), 3210-3409 by the code as it stands (two sets of 100,
+``bench/results/lightfield_model_3210.json``, ``_3310.json``); noise 22000-22079. Next
+fresh: 3410 and 22080. See ``bench/bench_lightfield_family.py`` for the family bench's seeds.
+For each: recall of naive's detections, spurious pictures, noise fields with a detection,
+depth error over the finest depth of field (the naive sweep's, 200² px), seconds and passes
+over the rays. The naive curves are cached in ``bench/.cache`` (100 fields: ~25 min on 2
+shared cores, ~12 with the cache).
 
-Usage: python bench/bench_lightfield_model.py [--first-seed 3190] [--fields 20]
-       [--noise-fields 20] [--check-noise 22020] [--out bench/results/lightfield_model.json]
-(the defaults reproduce bench/results/lightfield_model.json; 3210 and 22040 are fresh)
+Usage: python bench/bench_lightfield_model.py [--first-seed 3410] [--fields 100]
+       [--noise-fields 20] [--check-noise 22080] [--no-realism] [--out FILE]
 """
 
 from __future__ import annotations
@@ -37,7 +37,7 @@ from paraxial.lightfield.truth import match_depths, pairing_radius
 HERE = Path(__file__).resolve().parent
 #: Noise seeds: tuning (the family's tuning noise set) and a fresh check block.
 TUNING_NOISE = 20_000
-CHECK_NOISE = 22_020
+CHECK_NOISE = 22_080
 
 
 def _timed(f: Any) -> tuple[Any, float]:
@@ -145,8 +145,8 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--first-seed", type=int, default=3190)
-    ap.add_argument("--fields", type=int, default=20)
+    ap.add_argument("--first-seed", type=int, default=3410)
+    ap.add_argument("--fields", type=int, default=100)
     ap.add_argument("--noise-fields", type=int, default=20)
     ap.add_argument("--check-noise", type=int, default=CHECK_NOISE,
                     help="first seed of the fresh pure-noise fields")
@@ -155,8 +155,11 @@ def main(argv: list[str] | None = None) -> int:
                     help="the family as drawn before its realism (the results recorded "
                          "before it)")
     ap.add_argument("--cache", type=Path, default=HERE / ".cache")
-    ap.add_argument("--out", type=Path, default=HERE / "results" / "lightfield_model.json")
+    ap.add_argument("--out", type=Path, default=None,
+                    help="default bench/results/lightfield_model_FIRST-SEED.json")
     args = ap.parse_args(argv)
+    if args.out is None:
+        args.out = HERE / "results" / f"lightfield_model_{args.first_seed}.json"
     t0 = time.perf_counter()
     cal = calibrate(args.cache)
     data: dict[str, Any] = {"calibration": cal}

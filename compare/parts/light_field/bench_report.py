@@ -19,7 +19,7 @@ from compare.parts.light_field.bench_results import (
     FINDERS,
     RESOLUTION_JSON,
     RESULTS,
-    SPEED_GLOB,
+    SPEED_JSONS,
     SPEED_TARGETS,
     speed_rows,
     speed_stats,
@@ -96,17 +96,17 @@ def resolution_figure(out_dir: Path, path: Path = RESOLUTION_JSON
 
 def speed_figure(out_dir: Path, paths: Sequence[Path] | None = None
                  ) -> tuple[Figure, dict[str, Any]]:
-    """The speed figure from the model bench's files (default all slices in
+    """The speed figure from the model bench's files (default :data:`SPEED_JSONS` in
     ``bench/results``), or a "not run" one when there are none, and its metrics."""
     from paraxial.plotting.lightfield_bench import plot_not_run, plot_speed
 
-    files = sorted(RESULTS.glob(SPEED_GLOB)) if paths is None else [Path(p) for p in paths]
+    files = [RESULTS / n for n in SPEED_JSONS] if paths is None else [Path(p) for p in paths]
     files = [p for p in files if p.is_file()]
     if not files:
         plot_not_run(out_dir / SPEED_PNG, "speed over the family",
-                     "no lightfield_model*.json: run python bench/bench_lightfield_model.py")
-        return Figure(SPEED_PNG, "Speed over the family: not run (no "
-                                 "bench/results/lightfield_model*.json)."), {"speed": None}
+                     f"no {' or '.join(SPEED_JSONS)}: run python bench/bench_lightfield_model.py")
+        return Figure(SPEED_PNG, f"Speed over the family: not run (no bench/results/"
+                                 f"{' or '.join(SPEED_JSONS)})."), {"speed": None}
     rows = speed_rows(files)
     _, stats = plot_speed(out_dir / SPEED_PNG, [r["n_rays"] for r in rows],
                           {NAMES[w]: [r[w] for r in rows] for w in ("today", "model")},
