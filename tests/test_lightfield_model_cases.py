@@ -76,10 +76,10 @@ def _check(found: list[float], truth: tuple[float, ...], dof: float) -> None:
 
 
 _FAINT_MODEL = ("the model finder misses the 12 % picture 8 model DoF from the bright one: with "
-                "the bright layer fitted, the residual at the faint depth stands 1.9σ (a "
-                "prominence of ~2.7σ, threshold 3.8σ); the bright layer's modelled tail there "
-                "is off by ~30 % of its Laplacian energy, as large as the faint picture's own "
-                "score (both ~1e6); 24 or 32 angle bins or 3-4x oversampling change nothing. "
+                "the bright layer fitted, the faint picture's residual stands 1.9σ at the "
+                "model's 64 px (a prominence of ~2.7σ, threshold 3.8σ), the bright picture's "
+                "shot noise swamping its texture, which today's finder sees at 8σ at 200 px; "
+                "24 or 32 angle bins or 3-4x oversampling change nothing. "
                 "docs/lightfield_model.md 'Where it falls short'")
 
 

@@ -53,6 +53,8 @@ EXEMPT: dict[tuple[str, str], str] = {
     ("paraxial.lightfield.Window.pixel", "n_pixels"): "arithmetic: the window's pixel size",
     ("paraxial.lightfield.draw_spec", "n_rays_range"): "draws numbers only; the rays are "
                                                        "made by synthesize (gated)",
+    ("paraxial.lightfield.field_spec", "n_rays"): "states numbers only; the rays are made "
+                                                  "by synthesize (gated)",
     ("paraxial.lens.trace.check_trace", "n_rays"): "the gate itself",
     ("paraxial.lens.trace.check_trace", "n_surfaces"): "the gate itself",
     ("mitsuba_scenes.render.check_spp", "spp"): "the gate itself",
