@@ -70,19 +70,36 @@ def test_kernel_at_zero_lag_is_the_identity_and_bin_blur_vanishes_at_d_star():
     np.testing.assert_allclose(bin_blur(h, [0.0])[0], 1.0)
 
 
-@settings(max_examples=8, deadline=None)
-@given(st.integers(0, 2 ** 31 - 1))
-def test_score_of_poisson_counts_is_zero_mean_with_the_stated_sigma(seed):
-    # counts ~ Poisson(λ) with a smooth λ: the corrected score's z over many draws has mean
-    # ~0 and spread ~1 (the closed-form σ); 200 draws, so a 0.25 tolerance is ~3.5 sd
+def _poisson_z(seed: int, draws: int, band: bool) -> np.ndarray:
+    """z-scores of the corrected score of Poisson counts of a smooth λ, at two depths per
+    draw: plain 16² px counts, or counts binned twice finer and cropped to the 17² grid's
+    band (each fine view's Poisson noise has the same power per frequency, so the same σ
+    should hold)."""
+    from paraxial.lightfield.model.histogram import _band
     g = np.random.default_rng(seed)
-    xx = np.mgrid[:16, :16][1]
-    lam = 5.0 * (1.2 + np.cos(2 * np.pi * xx / 16)) * np.ones((3, 3, 1, 1))
+    n = 34 if band else 16
+    xx = np.mgrid[:n, :n][1]
+    lam = (1.5 if band else 5.0) * (1.2 + np.cos(2 * np.pi * xx / n)) * np.ones((3, 3, 1, 1))
     z = []
-    for _ in range(200):
-        h = _hist(g.poisson(lam))
+    for _ in range(draws):
+        counts = g.poisson(lam).astype(np.float64)
+        if band:
+            h = _hist(counts.reshape(3, 3, 17, 2, 17, 2).sum(axis=(3, 5)))
+            h = RayHistogram(h.counts, h.theta_x, h.theta_y, h.bin_width, 0.0, h.window, 17,
+                             h.n_rays, spectra=_band(counts, 17))
+        else:
+            h = _hist(counts)
         s, sig = score(refocus_spectra(view_spectra(h), h, [0.0, 0.3]), h.n_on_grid)
         z.extend(s / sig)
+    return np.asarray(z)
+
+
+@settings(max_examples=6, deadline=None)
+@given(st.integers(0, 2 ** 31 - 1), st.booleans())
+def test_score_of_poisson_counts_is_zero_mean_with_the_stated_sigma(seed, band):
+    # the corrected score's z over many draws has mean ~0 and spread ~1 (the closed-form
+    # σ); 150 draws at two depths, so a 0.25 tolerance is ~3.5 sd
+    z = _poisson_z(seed, 150, band)
     assert abs(np.mean(z)) < 0.25
     assert 0.75 < np.std(z) < 1.25
 
@@ -210,27 +227,6 @@ def test_angle_bins_stand_for_their_rays_mean_angle():
         want = np.array([t[counted & (k == i)].mean() for i in range(8)])
         # within 0.1 % of the span; the bins' centres are off by up to ~1 %
         np.testing.assert_allclose(centre, want, rtol=0, atol=1e-3 * (hi - lo))
-
-
-@settings(max_examples=6, deadline=None)
-@given(st.integers(0, 2 ** 31 - 1))
-def test_band_limited_score_of_poisson_counts_is_zero_mean_with_the_stated_sigma(seed):
-    # as the plain test above, on counts binned twice finer and cropped to the grid's band:
-    # each fine view's Poisson noise has the same power per frequency, so the same σ holds
-    from paraxial.lightfield.model.histogram import _band
-    g = np.random.default_rng(seed)
-    xx = np.mgrid[:34, :34][1]
-    lam = 1.5 * (1.2 + np.cos(2 * np.pi * xx / 34)) * np.ones((2, 2, 1, 1))
-    z = []
-    for _ in range(150):
-        fine = g.poisson(lam).astype(np.float64)
-        h = _hist(fine.reshape(2, 2, 17, 2, 17, 2).sum(axis=(3, 5)))
-        h = RayHistogram(h.counts, h.theta_x, h.theta_y, h.bin_width, 0.0, h.window, 17,
-                         h.n_rays, spectra=_band(fine, 17))
-        s, sig = score(refocus_spectra(view_spectra(h), h, [0.0, 0.3]), h.n_on_grid)
-        z.extend(s / sig)
-    assert abs(np.mean(z)) < 0.3
-    assert 0.7 < np.std(z) < 1.3
 
 
 def test_sigma_on_a_subset_equals_the_full_sigma_there():

@@ -14,8 +14,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from _read_log import record_reads
 
-from paraxial.lightfield import chunked, synthesize
+from paraxial.lightfield import synthesize
 from paraxial.lightfield.model import find as model_find
 from paraxial.lightfield.model import find_pictures_model
 from paraxial.lightfield.refocus import CHUNK_RAYS
@@ -52,15 +53,7 @@ def files(tmp_path_factory):
 
 def _run_counted(path, monkeypatch):
     """Open ``path`` streamed and run the model finder, every read of ``ray_x`` recorded."""
-    reads: list[tuple[int, int]] = []
-    original = chunked.Column.read
-
-    def read(self, start, stop):
-        if self.name == "ray_x":
-            reads.append((start, stop))
-        return original(self, start, stop)
-
-    monkeypatch.setattr(chunked.Column, "read", read)
+    reads = record_reads(monkeypatch)
     inner = ChunkedSource(path)
     src = CountingSource(inner)
     result = find_pictures_model(src)

@@ -6,12 +6,12 @@ import zipfile
 
 import numpy as np
 import pytest
+from _read_log import record_reads
 
 from paraxial.bundle import RayBundle
 from paraxial.lightfield import (
     LightField,
     LightFieldFileError,
-    chunked,
     load,
     refocus,
     save,
@@ -180,17 +180,9 @@ def test_spread_decodes_each_zarr_chunk_once_and_keeps_its_rays(tmp_path, monkey
         b.color[2, 7] = np.inf
     zpath = write_zarr(tmp_path / "lf.zarr", _pieces(b), n, color=True, zarr_chunk=unit)
     hpath = write_hdf5(tmp_path / "lf.mat", _pieces(b), n, color=True)
-    reads: list[tuple[int, int]] = []
-    original = chunked.Column.read
-
-    def read(self, start, stop):
-        if self.name == "ray_x":
-            reads.append((start, stop))
-        return original(self, start, stop)
-
     zsrc, hsrc = ChunkedSource(zpath, invalid="drop"), ChunkedSource(hpath, invalid="drop")
     assert (zsrc.storage_unit, hsrc.storage_unit) == (unit, 0)
-    monkeypatch.setattr(chunked.Column, "read", read)
+    reads = record_reads(monkeypatch)
     got = zsrc.spread(20_000)
     per_unit = np.zeros(n // unit, dtype=int)
     for s, e in reads:
