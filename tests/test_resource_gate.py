@@ -49,6 +49,8 @@ EXEMPT: dict[tuple[str, str], str] = {
         "a Bonferroni count in a formula; allocates nothing",
     ("paraxial.lightfield.model.spectra.score", "n_rays"):
         "the Poisson noise power in a formula (counted rays); allocates nothing",
+    ("paraxial.lightfield.model.spectra.corrected_energy", "n_rays"):
+        "the Poisson noise power in a formula (counted rays); allocates nothing",
     ("paraxial.thick_lens", "n_outside"): "a refractive index, not a count",
     ("paraxial.lightfield.Window.pixel", "n_pixels"): "arithmetic: the window's pixel size",
     ("paraxial.lightfield.draw_spec", "n_rays_range"): "draws numbers only; the rays are "

@@ -23,7 +23,7 @@ from .decompose import (
     vertex,
 )
 from .histogram import RayHistogram
-from .spectra import energy, refocus_spectra, score
+from .spectra import corrected_energy, energy, refocus_spectra, score, sigma
 
 #: Depth grid step, in the model's DoF (pixel/θ_rms): half a DoF, as the naive sweep and
 #: the finder's levels (set a priori: a focus peak is about a DoF wide).
@@ -83,29 +83,33 @@ class _Stack:
     def data(self, ds: NDArray) -> NDArray[np.complex128]:
         return refocus_spectra(self.spec, self.hist, np.asarray(ds) - self.hist.reference)
 
-    def residual_score(self, ds: NDArray, data: NDArray, fit: LayerFit | None
-                       ) -> tuple[NDArray, NDArray]:
-        """Residual focus score and its σ: shot noise and the model's own error, a fraction
-        ``MODEL_ERROR`` of the model stack's Laplacian energy at each depth."""
-        return self.residual_peaks(ds, data, fit, every=True)[:2]
-
-    def residual_peaks(self, ds: NDArray, data: NDArray, fit: LayerFit | None, *,
-                       every: bool = False) -> tuple[NDArray, NDArray, NDArray, NDArray]:
-        """Residual score, its σ (at every depth, or at its peaks and their bases only: the
-        σ is the costly part), and the peaks with their prominence z (naive's test)."""
+    def residual(self, ds: NDArray, data: NDArray, fit: LayerFit | None
+                 ) -> tuple[NDArray, NDArray | float, NDArray]:
+        """The residual stack at ``ds``, the model's stack there and the residual's score."""
         m = model_stack(self.hist, np.asarray(ds) - self.hist.reference, fit)
         r = data - m
-        peaks, base, prom = peak_bases(score(r, self.n, data, only=np.zeros(0, np.intp))[0])
-        s, sig = score(r, self.n, data,
-                       only=None if every else np.union1d(peaks, base).astype(np.intp))
-        if fit is not None:
-            sig = np.hypot(sig, MODEL_ERROR * energy(m))
-        if not peaks.size:
-            return s, sig, peaks, np.zeros(0)
-        sd = np.hypot(sig[peaks], sig[base])
-        with np.errstate(divide="ignore", invalid="ignore"):
-            z = np.where(sd > 0, prom / sd, np.inf)
-        return s, sig, peaks, z
+        return r, m, corrected_energy(r, self.n)
+
+    def _sigma(self, r: NDArray, m: NDArray | float, data: NDArray, fit: LayerFit | None,
+               only: NDArray | None) -> NDArray:
+        """The residual score's σ: shot noise and the model's own error, a fraction
+        ``MODEL_ERROR`` of the model stack's Laplacian energy at each depth."""
+        sig = sigma(r, data, only)
+        return sig if fit is None else np.hypot(sig, MODEL_ERROR * energy(m))
+
+    def residual_score(self, ds: NDArray, data: NDArray, fit: LayerFit | None
+                       ) -> tuple[NDArray, NDArray]:
+        """Residual focus score and its σ at every depth of ``ds``."""
+        r, m, s = self.residual(ds, data, fit)
+        return s, self._sigma(r, m, data, fit, None)
+
+    def residual_peaks(self, ds: NDArray, data: NDArray, fit: LayerFit | None
+                       ) -> tuple[NDArray, NDArray]:
+        """The residual score's peaks and their prominence z (naive's test), its σ (the
+        costly part) computed at the peaks and their bases only."""
+        r, m, s = self.residual(ds, data, fit)
+        peaks, base, _ = peak_bases(s)
+        return peak_z(s, self._sigma(r, m, data, fit, np.union1d(peaks, base).astype(np.intp)))
 
 
 def _place(st: _Stack, d0: float, step: float, fit: LayerFit | None
@@ -113,7 +117,7 @@ def _place(st: _Stack, d0: float, step: float, fit: LayerFit | None
     """Depth (m) of the residual's peak near ``d0`` (the vertex of its highest sample on
     a quarter-step grid over ±1 step), its 1σ uncertainty (m), score and σ."""
     fine = d0 + step * np.linspace(-1.0, 1.0, FINE_SAMPLES)
-    s = st.residual_peaks(fine, st.data(fine), fit)[0]
+    s = st.residual(fine, st.data(fine), fit)[2]
     d = vertex(fine, s, int(np.argmax(s)))
     three = d + step * np.array([-1.0, 0.0, 1.0])
     s3, sig3 = st.residual_score(three, st.data(three), fit)
@@ -142,7 +146,7 @@ def decompose(hist: RayHistogram, spec: NDArray[np.complex128], d_range: tuple[f
         if fit is None:
             peaks, z = peak_z(s0, sig0)
         else:
-            peaks, z = st.residual_peaks(grid, data, fit)[2:]
+            peaks, z = st.residual_peaks(grid, data, fit)
         for d in dist:
             z[np.abs(grid[peaks] - d) < EXCLUDE_DOF * dof] = -np.inf
         if not peaks.size or not z.max() > k:

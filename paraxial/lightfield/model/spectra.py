@@ -106,25 +106,37 @@ def laplacian_weights(g: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]
 def score(stack: NDArray[np.complex128], n_rays: float,
           data: NDArray[np.complex128] | None = None, only: NDArray | None = None
           ) -> tuple[NDArray, NDArray]:
-    """Noise-corrected Laplacian energy of each image of ``stack`` and its σ (see notes).
+    """Noise-corrected Laplacian energy of each image of ``stack`` and its σ (see notes):
+    :func:`corrected_energy` and :func:`sigma`.
 
     ``n_rays`` is the number of counted rays (the Poisson noise power per frequency);
     ``data`` (default ``stack``) the stack whose counts carry the noise (``stack`` may be a
     residual of it); ``only`` (indices) limits the σ, the costly part, to those images (NaN
     elsewhere).
     """
+    return corrected_energy(stack, n_rays), sigma(stack, data, only)
+
+
+def corrected_energy(stack: NDArray[np.complex128], n_rays: float) -> NDArray[np.float64]:
+    """:func:`energy` of each image less its shot-noise mean, ``n_rays·(1/G²) Σ_f L(f)²``."""
     g = stack.shape[-2]
     l2, mult = laplacian_weights(g)
-    ener = np.einsum("krc,rc->k", np.abs(stack) ** 2, l2 * mult) / g ** 2
-    noise_mean = n_rays * float((l2 * mult).sum()) / g ** 2
+    return energy(stack) - n_rays * float((l2 * mult).sum()) / g ** 2
+
+
+def sigma(stack: NDArray[np.complex128], data: NDArray[np.complex128] | None = None,
+          only: NDArray | None = None) -> NDArray[np.float64]:
+    """Shot-noise σ of the score of each image of ``stack`` (:func:`_variance`; ``data`` and
+    ``only`` as :func:`score` takes them)."""
+    l2 = laplacian_weights(stack.shape[-2])[0]
     data = stack if data is None else data
     if only is None:
-        return ener - noise_mean, np.sqrt(_variance(stack, data, l2))
-    sig = np.full(ener.shape, np.nan)
+        return np.sqrt(_variance(stack, data, l2))
+    sig = np.full(stack.shape[0], np.nan)
     idx = np.asarray(only, dtype=np.intp)
     if idx.size:
         sig[idx] = np.sqrt(_variance(stack[idx], data[idx], l2))
-    return ener - noise_mean, sig
+    return sig
 
 
 def _variance(stack: NDArray[np.complex128], data: NDArray[np.complex128],
