@@ -23,7 +23,7 @@ from paraxial.lightfield.model.spectra import (
     view_spectra,
 )
 from paraxial.lightfield.refocus import Window
-from paraxial.lightfield.source import InMemorySource
+from paraxial.lightfield.source import CountingSource, InMemorySource
 
 
 def _texture(seed: int, n: int = 48) -> np.ndarray:
@@ -140,27 +140,12 @@ def test_layers_are_non_negative_pictures_and_weights():
     assert fit.weights.min() >= 0
 
 
-class _Counting(InMemorySource):
-    def __init__(self, lf):
-        super().__init__(lf)
-        self.full_passes = 0
-        self.spread_rays = 0
-
-    def chunks(self, *, color):
-        self.full_passes += 1
-        yield from super().chunks(color=color)
-
-    def spread(self, n):
-        self.spread_rays += min(n, len(self))
-        return super().spread(n)
-
-
 @pytest.mark.parametrize("render", [False, True])
 def test_the_rays_are_read_the_number_of_times_claimed(render):
     syn = _field([0.03], n_rays=200_000)
-    src = _Counting(syn.lightfield)
+    src = CountingSource(InMemorySource(syn.lightfield))
     r = find_pictures_model(src, render=render)
-    assert src.full_passes == r.passes == (2 if render and r.layers else 1)
+    assert src.passes == r.passes == (2 if render and r.layers else 1)
     assert src.spread_rays <= 250_000              # one pilot: the plan's and the angle bins'
 
 

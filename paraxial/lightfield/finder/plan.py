@@ -94,8 +94,7 @@ class RayGeometry:
     angle_span: tuple[float, float]
 
 
-def _pilot(src: RaySource) -> tuple[NDArray[np.float64], ...]:
-    p = src.spread(PILOT_RAYS)
+def _pilot(p: RayBundle) -> tuple[NDArray[np.float64], ...]:
     return tuple(np.asarray(a, dtype=np.float64) for a in (p.x, p.y, p.theta_x, p.theta_y))
 
 
@@ -148,9 +147,7 @@ def ray_geometry(lf: LightField | RayBundle | RaySource, *, pilot: RayBundle | N
     b = as_source(lf)
     if len(b) < MIN_RAYS:
         raise ValueError(f"lf must hold at least {MIN_RAYS} rays to search, got {len(b)}")
-    x, y, tx, ty = _pilot(b) if pilot is None else (
-        np.asarray(a, dtype=np.float64) for a in (pilot.x, pilot.y, pilot.theta_x,
-                                                  pilot.theta_y))
+    x, y, tx, ty = _pilot(b.spread(PILOT_RAYS) if pilot is None else pilot)
     dth = _check_spread(x, y, {"theta_x": tx, "theta_y": ty})
     keep = np.ones(x.size, dtype=bool)
     for a in (x, y, tx, ty):
