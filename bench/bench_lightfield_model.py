@@ -26,12 +26,17 @@ from typing import Any
 
 import numpy as np
 
-from compare.parts.light_field.family import cached_naive, calibrate, judge, write_json
-from paraxial import limits
+from compare.parts.light_field.family import (
+    cached_naive,
+    calibrate,
+    judge,
+    reference_naive_curve,
+    write_json,
+)
 from paraxial.lightfield import default_lightfield, draw_spec, make_field, search
 from paraxial.lightfield.finder import ray_geometry
 from paraxial.lightfield.model import find_pictures_model
-from paraxial.lightfield.naive import NAIVE_STEPS, naive_curve, naive_detect
+from paraxial.lightfield.naive import naive_detect
 from paraxial.lightfield.truth import match_depths, pairing_radius
 
 HERE = Path(__file__).resolve().parent
@@ -97,9 +102,7 @@ def embedded() -> dict[str, Any]:
     runs = [_timed(lambda: find_pictures_model(lf)) for _ in range(3)]
     mod = runs[0][0]
     t_model = min(t for _, t in runs)
-    # the reference sweep bins every ray at each step by design: its budget for this call
-    with limits.raised(max_rays=max(limits.current().max_rays, NAIVE_STEPS * len(lf))):
-        _, t_naive = _timed(lambda: naive_curve(lf, geo.d_range, geo.window))
+    _, t_naive = _timed(lambda: reference_naive_curve(lf, geo.d_range, geo.window))
     tr = sorted(t.distance for t in truth)
     return {"n_rays": len(lf), "truth": tr, "model_found": [la.distance for la in mod.layers],
             "model_uncertainty": [la.uncertainty for la in mod.layers],

@@ -26,8 +26,10 @@ import numpy as np
 
 from paraxial import limits
 from paraxial.atomic import write_text
+from paraxial.bundle import RayBundle
 from paraxial.lightfield.family import FamilyField, draw_spec, make_field
 from paraxial.lightfield.finder import FocusCurve, ray_geometry, search
+from paraxial.lightfield.io import LightField
 from paraxial.lightfield.naive import (
     NAIVE_STEPS,
     calibrate_noise_scale,
@@ -35,6 +37,7 @@ from paraxial.lightfield.naive import (
     naive_detect,
     threshold,
 )
+from paraxial.lightfield.refocus import Window
 from paraxial.lightfield.truth import match_depths, pairing_radius
 
 #: Family-wise false-alarm rate both finders are held to.
@@ -47,6 +50,15 @@ TARGET_RECALL_OF_NAIVE = 0.99
 TARGET_SPURIOUS = 0.01
 TARGET_DEPTH_ERROR_DOF = 0.25
 TARGET_SPEED = 15.0
+
+
+def reference_naive_curve(lf: LightField | RayBundle, d_range: tuple[float, float],
+                          window: Window, **kwargs: Any) -> FocusCurve:
+    """:func:`~paraxial.lightfield.naive.naive_curve` as the benches' reference: the sweep
+    bins every ray at each of its steps by design (its cost is what they measure), so its ray
+    budget is raised to exactly that, for this call only."""
+    with limits.raised(max_rays=max(limits.current().max_rays, NAIVE_STEPS * len(lf))):
+        return naive_curve(lf, d_range, window, **kwargs)
 
 
 def cached_naive(field: FamilyField, cache: Path | None, *,
@@ -62,11 +74,8 @@ def cached_naive(field: FamilyField, cache: Path | None, *,
                           int(z["n_rays"]), float(z["dof"])), float(z["seconds"])
     geo = ray_geometry(field.lightfield)
     t0 = time.perf_counter()
-    # the reference sweep bins every ray at each of its steps by design (its cost is what the
-    # benches measure): its ray budget is raised to exactly that, for this call only
-    with limits.raised(max_rays=max(limits.current().max_rays,
-                                    NAIVE_STEPS * len(field.lightfield))):
-        curve = naive_curve(field.lightfield, geo.d_range, geo.window, full_noise=full_noise)
+    curve = reference_naive_curve(field.lightfield, geo.d_range, geo.window,
+                                  full_noise=full_noise)
     seconds = time.perf_counter() - t0
     if path is not None:
         path.parent.mkdir(parents=True, exist_ok=True)
