@@ -113,7 +113,7 @@ def family_section(out_dir: Path, *, bench_json: Path = BENCH_JSON,
                    speed_jsons: Sequence[Path] | None = None) -> FamilySection:
     """Read the benchmark's results (or run the slice) and write the plots and the table;
     add the resolution figure (from ``resolution_json``) and the speed figure (from
-    ``speed_jsons``, default every ``bench/results/lightfield_model*.json``)."""
+    ``speed_jsons``, default :data:`~compare.parts.light_field.bench_results.SPEED_JSONS`)."""
     sec = FamilySection()
     if bench_json.exists():
         data = json.loads(bench_json.read_text())
