@@ -11,9 +11,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from paraxial.bundle import RayBundle
 from paraxial.lightfield import find_pictures_model, noise_lightfield, synthesize
 from paraxial.lightfield.model.decompose import fit_layers, threshold
-from paraxial.lightfield.model.histogram import RayHistogram, build_histogram
+from paraxial.lightfield.model.histogram import RayHistogram, build_histogram, build_histograms
+from paraxial.lightfield.model.references import BLUR_PIXELS, blur_rate, far_references, on_grid
 from paraxial.lightfield.model.spectra import (
     bin_blur,
     kernel_spectra,
@@ -229,3 +231,60 @@ def test_the_scan_grid_is_bounded_on_a_long_range():
     syn = _field([0.03], n_rays=150_000, angle=0.3)
     r = find_pictures_model(syn.lightfield)
     assert r.decomposition.grid.size <= MAX_SAMPLES
+
+
+def test_histograms_at_several_planes_equal_one_histogram_each():
+    # one pass that bins every ray at two planes gives what two single-plane passes give
+    syn = _field([-0.01, 0.02], seed=7, n_rays=120_000)
+    src = InMemorySource(syn.lightfield)
+    win = Window(0.0, 0.0, 0.014)
+    both = build_histograms(src, [-0.01, 0.02], win)
+    for h, ref in zip(both, (-0.01, 0.02), strict=True):
+        one = build_histogram(src, ref, win)
+        assert h.reference == ref
+        np.testing.assert_array_equal(h.counts, one.counts)
+        np.testing.assert_array_equal(h.theta_x, one.theta_x)
+    # the planes differ: the rays land elsewhere on the grid
+    assert not np.array_equal(both[0].counts, both[1].counts)
+    with pytest.raises(ValueError, match="references"):
+        build_histograms(src, [], win)
+    with pytest.raises(ValueError, match="references"):
+        build_histograms(src, [float("nan")], win)
+
+
+@given(px=st.integers(3, 400), spread=st.floats(0.0005, 0.05))
+@settings(max_examples=25, deadline=None)
+def test_on_grid_is_the_share_of_rays_inside_the_grid(px, spread):
+    # rays spread evenly over [-spread, spread] in x at plane 0, at x = 0 in y, no angle:
+    # the share inside a grid of half-side ``half`` is min(1, half/spread)
+    n = 20_001
+    x = np.linspace(-spread, spread, n)
+    b = RayBundle(x=x, y=np.zeros(n), theta_x=np.zeros(n), theta_y=np.zeros(n))
+    hist = RayHistogram(np.zeros((1, 1, px, px)), np.zeros(1), np.zeros(1), (0.01, 0.01),
+                        0.0, Window(0.0, 0.0, 0.01), 64, 0)
+    half = px * 0.01 / 64 / 2
+    assert abs(on_grid(hist, b, 0.0) - min(1.0, half / spread)) <= 2 / n
+    # at another plane the rays move by d·θ: with θ = 0 nothing changes
+    assert on_grid(hist, b, 3.0) == on_grid(hist, b, 0.0)
+
+
+def test_far_planes_are_only_where_the_bins_blur_and_the_grid_holds_the_rays():
+    syn = _field([0.0], seed=8, n_rays=100_000)
+    src = InMemorySource(syn.lightfield)
+    h = build_histogram(src, 0.0, Window(0.0, 0.0, 0.014))
+    pilot = src.spread(100_000)
+    reach = BLUR_PIXELS / blur_rate(h)
+    depths = np.array([0.5 * reach, 1.5 * reach, 1.6 * reach, -3 * reach, 400 * reach])
+    z = np.array([10.0, 9.0, 8.0, 1.0, 20.0])
+    # the first is within reach of d*, the third within reach of the second, the fourth is
+    # below the least z, and at the last the light has spread off the grid: one plane, at
+    # the second
+    assert on_grid(h, pilot, 400 * reach) < 0.5
+    assert far_references(h, depths, z, pilot, 4) == [1.5 * reach]
+    assert far_references(h, depths, z, pilot, 1) == []
+
+
+def test_bad_max_planes_is_refused_by_name():
+    lf = noise_lightfield(5_000, rng=0)
+    with pytest.raises(ValueError, match="max_planes"):
+        find_pictures_model(lf, max_planes=0)

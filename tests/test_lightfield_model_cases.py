@@ -1,4 +1,4 @@
-"""Close pairs and a faint picture, for the model finder (paraxial/lightfield/model/) and the
+r"""Close pairs and a faint picture, for the model finder (paraxial/lightfield/model/) and the
 rule-based one (:func:`paraxial.lightfield.search`), in the model's depth of field (DoF,
 ``ModelResult.depth_of_field``: its histogram pixel over the rays' r.m.s. slope, 3.2-3.4 mm
 here; the rule-based finder's own level-C DoF is ~1.05 mm).
@@ -15,6 +15,12 @@ here; the rule-based finder's own level-C DoF is ~1.05 mm).
   a model DoF, and nothing else. The model finder misses it today (a strict expected
   failure, below).
 
+* **A picture far from the reference plane** ``d*``: astronaut with 80 % of 1 M rays at −40 mm and coffee with 20 %
+  at +60 mm, where the 16 angle bins of the histogram at ``d*`` blur it by more than
+  ``BLUR_PIXELS`` (asserted). With far planes (``max_planes=4``) the model finder reports
+  both, within half a model DoF, and nothing else; with ``d*`` alone (the default) it
+  misses the far one (a strict expected failure).
+
 Each test fails on a broken finder (tests/README.md, "Mutations these tests catch", run
 with tests/_mutants_lightfield.py).
 """
@@ -28,7 +34,11 @@ import pytest
 import skimage.data
 
 from paraxial.lightfield import search, synthesize
+from paraxial.lightfield.finder.plan import PILOT_RAYS, ray_geometry
 from paraxial.lightfield.model import find_pictures_model
+from paraxial.lightfield.model.histogram import build_histogram
+from paraxial.lightfield.model.references import BLUR_PIXELS, MAX_PLANES, blur_rate
+from paraxial.lightfield.source import CountingSource, InMemorySource
 
 #: Depth of the first picture (m) and the model's DoF (m) the separations are laid out in
 #: (measured on these pictures; each test checks the finder's own value is within 15 %).
@@ -44,8 +54,13 @@ def _pic(name: str) -> np.ndarray:
 
 @lru_cache(maxsize=4)
 def _field(case: str):
-    """``(light field, true depths)`` of a case: ``"pair3"``, ``"pair4"`` or ``"faint"``."""
-    if case.startswith("pair"):
+    """``(light field, true depths)`` of a case: ``"pair3"``, ``"pair4"``, ``"faint"`` or
+    ``"far"``."""
+    if case == "far":
+        lf, truth = synthesize([_pic("astronaut"), _pic("coffee")], [DEPTH, DEPTH + 0.1],
+                               n_rays=1_000_000, rng=4, widths=0.008, max_angle=0.1,
+                               shares=[0.8, 0.2])
+    elif case.startswith("pair"):
         sep = float(case[4:])
         lf, truth = synthesize([_pic("coffee"), _pic("astronaut")],
                                [DEPTH, DEPTH - sep * DOF_GUESS], n_rays=1_000_000, rng=2,
@@ -103,3 +118,27 @@ def test_a_faint_picture_beside_a_bright_one_is_found(finder):
     assert abs(dof / DOF_GUESS - 1) < 0.15
     assert abs(truth[1] - truth[0]) / dof >= 7
     _check(_found(finder, "faint"), truth, dof)
+
+
+_FAR_ONE_PLANE = ("with d* alone the far picture's focus peak is flattened by the angle bins "
+                  "(blur over BLUR_PIXELS) and stands below the threshold; "
+                  "docs/lightfield_model.md 'Far planes'")
+
+
+@pytest.mark.parametrize("planes", [
+    pytest.param(1, marks=pytest.mark.xfail(strict=True, reason=_FAR_ONE_PLANE)),
+    MAX_PLANES,
+])
+def test_a_picture_far_from_the_reference_plane_is_found(planes):
+    lf, truth = _field("far")
+    counted = CountingSource(InMemorySource(lf))
+    r = find_pictures_model(counted, max_planes=planes)
+    # one pass for the histogram at d*, one more when far planes were added
+    assert counted.passes == r.passes == 1 + (len(r.decomposition.references) > 1)
+    src = InMemorySource(lf)
+    pilot = src.spread(PILOT_RAYS)
+    geo = ray_geometry(src, pilot=pilot)
+    h = build_histogram(src, geo.compact_distance, geo.window,
+                        pilot=(pilot.theta_x, pilot.theta_y))
+    assert abs(truth[1] - geo.compact_distance) * blur_rate(h) > 2 * BLUR_PIXELS
+    _check(sorted(la.distance for la in r.layers), truth, r.depth_of_field)

@@ -13,8 +13,9 @@ from ..finder.records import FoundImage
 from ..io import LightField
 from ..source import RaySource, as_source
 from .decompose import Layer
-from .greedy import Decomposition, decompose
-from .histogram import N_ANGLES, N_PIXELS, build_histogram
+from .greedy import Decomposition, _Stack, decompose, first_curve, scan_grid
+from .histogram import N_ANGLES, N_PIXELS, build_histogram, build_histograms
+from .references import far_references
 from .spectra import view_spectra
 
 #: Family-wise false-alarm rate of the stopping test on a field with no picture (the
@@ -70,12 +71,14 @@ class ModelResult:
 
 def find_pictures_model(lf: LightField | RayBundle | RaySource, *, alpha: float = ALPHA,
                         n_pixels: int = N_PIXELS, n_angles: int = N_ANGLES,
-                        noise_scale: float = NOISE_SCALE, render: bool = False) -> ModelResult:
+                        noise_scale: float = NOISE_SCALE, max_planes: int = 1,
+                        render: bool = False) -> ModelResult:
     """Find the pictures of ``lf`` as the layers of a model of its focal stack.
 
     See :mod:`paraxial.lightfield.model`. Rays are read once for the histogram (plus a
     250 k-ray spread pilot for the plan and the angle bins, read once), once more for the
-    renders when ``render``.
+    far planes' histograms when ``max_planes`` > 1 and the residual calls for them, once
+    more for the renders when ``render``.
 
     Parameters
     ----------
@@ -86,6 +89,12 @@ def find_pictures_model(lf: LightField | RayBundle | RaySource, *, alpha: float 
         Histogram pixels across the window and angle bins per axis.
     noise_scale : float
         Scale (>= 1 widens) of the test's σ.
+    max_planes : int
+        Most reference planes, ``d*`` included (:mod:`~paraxial.lightfield.model.references`):
+        1 (the default) refers every depth to ``d*``; more lets a residual peak far from
+        ``d*``, where the angle bins blur its picture, get a histogram of its own, at one
+        more pass over the rays (docs/lightfield_model.md, "Far planes": it finds pictures
+        far from ``d*`` that one plane misses, and costs time on about half the family).
     render : bool
         Colour renders of the found pictures at :data:`RENDER_PIXELS`.
     """
@@ -96,17 +105,31 @@ def find_pictures_model(lf: LightField | RayBundle | RaySource, *, alpha: float 
     if not noise_scale > 0:
         raise ValueError(f"noise_scale must be > 0, got {noise_scale!r}")
     n_pixels, n_angles = positive_int("n_pixels", n_pixels), positive_int("n_angles", n_angles)
+    max_planes = positive_int("max_planes", max_planes)
     t0 = time.perf_counter()
     src = as_source(lf)
     pilot = src.spread(PILOT_RAYS)                    # read once: the plan's and the bins'
     geo = ray_geometry(src, pilot=pilot)
     t1 = time.perf_counter()
+    angles = (pilot.theta_x, pilot.theta_y)
     hist = build_histogram(src, geo.compact_distance, geo.window, n_pixels=n_pixels,
-                           n_angles=n_angles, pilot=(pilot.theta_x, pilot.theta_y))
-    t2 = time.perf_counter()
+                           n_angles=n_angles, pilot=angles)
     dof = hist.pixel / geo.theta_rms
-    dec = decompose(hist, view_spectra(hist), geo.d_range, dof, alpha=alpha,
-                    scale=noise_scale)
+    grid = scan_grid(geo.d_range, dof)
+    t2 = time.perf_counter()
+    spec = view_spectra(hist)
+    first = first_curve(_Stack([hist], [spec]), grid)
+    dec = decompose([hist], [spec], grid, dof, alpha=alpha, scale=noise_scale, first=first,
+                    leftover=max_planes > 1)
+    far = far_references(hist, *dec.leftover, pilot, max_planes) if max_planes > 1 else []
+    if far:
+        hists = [hist, *build_histograms(src, far, geo.window, n_pixels=n_pixels,
+                                         n_angles=n_angles, pilot=angles)]
+        specs = [spec, *(view_spectra(h) for h in hists[1:])]
+        st = _Stack(hists, specs)
+        dec = decompose(hists, specs, grid, dof, alpha=alpha, scale=noise_scale,
+                        first=first_curve(st, grid, first),
+                        start=[la.distance for la in dec.layers], far_only=True)
     t3 = time.perf_counter()
     win = geo.window
     images = (src.refocus_many([la.distance for la in dec.layers], win.width, RENDER_PIXELS,
@@ -117,5 +140,5 @@ def find_pictures_model(lf: LightField | RayBundle | RaySource, *, alpha: float 
     t4 = time.perf_counter()
     seconds = {"plan": t1 - t0, "histogram": t2 - t1, "decompose": t3 - t2,
                "render": t4 - t3, "total": t4 - t0}
-    passes = hist.passes + (1 if render and dec.layers else 0)
+    passes = 1 + (1 if far else 0) + (1 if render and dec.layers else 0)
     return ModelResult(found, dec.layers, dec, dof, passes, min(len(src), PILOT_RAYS), seconds)

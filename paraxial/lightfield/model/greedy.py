@@ -6,6 +6,7 @@ the loop, the placement of each layer and its uncertainty.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -23,7 +24,8 @@ from .decompose import (
     vertex,
 )
 from .histogram import RayHistogram
-from .spectra import corrected_energy, energy, refocus_spectra, score, sigma
+from .references import BLUR_PIXELS, blur_rate
+from .spectra import corrected_energy, energy, refocus_spectra, sigma
 
 #: Depth grid step, in the model's DoF (pixel/θ_rms): half a DoF, as the naive sweep and
 #: the finder's levels (set a priori: a focus peak is about a DoF wide).
@@ -46,6 +48,10 @@ MODEL_ERROR = 0.07
 #: seeds 1000-1011 better (error median/p95/max 0.059/0.68/0.87 against 0.079/0.77/1.08
 #: finest DoF) but fresh seeds 3170-3189 worse (p95 0.57 against 0.32, spurious 16 vs 8).
 FINE_SAMPLES = 9
+#: Least z a layer found from a far plane's histogram must also have in the histogram at
+#: ``d*``, where its picture is blurred by the bins but present (an edge of the light
+#: cut by a far plane's grid is not).
+CONFIRM_Z = 2.0
 
 
 @dataclass(frozen=True)
@@ -64,6 +70,10 @@ class Decomposition:
         The stopping test's threshold (σ).
     iterations : int
         Layers tried (accepted + the one that stopped the loop).
+    leftover : (ndarray, ndarray)
+        Depths (m) of the final residual's peaks and their z (naive's prominence test).
+    references : tuple of float
+        The histograms' reference planes (m), ``d*`` first.
     """
 
     layers: tuple[Layer, ...]
@@ -72,55 +82,108 @@ class Decomposition:
     first_noise: NDArray[np.float64]
     threshold: float
     iterations: int
+    leftover: tuple[NDArray[np.float64], NDArray[np.float64]]
+    references: tuple[float, ...]
+
+
+Fits = tuple[LayerFit, ...]
+
+
+def fit_all(st: _Stack, distances: NDArray) -> Fits:
+    """The layers at ``distances`` fitted in every histogram of ``st`` (one fit each)."""
+    return tuple(fit_layers(sp, h, np.asarray(distances)) for h, sp in
+                 zip(st.hists, st.specs, strict=True))
+
+
+def without(fits: Fits | None, i: int) -> Fits | None:
+    """``fits`` less layer ``i`` in every histogram (``None`` if none is left)."""
+    if fits is None or fits[0].distances.size <= 1:
+        return None
+    return tuple(f.without(i) for f in fits)  # type: ignore[misc]
 
 
 class _Stack:
-    """The histogram's stack and the model's, evaluated at any depths."""
+    """The histograms' stacks and the model's, evaluated at any depths: each depth from the
+    histogram whose reference plane is nearest (its angle bins blur least there), or from
+    histogram ``at`` for all."""
 
-    def __init__(self, hist: RayHistogram, spec: NDArray[np.complex128]) -> None:
-        self.hist, self.spec, self.n = hist, spec, hist.n_on_grid
+    def __init__(self, hists: Sequence[RayHistogram], specs: Sequence[NDArray]) -> None:
+        self.hists, self.specs = tuple(hists), tuple(specs)
+        self.refs = np.array([h.reference for h in self.hists])
 
-    def data(self, ds: NDArray) -> NDArray[np.complex128]:
-        return refocus_spectra(self.spec, self.hist, np.asarray(ds) - self.hist.reference)
+    def nearest_each(self, ds: NDArray) -> NDArray[np.intp]:
+        """Per depth, the histogram it is seen from: the nearest reference among the first
+        (``d*``, everywhere) and those within their own reach of it
+        (:data:`~.references.BLUR_PIXELS` of bin blur)."""
+        lag = np.abs(np.asarray(ds, dtype=np.float64)[:, None] - self.refs[None, :])
+        reach = BLUR_PIXELS / blur_rate(self.hists[0])
+        lag[:, 1:][lag[:, 1:] > reach] = np.inf
+        return np.argmin(lag, axis=1)
 
-    def residual(self, ds: NDArray, data: NDArray, fit: LayerFit | None
-                 ) -> tuple[NDArray, NDArray | float, NDArray]:
+    def nearest(self, d: float) -> int:
+        """Index of the histogram depth ``d`` (m) is seen from (:meth:`nearest_each`)."""
+        return int(self.nearest_each(np.array([d]))[0])
+
+    def _parts(self, ds: NDArray, at: int | None) -> list[tuple[int, NDArray]]:
+        if at is not None:
+            return [(at, np.arange(ds.size))]
+        ks = self.nearest_each(ds)
+        return [(int(k), np.flatnonzero(ks == k)) for k in np.unique(ks)]
+
+    def data(self, ds: NDArray, at: int | None = None) -> NDArray[np.complex128]:
+        ds = np.atleast_1d(np.asarray(ds, dtype=np.float64))
+        out = np.empty((ds.size, *self.specs[0].shape[2:]), dtype=np.complex128)
+        for k, idx in self._parts(ds, at):
+            h = self.hists[k]
+            out[idx] = refocus_spectra(self.specs[k], h, ds[idx] - h.reference)
+        return out
+
+    def residual(self, ds: NDArray, data: NDArray, fits: Fits | None, at: int | None = None
+                 ) -> tuple[NDArray, NDArray, NDArray]:
         """The residual stack at ``ds``, the model's stack there and the residual's score."""
-        m = model_stack(self.hist, np.asarray(ds) - self.hist.reference, fit)
-        r = data - m
-        return r, m, corrected_energy(r, self.n)
+        ds = np.atleast_1d(np.asarray(ds, dtype=np.float64))
+        m = np.zeros_like(data)
+        s = np.empty(ds.size)
+        for k, idx in self._parts(ds, at):
+            h = self.hists[k]
+            if fits is not None:
+                m[idx] = model_stack(h, ds[idx] - h.reference, fits[k])
+            s[idx] = corrected_energy(data[idx] - m[idx], h.n_on_grid)
+        return data - m, m, s
 
-    def _sigma(self, r: NDArray, m: NDArray | float, data: NDArray, fit: LayerFit | None,
+    def _sigma(self, r: NDArray, m: NDArray, data: NDArray, fits: Fits | None,
                only: NDArray | None) -> NDArray:
         """The residual score's σ: shot noise and the model's own error, a fraction
         ``MODEL_ERROR`` of the model stack's Laplacian energy at each depth."""
         sig = sigma(r, data, only)
-        return sig if fit is None else np.hypot(sig, MODEL_ERROR * energy(m))
+        return sig if fits is None else np.hypot(sig, MODEL_ERROR * energy(m))
 
-    def residual_score(self, ds: NDArray, data: NDArray, fit: LayerFit | None
-                       ) -> tuple[NDArray, NDArray]:
+    def residual_score(self, ds: NDArray, data: NDArray, fits: Fits | None,
+                       at: int | None = None) -> tuple[NDArray, NDArray]:
         """Residual focus score and its σ at every depth of ``ds``."""
-        r, m, s = self.residual(ds, data, fit)
-        return s, self._sigma(r, m, data, fit, None)
+        r, m, s = self.residual(ds, data, fits, at)
+        return s, self._sigma(r, m, data, fits, None)
 
-    def residual_peaks(self, ds: NDArray, data: NDArray, fit: LayerFit | None
+    def residual_peaks(self, ds: NDArray, data: NDArray, fits: Fits | None
                        ) -> tuple[NDArray, NDArray]:
         """The residual score's peaks and their prominence z (naive's test), its σ (the
         costly part) computed at the peaks and their bases only."""
-        r, m, s = self.residual(ds, data, fit)
+        r, m, s = self.residual(ds, data, fits)
         peaks, base, _ = peak_bases(s)
-        return peak_z(s, self._sigma(r, m, data, fit, np.union1d(peaks, base).astype(np.intp)))
+        return peak_z(s, self._sigma(r, m, data, fits, np.union1d(peaks, base).astype(np.intp)))
 
 
-def _place(st: _Stack, d0: float, step: float, fit: LayerFit | None
+def _place(st: _Stack, d0: float, step: float, fits: Fits | None
            ) -> tuple[float, float, float, float]:
     """Depth (m) of the residual's peak near ``d0`` (the vertex of its highest sample on
-    a quarter-step grid over ±1 step), its 1σ uncertainty (m), score and σ."""
+    a quarter-step grid over ±1 step), its 1σ uncertainty (m), score and σ, all from the
+    histogram nearest ``d0``."""
+    at = st.nearest(d0)
     fine = d0 + step * np.linspace(-1.0, 1.0, FINE_SAMPLES)
-    s = st.residual(fine, st.data(fine), fit)[2]
+    s = st.residual(fine, st.data(fine, at), fits, at)[2]
     d = vertex(fine, s, int(np.argmax(s)))
     three = d + step * np.array([-1.0, 0.0, 1.0])
-    s3, sig3 = st.residual_score(three, st.data(three), fit)
+    s3, sig3 = st.residual_score(three, st.data(three, at), fits, at)
     curv = s3[0] - 2 * s3[1] + s3[2]
     # the 3-point vertex moves by h·(δS₋ − δS₊)/(2·curv): independent δS± of σ± each, the
     # shot noise and the model's relative error on the layer's own score
@@ -129,48 +192,115 @@ def _place(st: _Stack, d0: float, step: float, fit: LayerFit | None
     return d, min(unc, step), float(s3[1]), float(sig3[1])
 
 
-def decompose(hist: RayHistogram, spec: NDArray[np.complex128], d_range: tuple[float, float],
-              dof: float, *, alpha: float, scale: float) -> Decomposition:
-    """Run the greedy decomposition over ``d_range`` (m) with grid step ``STEP_DOF·dof``
-    (or the range over :data:`MAX_SAMPLES` where that is coarser)."""
+def scan_grid(d_range: tuple[float, float], dof: float) -> NDArray[np.float64]:
+    """The depth grid (m) over ``d_range``: step ``STEP_DOF·dof``, or the range over
+    :data:`MAX_SAMPLES` where that is coarser."""
     step = max(STEP_DOF * dof, (d_range[1] - d_range[0]) / (MAX_SAMPLES - 1))
-    grid = np.arange(d_range[0], d_range[1] + step / 2, step)
-    st = _Stack(hist, spec)
-    data = st.data(grid)
+    return np.arange(d_range[0], d_range[1] + step / 2, step)
+
+
+Curve = tuple[NDArray, NDArray, NDArray]
+
+
+def first_curve(st: _Stack, grid: NDArray, known: Curve | None = None) -> Curve:
+    """The data stack on ``grid``, its focus score and σ (the focus curve); ``known``: the
+    same from the first histogram alone, whose depths seen from it are kept."""
+    if known is None:
+        data, s0, sig0 = (np.empty((grid.size, *st.specs[0].shape[2:]), dtype=np.complex128),
+                          np.empty(grid.size), np.empty(grid.size))
+    else:
+        data, s0, sig0 = (a.copy() for a in known)
+    for k, idx in st._parts(grid, None):
+        if known is not None and k == 0:
+            continue
+        data[idx] = st.data(grid[idx], k)
+        s0[idx] = corrected_energy(data[idx], st.hists[k].n_on_grid)
+        sig0[idx] = sigma(data[idx])
+    return data, s0, sig0
+
+
+def decompose(hists: Sequence[RayHistogram], specs: Sequence[NDArray[np.complex128]],
+              grid: NDArray, dof: float, *, alpha: float, scale: float,
+              first: Curve | None = None,
+              start: Sequence[float] = (), far_only: bool = False,
+              leftover: bool = True) -> Decomposition:
+    """Run the greedy decomposition on the depth ``grid`` (m, :func:`scan_grid`), each depth
+    from the histogram :meth:`_Stack.nearest_each` names (``first``: :func:`first_curve` of
+    the same, if the caller has it), from the layers at ``start`` (m) on; ``far_only``: new
+    layers only at depths seen from another histogram than the first; ``leftover``: find the
+    final residual's peaks (else :attr:`Decomposition.leftover` is empty)."""
+    step = float(grid[1] - grid[0]) if grid.size > 1 else STEP_DOF * dof
+    st = _Stack(hists, specs)
+    data, s0, sig0 = first_curve(st, grid) if first is None else first
     k = threshold(alpha, grid.size, scale)
-    s0, sig0 = score(data, st.n)
-    dist: list[float] = []
-    fit: LayerFit | None = None
+    dist = [float(d) for d in start]
+    masked: list[float] = []                        # far candidates not seen at d*
+    fit: Fits | None = fit_all(st, np.asarray(dist)) if dist else None
     tries = 0
     for tries in range(1, MAX_LAYERS + 1):  # noqa: B007 (reported)
         if fit is None:
             peaks, z = peak_z(s0, sig0)
         else:
             peaks, z = st.residual_peaks(grid, data, fit)
-        for d in dist:
+        for d in dist + masked:
             z[np.abs(grid[peaks] - d) < EXCLUDE_DOF * dof] = -np.inf
-        if not peaks.size or not z.max() > k:
+        if far_only:
+            z[st.nearest_each(grid[peaks]) == 0] = -np.inf
+        if not peaks.size or not z.max() > k or len(dist) >= MAX_LAYERS:
             break
-        dist.append(_place(st, float(grid[peaks[int(np.argmax(z))]]), step, fit)[0])
-        fit = fit_layers(spec, hist, np.asarray(dist))
-    out = _final(st, fit, step, k)
+        d_new = _place(st, float(grid[peaks[int(np.argmax(z))]]), step, fit)[0]
+        if _z_at_reference(st, d_new, fit) <= CONFIRM_Z:
+            masked.append(d_new)
+            continue
+        dist.append(d_new)
+        fit = fit_all(st, np.asarray(dist))
+    out, fit = _final(st, fit, step, k)
+    while fit is not None and len(st.hists) > 1:
+        seen = [_seen_at_reference(st, fit, i) for i in range(fit[0].distances.size)]
+        worst = int(np.argmin(seen))
+        if seen[worst] > CONFIRM_Z:
+            break
+        rest = np.delete(fit[0].distances, worst)
+        out, fit = _final(st, fit_all(st, rest), step, k) if rest.size else ([], None)
+    if not leftover:
+        peaks, z = np.zeros(0, dtype=np.intp), np.zeros(0)
+    else:
+        peaks, z = peak_z(s0, sig0) if fit is None else st.residual_peaks(grid, data, fit)
     return Decomposition(tuple(sorted(out, key=lambda x: x.distance)), grid, s0, sig0, k,
-                         tries)
+                         tries, (grid[peaks], z), tuple(float(r) for r in st.refs))
 
 
-def _final(st: _Stack, fit: LayerFit | None, step: float, k: float) -> list[Layer]:
+def _z_at_reference(st: _Stack, d: float, fits: Fits | None) -> float:
+    """z at depth ``d`` (m) in the first histogram (at ``d*``): the residual score against
+    ``fits`` over its σ; ``inf`` for a depth seen from ``d*`` itself."""
+    if st.nearest(d) == 0:
+        return float("inf")
+    ds = np.array([d])
+    s, sig = st.residual_score(ds, st.data(ds, 0), fits, 0)
+    return float(s[0] / sig[0]) if sig[0] > 0 else float("inf")
+
+
+def _seen_at_reference(st: _Stack, fit: Fits, i: int) -> float:
+    """:func:`_z_at_reference` of layer ``i`` against the others' fit."""
+    return _z_at_reference(st, float(fit[0].distances[i]), without(fit, i))
+
+
+def _final(st: _Stack, fit: Fits | None, step: float, k: float
+           ) -> tuple[list[Layer], Fits | None]:
     """Each layer re-placed against the others' fit; while the least significant of them
     is not above ``k`` there (its own score over the shot noise and the others' model
-    error), it is dropped and the rest refitted (backward elimination)."""
+    error), it is dropped and the rest refitted (backward elimination). The layers and the
+    fit they were judged against."""
     while fit is not None:
         out = []
-        for i in range(fit.distances.size):
-            d_i, unc, s_i, sig_i = _place(st, float(fit.distances[i]), step, fit.without(i))
+        distances = fit[0].distances
+        for i in range(distances.size):
+            d_i, unc, s_i, sig_i = _place(st, float(distances[i]), step, without(fit, i))
             out.append(Layer(d_i, unc, s_i / sig_i if sig_i > 0 else float("inf"), s_i,
                              sig_i))
         worst = int(np.argmin([la.significance for la in out]))
         if out[worst].significance > k:
-            return out
-        rest = np.delete(fit.distances, worst)
-        fit = fit_layers(st.spec, st.hist, rest) if rest.size else None
-    return []
+            return out, fit
+        rest = np.delete(distances, worst)
+        fit = fit_all(st, rest) if rest.size else None
+    return [], None

@@ -11,13 +11,14 @@ later step works on this array (``N_ANGLES² · M²`` cells, ~1.6 M at the defau
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
 from ... import limits
-from ..._validate import positive_int
+from ..._validate import finite_scalar, positive_int
 from ...binning import flat_index
 from ..refocus import Window
 from ..source import RaySource
@@ -137,14 +138,25 @@ def build_histogram(src: RaySource, reference: float, window: Window, *,
                     n_pixels: int = N_PIXELS, n_angles: int = N_ANGLES,
                     pilot: tuple[NDArray, NDArray] | None = None,
                     oversample: int = OVERSAMPLE) -> RayHistogram:
-    """Count every ray of ``src`` once into a :class:`RayHistogram`.
+    """Count every ray of ``src`` once into a :class:`RayHistogram` at ``reference`` (m):
+    :func:`build_histograms` with one plane."""
+    return build_histograms(src, [reference], window, n_pixels=n_pixels, n_angles=n_angles,
+                            pilot=pilot, oversample=oversample)[0]
+
+
+def build_histograms(src: RaySource, references: Sequence[float], window: Window, *,
+                     n_pixels: int = N_PIXELS, n_angles: int = N_ANGLES,
+                     pilot: tuple[NDArray, NDArray] | None = None,
+                     oversample: int = OVERSAMPLE) -> tuple[RayHistogram, ...]:
+    """Count every ray of ``src`` into one :class:`RayHistogram` per reference plane, in
+    one pass: the same angle bins and grid, the positions propagated to each plane.
 
     Parameters
     ----------
     src : RaySource
         In memory or streamed (chunks are read once, in order).
-    reference : float
-        Plane (m) the positions are propagated to before binning.
+    references : sequence of float
+        Planes (m) the positions are propagated to before binning (at least one).
     window : Window
         Search window (m).
     n_pixels, n_angles : int
@@ -158,6 +170,9 @@ def build_histogram(src: RaySource, reference: float, window: Window, *,
     n = positive_int("n_pixels", n_pixels)
     a = positive_int("n_angles", n_angles)
     ov = positive_int("oversample", oversample)
+    refs = [finite_scalar("references", r) for r in references]
+    if not refs:
+        raise ValueError("references must hold at least one plane, got none")
     # the enlarged grid, odd so that its band has no Nyquist bin
     g = n + 2 * int(np.ceil(n * (MARGIN - 1) / 2)) + 1
     width = window.width * g / n
@@ -169,24 +184,21 @@ def build_histogram(src: RaySource, reference: float, window: Window, *,
     cells = gf * gf
     # the counts (8 B a cell) and, later, their half-plane spectra (complex, 16 B a cell for
     # about half the cells) and one working copy of those: charged 24 B a cell
-    limits.check_memory(f"the model finder's ray histogram (n_angles={a}: {a}² angle bins, "
-                        f"n_pixels={n}: {g}² px with the margin, oversample={ov})",
-                        HISTOGRAM_BYTES_PER_CELL * a * a * (cells + 1))
-    counts = np.zeros(a * a * (cells + 1))
+    limits.check_memory(f"the model finder's ray histograms ({len(refs)} planes, "
+                        f"n_angles={a}: {a}² angle bins, n_pixels={n}: {g}² px with the "
+                        f"margin, oversample={ov})",
+                        HISTOGRAM_BYTES_PER_CELL * len(refs) * a * a * (cells + 1))
+    counts = [np.zeros(a * a * (cells + 1)) for _ in refs]
     # per axis: rays and their summed angle in each bin (the bins' centroids)
     moments = np.zeros((2, 2, a))
-    dt = None
     for chunk in src.chunks(color=False):
         for s in range(0, len(chunk), SUB_CHUNK):
             x, y, tx, ty = (v[s:s + SUB_CHUNK] for v in
                             (chunk.x, chunk.y, chunk.theta_x, chunk.theta_y))
             dt = x.dtype.type
-            flat = flat_index(x + dt(reference) * tx - dt(window.center_x),
-                              y + dt(reference) * ty - dt(window.center_y), width, gf)
             ia = np.floor((tx - dt(x0)) / dt(dx))
             ib = np.floor((ty - dt(y0)) / dt(dy))
             out = (ia < 0) | (ia >= a) | (ib < 0) | (ib >= a)
-            flat[out] = cells                    # beyond the binned angles: not counted
             keep = ~out
             for k, (i, t) in enumerate(((ia, tx), (ib, ty))):
                 ik = i[keep].astype(np.intp)
@@ -195,17 +207,24 @@ def build_histogram(src: RaySource, reference: float, window: Window, *,
                                              minlength=a)
             ia[out] = 0
             ib[out] = 0
-            flat += (ia.astype(np.intp) * a + ib.astype(np.intp)) * (cells + 1)
-            counts += np.bincount(flat, minlength=counts.size)
-    fine = counts.reshape(a, a, cells + 1)[:, :, :cells].reshape(a, a, gf, gf)
-    del counts
-    hist = fine.reshape(a, a, g, ov, g, ov).sum(axis=(3, 5))
-    spectra = _band(fine, g) if ov > 1 else None
-    del fine
+            view = (ia.astype(np.intp) * a + ib.astype(np.intp)) * (cells + 1)
+            for ref, cnt in zip(refs, counts, strict=True):
+                flat = flat_index(x + dt(ref) * tx - dt(window.center_x),
+                                  y + dt(ref) * ty - dt(window.center_y), width, gf)
+                flat[out] = cells                # beyond the binned angles: not counted
+                flat += view
+                cnt += np.bincount(flat, minlength=cnt.size)
     centres = np.arange(a) + 0.5
     # each bin stands for its rays' mean angle (the bin's centre where it holds none): a
     # peaked angle law fills its central bins unevenly
     cx, cy = (np.where(m[0] > 0, m[1] / np.maximum(m[0], 1.0), o + w * centres)
               for m, o, w in zip(moments, (x0, y0), (dx, dy), strict=True))
-    return RayHistogram(np.ascontiguousarray(hist), cx, cy,
-                        (dx, dy), float(reference), window, n, len(src), spectra=spectra)
+    hists = []
+    for ref in refs:
+        fine = counts.pop(0).reshape(a, a, cells + 1)[:, :, :cells].reshape(a, a, gf, gf)
+        hist = fine.reshape(a, a, g, ov, g, ov).sum(axis=(3, 5))
+        spectra = _band(fine, g) if ov > 1 else None
+        del fine
+        hists.append(RayHistogram(np.ascontiguousarray(hist), cx, cy, (dx, dy), float(ref),
+                                  window, n, len(src), spectra=spectra))
+    return tuple(hists)
