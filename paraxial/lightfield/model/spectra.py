@@ -59,10 +59,12 @@ def refocus_spectra(spec: NDArray[np.complex128], hist: RayHistogram, deltas: ND
     deltas = np.atleast_1d(np.asarray(deltas, dtype=np.float64))
     s = spec if weights is None else spec * weights[:, :, None, None]
     out = np.empty((deltas.size, *spec.shape[2:]), dtype=np.complex128)
+    by_row = s.transpose(2, 0, 1, 3)                    # (r, a, b, c): a view, no copy
     for i in range(0, deltas.size, BATCH):
         ex, ey = _phases(hist, deltas[i:i + BATCH])
-        t = np.einsum("kbr,abrc->karc", ey, s)          # Σ_b: the y shifts
-        out[i:i + BATCH] = np.einsum("kac,karc->krc", ex, t)
+        # Σ_b: the y shifts, one (k × b)·(b × c) product per row and x bin (BLAS)
+        t = np.matmul(ey.transpose(2, 0, 1)[:, None], by_row)     # (r, a, k, c)
+        out[i:i + BATCH] = np.einsum("kac,rakc->krc", ex, t)      # Σ_a: the x shifts
     return out
 
 
