@@ -110,8 +110,8 @@ def _fit_pictures(spec: NDArray, hist: RayHistogram, d: NDArray, c: NDArray, blu
     step = 1.0 / (n * float(np.max((c ** 2).sum(axis=(1, 2)))))   # Gershgorin bound
     y, t = p.copy(), 1.0
     for _ in range(iterations):
-        grad_f = np.einsum("rcij,rcj->rci", normal,
-                           np.moveaxis(np.fft.rfft2(y, axes=(-2, -1)), 0, -1)) - rhs_f
+        grad_f = np.matmul(normal, np.moveaxis(np.fft.rfft2(y, axes=(-2, -1)), 0, -1)[..., None]
+                           )[..., 0] - rhs_f
         p_new = np.clip(y - step * _real(np.moveaxis(grad_f, -1, 0), g), 0.0, None)
         t_new = (1.0 + np.sqrt(1.0 + 4.0 * t * t)) / 2.0
         y = p_new + ((t - 1.0) / t_new) * (p_new - p)
@@ -131,13 +131,14 @@ def _fit_weights(spec: NDArray, hist: RayHistogram, d: NDArray, pics: NDArray,
         for j in range(i, n):
             ex, ey = _phases(hist, np.array([d[i] - d[j]]))
             x = mult * np.conj(q[i]) * q[j]
-            m = np.real(np.einsum("ac,br,rc->ab", ex[0], ey[0], x))
+            m = np.real(ey[0] @ x @ ex[0].T).T              # Σ_rc ex[a,c]·ey[b,r]·x[r,c]
             gram[:, :, i, j] = gram[:, :, j, i] = m
     rhs = np.empty((a, a, n))
     for i in range(n):
         ex, ey = _phases(hist, np.array([hist.reference - d[i]]))
-        x = np.einsum("abrc,rc->abrc", spec, mult * np.conj(q[i]))
-        rhs[:, :, i] = np.real(np.einsum("ac,br,abrc->ab", np.conj(ex[0]), np.conj(ey[0]), x))
+        x = spec * (mult * np.conj(q[i]))
+        t = np.matmul(x, np.conj(ex[0])[:, None, :, None])[..., 0]   # Σ_c: (a, b, r)
+        rhs[:, :, i] = np.real(np.einsum("br,abr->ab", np.conj(ey[0]), t))
     ridge = 1e-9 * np.trace(gram, axis1=-2, axis2=-1)[..., None, None] * np.eye(n) + 1e-300
     c = np.linalg.solve(gram + ridge, rhs[..., None])[..., 0]
     return np.moveaxis(np.clip(c, 0.0, None), -1, 0)
