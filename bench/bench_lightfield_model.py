@@ -13,7 +13,7 @@ over the rays. The naive curves are cached in ``bench/.cache`` (100 fields: ~25 
 shared cores, ~12 with the cache).
 
 Usage: python bench/bench_lightfield_model.py [--first-seed 3410] [--fields 100]
-       [--noise-fields 20] [--check-noise 22080] [--no-realism] [--out FILE]
+       [--noise-fields 20] [--check-noise 22080] [--no-realism] [--max-planes 4] [--out FILE]
 """
 
 from __future__ import annotations
@@ -51,23 +51,30 @@ def _timed(f: Any) -> tuple[Any, float]:
     return out, time.perf_counter() - t0
 
 
-def run_field(seed: int, cache: Path, k_naive: float, realism: bool = True) -> dict[str, Any]:
-    """The three finders on family member ``seed`` (``realism``: :func:`draw_spec`'s): one
-    JSON-ready row."""
+def run_field(seed: int, cache: Path, k_naive: float, realism: bool = True,
+              max_planes: int = 0) -> dict[str, Any]:
+    """The three finders on family member ``seed`` (``realism``: :func:`draw_spec`'s), and
+    the model finder with far planes as ``"planes"`` when ``max_planes`` > 1: one JSON-ready
+    row."""
     field = make_field(draw_spec(seed, realism=realism))
     curve, t_naive = cached_naive(field, cache)
     naive_d = [p.distance for p in naive_detect(curve, k_naive)]
     res, t_today = _timed(lambda: search(field.lightfield, render=False))
     mod, t_model = _timed(lambda: find_pictures_model(field.lightfield))
+    runs = [("naive", naive_d, t_naive), ("today", [f.distance for f in res.found], t_today),
+            ("model", [la.distance for la in mod.layers], t_model)]
+    if max_planes > 1:
+        far, t_far = _timed(lambda: find_pictures_model(field.lightfield, max_planes=max_planes))
+        runs.append(("planes", [la.distance for la in far.layers], t_far))
     truth = [t.distance for t in field.truth]
     reach = max(curve.depth_of_field, float(curve.distance[1] - curve.distance[0]))
     row: dict[str, Any] = {"seed": seed, "n_rays": field.spec.n_rays, "truth": truth,
                            "n_pictures": len(truth), "naive_dof": curve.depth_of_field,
                            "shares": [t.n_rays / field.spec.n_rays for t in field.truth]}
-    for name, found, secs in (("naive", naive_d, t_naive),
-                              ("today", [f.distance for f in res.found], t_today),
-                              ("model", [la.distance for la in mod.layers], t_model)):
+    for name, found, secs in runs:
         row[name] = {**judge(truth, found, reach), "found": found, "seconds": secs}
+    if max_planes > 1:
+        row["planes"]["references"] = list(far.decomposition.references)
     row["model"]["uncertainty"] = [la.uncertainty for la in mod.layers]
     row["model"]["passes"] = mod.passes
     row["model"]["covered"] = [abs(e) <= 2 * mod.layers[i].uncertainty for i, _, e in
@@ -115,7 +122,7 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
     """Per finder: recall of naive's detections, spurious, depth error, speed."""
     out: dict[str, Any] = {}
     n_naive = sum(sum(r["naive"]["hit"]) for r in rows)
-    for who in ("today", "model"):
+    for who in [w for w in ("today", "model", "planes") if w in rows[0]]:
         both = sum(h and g for r in rows for h, g in zip(r[who]["hit"], r["naive"]["hit"],
                                                           strict=True))
         found = sum(len(r[who]["found"]) for r in rows)
@@ -157,6 +164,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--no-realism", action="store_true",
                     help="the family as drawn before its realism (the results recorded "
                          "before it)")
+    ap.add_argument("--max-planes", type=int, default=0,
+                    help="also run the model finder with far planes (max_planes=N > 1), "
+                         "as 'planes'")
     ap.add_argument("--cache", type=Path, default=HERE / ".cache")
     ap.add_argument("--out", type=Path, default=None,
                     help="default bench/results/lightfield_model_FIRST-SEED.json")
@@ -175,7 +185,8 @@ def main(argv: list[str] | None = None) -> int:
           f"(z spread {data['noise_tuning']['median_z_spread']:.2f})", flush=True)
     rows = []
     for s in range(args.first_seed, args.first_seed + args.fields):
-        rows.append(run_field(s, args.cache, cal["k"], realism=not args.no_realism))
+        rows.append(run_field(s, args.cache, cal["k"], realism=not args.no_realism,
+                              max_planes=args.max_planes))
         r = rows[-1]
         print(f"  seed {s}: {r['n_rays'] / 1e6:.1f} M rays, {r['n_pictures']} pictures; hits "
               f"naive {sum(r['naive']['hit'])} today {sum(r['today']['hit'])} model "
@@ -193,7 +204,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"embedded: model {e['model_seconds']:.2f} s, today {e['today_seconds']:.2f} s, "
               f"naive {e['naive_seconds']:.1f} s: {e['model_ratio']:.1f}x / "
               f"{e['today_ratio']:.1f}x", flush=True)
-    for who in ("today", "model"):
+    for who in [w for w in ("today", "model", "planes") if w in data["summary"]]:
         s = data["summary"][who]
         print(f"{who}: recall of naive {s['recall_of_naive']:.1%}, of truth "
               f"{s['recall_of_truth']:.1%}; below naive {s['fields_below_naive']}; spurious "

@@ -15,9 +15,13 @@ In pseudocode (each module holds one step; docs/lightfield_model.md says why)::
                        refit ALL layers non-negative (Tikhonov + FISTA)          decompose.py
                each layer re-placed against the others' fit; uncertainty from
                its peak's curvature and σ
+    far planes opt-in (max_planes > 1): residual peaks far from d*, where the angle
+               bins blur a picture, get histograms of their own (ONE more pass);
+               the decomposition goes on there, each new layer confirmed at d*  references.py
     render     optional: one more pass, colour refocus at each depth
 
-The rays are read once (plus the pilot), whatever the number of pictures.
+The rays are read once (plus the pilot; twice with far planes), whatever the number of
+pictures.
 """
 
 from .decompose import Layer

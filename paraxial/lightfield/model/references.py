@@ -33,7 +33,7 @@ LEFTOVER_Z = 2.0
 #: Least fraction of the rays a plane's grid must hold: where the light spreads past the
 #: grid, the counts end at its edge in every view, and the edges, aligned at the plane,
 #: make a focus peak of their own there.
-MIN_ON_GRID = 0.9
+MIN_ON_GRID = 0.97
 
 
 def blur_rate(hist: RayHistogram) -> float:
