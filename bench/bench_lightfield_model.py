@@ -83,21 +83,27 @@ def run_field(seed: int, cache: Path, k_naive: float, realism: bool = True,
     return row
 
 
-def noise_run(seeds: range) -> dict[str, Any]:
-    """The model finder on pure-noise family fields: detections and the first test's z."""
+def noise_run(seeds: range, max_planes: int = 0) -> dict[str, Any]:
+    """The model finder on pure-noise family fields: detections and the first test's z (and
+    the detections with far planes when ``max_planes`` > 1)."""
     out = []
     for s in seeds:
         lf = make_field(draw_spec(s, n_pictures=0)).lightfield
         r = find_pictures_model(lf)
         d = r.decomposition
         z = np.max(d.first_score / d.first_noise)
+        far = (len(find_pictures_model(lf, max_planes=max_planes).layers)
+               if max_planes > 1 else None)
         out.append({"seed": s, "n_rays": len(lf), "detections": len(r.layers),
+                    "detections_planes": far,
                     "max_z": float(z), "threshold": d.threshold,
                     "z_mad": float(1.4826 * np.median(np.abs(d.first_score / d.first_noise
                                                              - np.median(d.first_score /
                                                                          d.first_noise))))})
     return {"seeds": [seeds.start, seeds.stop - 1], "fields": out,
             "fields_with_detection": sum(f["detections"] > 0 for f in out),
+            "fields_with_detection_planes": (sum(bool(f["detections_planes"]) for f in out)
+                                             if max_planes > 1 else None),
             "median_z_spread": float(np.median([f["z_mad"] for f in out]))}
 
 
@@ -176,9 +182,11 @@ def main(argv: list[str] | None = None) -> int:
     t0 = time.perf_counter()
     cal = calibrate(args.cache)
     data: dict[str, Any] = {"calibration": cal}
-    data["noise_tuning"] = noise_run(range(TUNING_NOISE, TUNING_NOISE + args.noise_fields))
+    data["noise_tuning"] = noise_run(range(TUNING_NOISE, TUNING_NOISE + args.noise_fields),
+                                     args.max_planes)
     data["noise_check"] = noise_run(range(args.check_noise,
-                                                args.check_noise + args.noise_fields))
+                                          args.check_noise + args.noise_fields),
+                                    args.max_planes)
     print(f"noise fields with a model detection: tuning "
           f"{data['noise_tuning']['fields_with_detection']}/{args.noise_fields}, check "
           f"{data['noise_check']['fields_with_detection']}/{args.noise_fields} "

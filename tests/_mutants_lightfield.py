@@ -40,6 +40,22 @@ def _model_threshold_up(mp: pytest.MonkeyPatch) -> None:
     mp.setattr(g, "threshold", lambda *a, **k: 3.0 * orig(*a, **k))
 
 
+def _far_planes_off(mp: pytest.MonkeyPatch) -> None:
+    """Model: no far plane ever chosen (find.py's call of ``far_references`` returns none)."""
+    import paraxial.lightfield.model.find as f
+    mp.setattr(f, "far_references", lambda *a, **k: [])
+
+
+def _far_blur_ignored(mp: pytest.MonkeyPatch) -> None:
+    """Model: the angle bins' own blur ignored (``bin_blur`` 1 in every histogram, as
+    decompose.py calls it): a layer is modelled unblurred by the bins wherever it lies."""
+    import numpy as np
+
+    import paraxial.lightfield.model.decompose as d
+    orig = d.bin_blur
+    mp.setattr(d, "bin_blur", lambda hist, dist: np.ones_like(orig(hist, dist)))
+
+
 def _search_place_shifted(mp: pytest.MonkeyPatch) -> None:
     """Search: every level-C picture placed 2.5 mm (0.76 model DoF, 2.4 of its own) deeper
     (core.py's call of ``place``)."""
@@ -76,6 +92,7 @@ def _search_threshold_up(mp: pytest.MonkeyPatch) -> None:
 
 MUTANTS: dict[str, Callable[[pytest.MonkeyPatch], None]] = {
     "exclude_wide": _exclude_wide, "place_shifted": _place_shifted,
+    "far_planes_off": _far_planes_off, "far_blur_ignored": _far_blur_ignored,
     "model_threshold_up": _model_threshold_up, "search_place_shifted": _search_place_shifted,
     "search_one_picture": _search_one_picture, "search_threshold_up": _search_threshold_up}
 

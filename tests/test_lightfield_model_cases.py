@@ -15,11 +15,12 @@ here; the rule-based finder's own level-C DoF is ~1.05 mm).
   a model DoF, and nothing else. The model finder misses it today (a strict expected
   failure, below).
 
-* **A picture far from the reference plane** ``d*``: astronaut with 80 % of 1 M rays at −40 mm and coffee with 20 %
-  at +60 mm, where the 16 angle bins of the histogram at ``d*`` blur it by more than
-  ``BLUR_PIXELS`` (asserted). With far planes (``max_planes=4``) the model finder reports
-  both, within half a model DoF, and nothing else; with ``d*`` alone (the default) it
-  misses the far one (a strict expected failure).
+* **Pictures far from the reference plane** ``d*``: family member 3409 (683 k rays, from the
+  set the far planes' constants were chosen on): three pictures 2.3, 3.6 and 5.3 mm deep,
+  1.3-1.7 mm apart, about 13 mm from ``d*``, where the 16 angle bins blur them by more than
+  ``BLUR_PIXELS`` (asserted). With far planes (``max_planes=4``) the model finder reports the
+  three, each within half a model DoF, and nothing else; with ``d*`` alone (the default) it
+  reports one (a strict expected failure).
 
 Each test fails on a broken finder (tests/README.md, "Mutations these tests catch", run
 with tests/_mutants_lightfield.py).
@@ -33,7 +34,7 @@ import numpy as np
 import pytest
 import skimage.data
 
-from paraxial.lightfield import search, synthesize
+from paraxial.lightfield import draw_spec, make_field, search, synthesize
 from paraxial.lightfield.finder.plan import PILOT_RAYS, ray_geometry
 from paraxial.lightfield.model import find_pictures_model
 from paraxial.lightfield.model.histogram import build_histogram
@@ -57,9 +58,8 @@ def _field(case: str):
     """``(light field, true depths)`` of a case: ``"pair3"``, ``"pair4"``, ``"faint"`` or
     ``"far"``."""
     if case == "far":
-        lf, truth = synthesize([_pic("astronaut"), _pic("coffee")], [DEPTH, DEPTH + 0.1],
-                               n_rays=1_000_000, rng=4, widths=0.008, max_angle=0.1,
-                               shares=[0.8, 0.2])
+        field = make_field(draw_spec(3409))
+        return field.lightfield, tuple(t.distance for t in field.truth)
     elif case.startswith("pair"):
         sep = float(case[4:])
         lf, truth = synthesize([_pic("coffee"), _pic("astronaut")],
@@ -120,16 +120,16 @@ def test_a_faint_picture_beside_a_bright_one_is_found(finder):
     _check(_found(finder, "faint"), truth, dof)
 
 
-_FAR_ONE_PLANE = ("with d* alone the far picture's focus peak is flattened by the angle bins "
-                  "(blur over BLUR_PIXELS) and stands below the threshold; "
-                  "docs/lightfield_model.md 'Far planes'")
+_FAR_ONE_PLANE = ("with d* alone the three pictures' focus peaks are flattened by the angle "
+                  "bins (blur over BLUR_PIXELS) into one; docs/lightfield_model.md "
+                  "'Far planes'")
 
 
 @pytest.mark.parametrize("planes", [
     pytest.param(1, marks=pytest.mark.xfail(strict=True, reason=_FAR_ONE_PLANE)),
     MAX_PLANES,
 ])
-def test_a_picture_far_from_the_reference_plane_is_found(planes):
+def test_pictures_far_from_the_reference_plane_are_found(planes):
     lf, truth = _field("far")
     counted = CountingSource(InMemorySource(lf))
     r = find_pictures_model(counted, max_planes=planes)
@@ -140,5 +140,5 @@ def test_a_picture_far_from_the_reference_plane_is_found(planes):
     geo = ray_geometry(src, pilot=pilot)
     h = build_histogram(src, geo.compact_distance, geo.window,
                         pilot=(pilot.theta_x, pilot.theta_y))
-    assert abs(truth[1] - geo.compact_distance) * blur_rate(h) > 2 * BLUR_PIXELS
+    assert min(abs(t - geo.compact_distance) for t in truth) * blur_rate(h) > BLUR_PIXELS
     _check(sorted(la.distance for la in r.layers), truth, r.depth_of_field)
