@@ -225,6 +225,12 @@ REQUESTS: dict[tuple[str, str], Callable[[], Any]] = {
     ("paraxial.lightfield.model.histogram.build_histogram", "n_pixels"):
         lambda: _call("paraxial.lightfield.model.histogram.build_histogram", _source(), 0.0,
                       _window(), n_pixels=10**6)(),
+    ("paraxial.lightfield.model.histogram.build_histograms", "n_angles"):
+        lambda: _call("paraxial.lightfield.model.histogram.build_histograms", _source(),
+                      [0.0, 0.01], _window(), n_angles=10**6)(),
+    ("paraxial.lightfield.model.histogram.build_histograms", "n_pixels"):
+        lambda: _call("paraxial.lightfield.model.histogram.build_histograms", _source(),
+                      [0.0, 0.01], _window(), n_pixels=10**6)(),
     ("paraxial.lightfield.separate.check_iterations", "iterations"):
         _call("paraxial.lightfield.separate.check_iterations", HUGE),
     ("paraxial.lightfield.model.decompose.fit_layers", "iterations"):
