@@ -13,7 +13,7 @@ from ..finder.records import FoundImage
 from ..io import LightField
 from ..source import RaySource, as_source
 from .decompose import Layer
-from .greedy import Decomposition, _Stack, decompose, first_curve, scan_grid
+from .greedy import Decomposition, decompose, first_curve, scan_grid
 from .histogram import N_ANGLES, N_PIXELS, build_histogram, build_histograms
 from .references import far_references
 from .spectra import view_spectra
@@ -118,7 +118,7 @@ def find_pictures_model(lf: LightField | RayBundle | RaySource, *, alpha: float 
     grid = scan_grid(geo.d_range, dof)
     t2 = time.perf_counter()
     spec = view_spectra(hist)
-    first = first_curve(_Stack([hist], [spec]), grid)
+    first = first_curve([hist], [spec], grid)          # kept for the far planes' round
     dec = decompose([hist], [spec], grid, dof, alpha=alpha, scale=noise_scale, first=first,
                     leftover=max_planes > 1)
     far = far_references(hist, *dec.leftover, pilot, max_planes) if max_planes > 1 else []
@@ -126,9 +126,7 @@ def find_pictures_model(lf: LightField | RayBundle | RaySource, *, alpha: float 
         hists = [hist, *build_histograms(src, far, geo.window, n_pixels=n_pixels,
                                          n_angles=n_angles, pilot=angles)]
         specs = [spec, *(view_spectra(h) for h in hists[1:])]
-        st = _Stack(hists, specs)
-        dec = decompose(hists, specs, grid, dof, alpha=alpha, scale=noise_scale,
-                        first=first_curve(st, grid, first),
+        dec = decompose(hists, specs, grid, dof, alpha=alpha, scale=noise_scale, first=first,
                         start=[la.distance for la in dec.layers], far_only=True)
     t3 = time.perf_counter()
     win = geo.window

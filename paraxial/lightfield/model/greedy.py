@@ -110,14 +110,14 @@ class _Stack:
     def __init__(self, hists: Sequence[RayHistogram], specs: Sequence[NDArray]) -> None:
         self.hists, self.specs = tuple(hists), tuple(specs)
         self.refs = np.array([h.reference for h in self.hists])
+        self.reach = BLUR_PIXELS / blur_rate(self.hists[0])  # a far plane's reach (m)
 
     def nearest_each(self, ds: NDArray) -> NDArray[np.intp]:
         """Per depth, the histogram it is seen from: the nearest reference among the first
         (``d*``, everywhere) and those within their own reach of it
         (:data:`~.references.BLUR_PIXELS` of bin blur)."""
         lag = np.abs(np.asarray(ds, dtype=np.float64)[:, None] - self.refs[None, :])
-        reach = BLUR_PIXELS / blur_rate(self.hists[0])
-        lag[:, 1:][lag[:, 1:] > reach] = np.inf
+        lag[:, 1:][lag[:, 1:] > self.reach] = np.inf
         return np.argmin(lag, axis=1)
 
     def nearest(self, d: float) -> int:
@@ -202,17 +202,24 @@ def scan_grid(d_range: tuple[float, float], dof: float) -> NDArray[np.float64]:
 Curve = tuple[NDArray, NDArray, NDArray]
 
 
-def first_curve(st: _Stack, grid: NDArray, known: Curve | None = None) -> Curve:
-    """The data stack on ``grid``, its focus score and σ (the focus curve); ``known``: the
-    same from the first histogram alone, whose depths seen from it are kept."""
+def first_curve(hists: Sequence[RayHistogram], specs: Sequence[NDArray[np.complex128]],
+                grid: NDArray, known: Curve | None = None) -> Curve:
+    """The data stack on ``grid``, its focus score and σ (the focus curve), each depth from
+    the histogram :meth:`_Stack.nearest_each` names; ``known``: the same from the first
+    histogram alone, whose depths seen from it are kept (returned as is if all are)."""
+    return _curve(_Stack(hists, specs), grid, known)
+
+
+def _curve(st: _Stack, grid: NDArray, known: Curve | None) -> Curve:
+    parts = [(k, idx) for k, idx in st._parts(grid, None) if known is None or k != 0]
+    if known is not None and not parts:
+        return known
     if known is None:
         data, s0, sig0 = (np.empty((grid.size, *st.specs[0].shape[2:]), dtype=np.complex128),
                           np.empty(grid.size), np.empty(grid.size))
     else:
         data, s0, sig0 = (a.copy() for a in known)
-    for k, idx in st._parts(grid, None):
-        if known is not None and k == 0:
-            continue
+    for k, idx in parts:
         data[idx] = st.data(grid[idx], k)
         s0[idx] = corrected_energy(data[idx], st.hists[k].n_on_grid)
         sig0[idx] = sigma(data[idx])
@@ -226,12 +233,13 @@ def decompose(hists: Sequence[RayHistogram], specs: Sequence[NDArray[np.complex1
               leftover: bool = True) -> Decomposition:
     """Run the greedy decomposition on the depth ``grid`` (m, :func:`scan_grid`), each depth
     from the histogram :meth:`_Stack.nearest_each` names (``first``: :func:`first_curve` of
-    the same, if the caller has it), from the layers at ``start`` (m) on; ``far_only``: new
+    the first histogram alone, if the caller has it; the depths other histograms see are
+    recomputed), from the layers at ``start`` (m) on; ``far_only``: new
     layers only at depths seen from another histogram than the first; ``leftover``: find the
     final residual's peaks (else :attr:`Decomposition.leftover` is empty)."""
     step = float(grid[1] - grid[0]) if grid.size > 1 else STEP_DOF * dof
     st = _Stack(hists, specs)
-    data, s0, sig0 = first_curve(st, grid) if first is None else first
+    data, s0, sig0 = _curve(st, grid, first)
     k = threshold(alpha, grid.size, scale)
     dist = [float(d) for d in start]
     masked: list[float] = []                        # far candidates not seen at d*

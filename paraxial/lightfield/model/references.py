@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from ...binning import flat_index
 from ...bundle import RayBundle
 from .histogram import RayHistogram
 
@@ -43,11 +44,14 @@ def blur_rate(hist: RayHistogram) -> float:
 
 def on_grid(hist: RayHistogram, pilot: RayBundle, d: float) -> float:
     """Fraction of the ``pilot`` rays that land on ``hist``'s grid propagated to ``d`` (m)."""
-    half = hist.grid * hist.pixel / 2
-    x = np.asarray(pilot.x, dtype=np.float64) + d * np.asarray(pilot.theta_x, dtype=np.float64)
-    y = np.asarray(pilot.y, dtype=np.float64) + d * np.asarray(pilot.theta_y, dtype=np.float64)
-    inside = (np.abs(x - hist.window.center_x) <= half) & (np.abs(y - hist.window.center_y) <= half)
-    return float(np.mean(inside)) if inside.size else 0.0
+    x, y, tx, ty = (np.asarray(v, dtype=np.float64)
+                    for v in (pilot.x, pilot.y, pilot.theta_x, pilot.theta_y))
+    if not x.size:
+        return 0.0
+    g = hist.grid                                    # the grid the histograms bin into
+    flat = flat_index(x + d * tx - hist.window.center_x, y + d * ty - hist.window.center_y,
+                      g * hist.pixel, g)
+    return float(np.mean(flat < g * g))
 
 
 def far_references(hist: RayHistogram, depths: NDArray, z: NDArray, pilot: RayBundle,
