@@ -15,6 +15,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.fft
 from numpy.typing import NDArray
 
 from ... import limits
@@ -125,7 +126,7 @@ def _band(fine: NDArray[np.float64], g: int) -> NDArray[np.complex128]:
     odd, so no Nyquist bin is cut in two), its samples moved from the first fine pixel's
     centre of each histogram pixel to the pixel's own centre."""
     gf = fine.shape[-1]
-    spec = np.fft.rfft2(fine, axes=(-2, -1))
+    spec = scipy.fft.rfft2(fine, axes=(-2, -1))     # ~2.5x numpy's on the (A, A, 162, 162) views
     h = g // 2
     out = np.concatenate([spec[..., :h + 1, :h + 1], spec[..., -h:, :h + 1]], axis=-2)
     k_row = np.fft.fftfreq(g, 1.0 / g)
