@@ -19,7 +19,14 @@ from scipy.stats import norm
 
 from ..separate import check_iterations
 from .histogram import RayHistogram
-from .spectra import _phases, bin_blur, kernel_spectra, laplacian_weights, refocus_spectra
+from .spectra import (
+    Phases,
+    bin_blur,
+    kernel_spectra,
+    laplacian_weights,
+    refocus_spectra,
+    shift_phases,
+)
 
 #: Projected-gradient (FISTA) steps of the non-negative refit after its Tikhonov start
 #: (as the separation's solve, paraxial/lightfield/separate.py; 60 changed no depth on the
@@ -129,13 +136,13 @@ def _fit_weights(spec: NDArray, hist: RayHistogram, d: NDArray, pics: NDArray,
     gram = np.empty((a, a, n, n))
     for i in range(n):
         for j in range(i, n):
-            ex, ey = _phases(hist, np.array([d[i] - d[j]]))
+            ex, ey = shift_phases(hist, np.array([d[i] - d[j]]))
             x = mult * np.conj(q[i]) * q[j]
             m = np.real(ey[0] @ x @ ex[0].T).T              # Σ_rc ex[a,c]·ey[b,r]·x[r,c]
             gram[:, :, i, j] = gram[:, :, j, i] = m
     rhs = np.empty((a, a, n))
     for i in range(n):
-        ex, ey = _phases(hist, np.array([hist.reference - d[i]]))
+        ex, ey = shift_phases(hist, np.array([hist.reference - d[i]]))
         x = spec * (mult * np.conj(q[i]))
         t = np.matmul(x, np.conj(ex[0])[:, None, :, None])[..., 0]   # Σ_c: (a, b, r)
         rhs[:, :, i] = np.real(np.einsum("br,abr->ab", np.conj(ey[0]), t))
@@ -160,14 +167,20 @@ def fit_layers(spec: NDArray[np.complex128], hist: RayHistogram, distances: NDAr
     return LayerFit(d, np.fft.rfft2(p, axes=(-2, -1)), c, blur)
 
 
-def model_stack(hist: RayHistogram, deltas: NDArray, fit: LayerFit | None
-                ) -> NDArray[np.complex128] | float:
-    """The model's stack ``Σ_i B̂_i K̂_i(d − d_i) P̂_i`` at ``d* + δ`` for each ``δ``."""
+def model_stack(hist: RayHistogram, deltas: NDArray, fit: LayerFit | None,
+                phases: Phases | None = None) -> NDArray[np.complex128] | float:
+    """The model's stack ``Σ_i B̂_i K̂_i(d − d_i) P̂_i`` at ``d* + δ`` for each ``δ`` (m);
+    ``phases``: :func:`~.spectra.shift_phases` of ``deltas``, if the caller has them (each
+    layer's kernel is theirs times its own offset ``d* − d_i``)."""
     if fit is None:
         return 0.0
-    out = np.zeros((np.size(deltas), *fit.pictures.shape[1:]), dtype=np.complex128)
+    deltas = np.atleast_1d(np.asarray(deltas, dtype=np.float64))
+    if phases is None:
+        phases = shift_phases(hist, deltas)
+    out = np.zeros((deltas.size, *fit.pictures.shape[1:]), dtype=np.complex128)
     for di, pi, ci, bi in zip(fit.distances, fit.pictures, fit.weights, fit.blur, strict=True):
-        out += kernel_spectra(hist, np.asarray(deltas) + hist.reference - di, ci) * (pi * bi)
+        out += kernel_spectra(hist, deltas, ci, offset=hist.reference - float(di),
+                              phases=phases) * (pi * bi)
     return out
 
 

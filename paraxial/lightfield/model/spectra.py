@@ -39,8 +39,17 @@ def view_spectra(hist: RayHistogram) -> NDArray[np.complex128]:
     return np.fft.rfft2(hist.counts, axes=(-2, -1))
 
 
-def _phases(hist: RayHistogram, deltas: NDArray) -> tuple[NDArray, NDArray]:
-    """``ex[k, a, c]`` and ``ey[k, b, r]``: the x and y shift phases of each view."""
+#: ``(ex, ey)`` of :func:`shift_phases`.
+Phases = tuple[NDArray[np.complex128], NDArray[np.complex128]]
+
+
+def shift_phases(hist: RayHistogram, deltas: NDArray) -> Phases:
+    """``ex[k, a, c]`` and ``ey[k, b, r]``: the x and y shift phases of each view, for each
+    shift ``δ_k`` (m) in ``deltas``.
+
+    They are separable in ``δ``: the phases of ``δ + o`` are those of ``δ`` times those of
+    ``o`` (:func:`kernel_spectra`'s ``offset``).
+    """
     g, p = hist.grid, hist.pixel
     f_row = np.fft.fftfreq(g, p)
     f_col = np.fft.rfftfreq(g, p)
@@ -61,20 +70,39 @@ def refocus_spectra(spec: NDArray[np.complex128], hist: RayHistogram, deltas: ND
     out = np.empty((deltas.size, *spec.shape[2:]), dtype=np.complex128)
     by_row = s.transpose(2, 0, 1, 3)                    # (r, a, b, c): a view, no copy
     for i in range(0, deltas.size, BATCH):
-        ex, ey = _phases(hist, deltas[i:i + BATCH])
+        ex, ey = shift_phases(hist, deltas[i:i + BATCH])
         # Σ_b: the y shifts, one (k × b)·(b × c) product per row and x bin (BLAS)
         t = np.matmul(ey.transpose(2, 0, 1)[:, None], by_row)     # (r, a, k, c)
         out[i:i + BATCH] = np.einsum("kac,rakc->krc", ex, t)      # Σ_a: the x shifts
     return out
 
 
-def kernel_spectra(hist: RayHistogram, deltas: NDArray, weights: NDArray | None = None
+def kernel_spectra(hist: RayHistogram, deltas: NDArray, weights: NDArray | None = None, *,
+                   offset: float = 0.0, phases: Phases | None = None
                    ) -> NDArray[np.complex128]:
-    """``K̂(f, δ) = Σ_ab w_ab exp(−2πi f·θ_ab δ)``, shape ``(K, G, G//2 + 1)``; ``weights``
-    (A, A) default the rays' shares."""
-    deltas = np.atleast_1d(np.asarray(deltas, dtype=np.float64))
+    """``K̂(f, δ) = Σ_ab w_ab exp(−2πi f·θ_ab δ)`` at each ``δ + offset`` for ``δ`` in
+    ``deltas`` (m), shape ``(K, G, G//2 + 1)``.
+
+    Parameters
+    ----------
+    hist : RayHistogram
+    deltas : array_like
+        Shifts (m).
+    weights : ndarray, shape (A, A), optional
+        Each bin's weight (default: the rays' shares).
+    offset : float
+        Added to every shift (m): its phases multiply those of ``deltas``, so that one
+        grid's phases serve every layer.
+    phases : Phases, optional
+        :func:`shift_phases` of ``deltas``, if the caller has them.
+    """
     w = hist.angle_weights if weights is None else weights
-    ex, ey = _phases(hist, deltas)
+    if phases is None:
+        phases = shift_phases(hist, np.atleast_1d(np.asarray(deltas, dtype=np.float64)))
+    ex, ey = phases
+    if offset != 0.0:
+        ox, oy = shift_phases(hist, np.array([offset]))
+        ex, ey = ex * ox, ey * oy
     t = np.matmul(w, ey)                                  # (K, a, r)
     return np.matmul(t.transpose(0, 2, 1), ex)
 
