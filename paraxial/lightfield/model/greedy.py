@@ -25,7 +25,7 @@ from .decompose import (
 )
 from .histogram import RayHistogram
 from .references import BLUR_PIXELS, blur_rate
-from .spectra import corrected_energy, energy, refocus_spectra, sigma
+from .spectra import Phases, corrected_energy, energy, refocus_spectra, shift_phases, sigma
 
 #: Depth grid step, in the model's DoF (pixel/θ_rms): half a DoF, as the naive sweep and
 #: the finder's levels (set a priori: a focus peak is about a DoF wide).
@@ -105,12 +105,22 @@ def without(fits: Fits | None, i: int) -> Fits | None:
 class _Stack:
     """The histograms' stacks and the model's, evaluated at any depths: each depth from the
     histogram whose reference plane is nearest (its angle bins blur least there), or from
-    histogram ``at`` for all."""
+    histogram ``at`` for all.
 
-    def __init__(self, hists: Sequence[RayHistogram], specs: Sequence[NDArray]) -> None:
+    Two caches, for this stack's life (one decomposition): the data at each depth asked of
+    :meth:`data` (the placements ask the same depths on every round of :func:`_final`), and
+    the shift phases of the scan ``grid``'s depths (the model stack is evaluated there on
+    every iteration; each layer's phases are these times its own offset).
+    """
+
+    def __init__(self, hists: Sequence[RayHistogram], specs: Sequence[NDArray],
+                 grid: NDArray | None = None) -> None:
         self.hists, self.specs = tuple(hists), tuple(specs)
         self.refs = np.array([h.reference for h in self.hists])
         self.reach = BLUR_PIXELS / blur_rate(self.hists[0])  # a far plane's reach (m)
+        self.grid = None if grid is None else np.asarray(grid, dtype=np.float64)
+        self._data: dict[tuple[int, float], NDArray[np.complex128]] = {}
+        self._grid_phases: dict[tuple[int, int | None], Phases] = {}
 
     def nearest_each(self, ds: NDArray) -> NDArray[np.intp]:
         """Per depth, the histogram it is seen from: the nearest reference among the first
@@ -131,12 +141,30 @@ class _Stack:
         return [(int(k), np.flatnonzero(ks == k)) for k in np.unique(ks)]
 
     def data(self, ds: NDArray, at: int | None = None) -> NDArray[np.complex128]:
+        """The data stack at ``ds`` (m), each depth refocused once (then kept)."""
         ds = np.atleast_1d(np.asarray(ds, dtype=np.float64))
         out = np.empty((ds.size, *self.specs[0].shape[2:]), dtype=np.complex128)
         for k, idx in self._parts(ds, at):
-            h = self.hists[k]
-            out[idx] = refocus_spectra(self.specs[k], h, ds[idx] - h.reference)
+            keys = [(k, float(d)) for d in ds[idx]]
+            new = np.array(sorted({d for kd, d in keys if kd not in self._data}))
+            if new.size:
+                h = self.hists[k]
+                for d, c in zip(new, refocus_spectra(self.specs[k], h, new - h.reference),
+                                strict=True):
+                    self._data[(k, float(d))] = c
+            out[idx] = [self._data[kd] for kd in keys]
         return out
+
+    def _phases(self, k: int, ds: NDArray, at: int | None, full: NDArray
+                ) -> Phases | None:
+        """:func:`~.spectra.shift_phases` of histogram ``k`` at its part ``ds`` of ``full``
+        (m): kept where ``full`` is the scan grid, else ``None`` (computed by the caller)."""
+        if self.grid is None or full.shape != self.grid.shape or not np.array_equal(
+                full, self.grid):
+            return None
+        if (k, at) not in self._grid_phases:
+            self._grid_phases[(k, at)] = shift_phases(self.hists[k], ds - self.hists[k].reference)
+        return self._grid_phases[(k, at)]
 
     def residual(self, ds: NDArray, data: NDArray, fits: Fits | None, at: int | None = None
                  ) -> tuple[NDArray, NDArray, NDArray]:
@@ -147,7 +175,8 @@ class _Stack:
         for k, idx in self._parts(ds, at):
             h = self.hists[k]
             if fits is not None:
-                m[idx] = model_stack(h, ds[idx] - h.reference, fits[k])
+                m[idx] = model_stack(h, ds[idx] - h.reference, fits[k],
+                                     self._phases(k, ds[idx], at, ds))
             s[idx] = corrected_energy(data[idx] - m[idx], h.n_on_grid)
         return data - m, m, s
 
@@ -220,7 +249,8 @@ def _curve(st: _Stack, grid: NDArray, known: Curve | None) -> Curve:
     else:
         data, s0, sig0 = (a.copy() for a in known)
     for k, idx in parts:
-        data[idx] = st.data(grid[idx], k)
+        h = st.hists[k]                       # not st.data: the grid's data is kept by the caller
+        data[idx] = refocus_spectra(st.specs[k], h, grid[idx] - h.reference)
         s0[idx] = corrected_energy(data[idx], st.hists[k].n_on_grid)
         sig0[idx] = sigma(data[idx])
     return data, s0, sig0
@@ -238,7 +268,7 @@ def decompose(hists: Sequence[RayHistogram], specs: Sequence[NDArray[np.complex1
     layers only at depths seen from another histogram than the first; ``leftover``: find the
     final residual's peaks (else :attr:`Decomposition.leftover` is empty)."""
     step = float(grid[1] - grid[0]) if grid.size > 1 else STEP_DOF * dof
-    st = _Stack(hists, specs)
+    st = _Stack(hists, specs, grid)
     data, s0, sig0 = _curve(st, grid, first)
     k = threshold(alpha, grid.size, scale)
     dist = [float(d) for d in start]
