@@ -108,18 +108,22 @@ def _fit_pictures(spec: NDArray, hist: RayHistogram, d: NDArray, c: NDArray, blu
         for j in range(n):
             normal[i, j] = kernel_spectra(hist, [d[i] - d[j]], c[i] * c[j])[0]
     normal *= blur[:, None] * blur[None, :]
-    normal = np.moveaxis(normal, (0, 1), (-2, -1))
-    rhs_f = np.moveaxis(rhs, 0, -1)
     if p is None:
         lam = REGULARIZATION * float(np.max((c ** 2).sum(axis=(1, 2))))
-        start = np.linalg.solve(normal + lam * np.eye(n), rhs_f[..., None])[..., 0]
+        start = np.linalg.solve(np.moveaxis(normal, (0, 1), (-2, -1)) + lam * np.eye(n),
+                                np.moveaxis(rhs, 0, -1)[..., None])[..., 0]
         p = np.clip(_real(np.moveaxis(start, -1, 0), g), 0.0, None)
     step = 1.0 / (n * float(np.max((c ** 2).sum(axis=(1, 2)))))   # Gershgorin bound
     y, t = p.copy(), 1.0
     for _ in range(iterations):
-        grad_f = np.matmul(normal, np.moveaxis(np.fft.rfft2(y, axes=(-2, -1)), 0, -1)[..., None]
-                           )[..., 0] - rhs_f
-        p_new = np.clip(y - step * _real(np.moveaxis(grad_f, -1, 0), g), 0.0, None)
+        y_f = np.fft.rfft2(y, axes=(-2, -1))
+        # the normal matrix times y per frequency, as n column updates on (n, G, G//2 + 1)
+        # contiguous arrays (a batched n × n matmul is slower, its transposes too)
+        grad_f = normal[:, 0] * y_f[0]
+        for j in range(1, n):
+            grad_f += normal[:, j] * y_f[j]
+        grad_f -= rhs
+        p_new = np.clip(y - step * _real(grad_f, g), 0.0, None)
         t_new = (1.0 + np.sqrt(1.0 + 4.0 * t * t)) / 2.0
         y = p_new + ((t - 1.0) / t_new) * (p_new - p)
         p, t = p_new, t_new
