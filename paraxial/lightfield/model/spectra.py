@@ -179,14 +179,18 @@ def _variance(stack: NDArray[np.complex128], data: NDArray[np.complex128],
     states them), with ``λ`` the data image (clipped at 0) and the noise's own share taken
     out of both sums. Where ``λ`` fills a fraction ``φ`` of the grid the first part is
     ``1/φ`` times its value for evenly spread counts.
+
+    ``Σ_o A(o)²·Σ_x λ_x λ_{x+o}`` is taken by Parseval, ``(1/G²) Σ_f Â²(f)·|λ̂(f)|²``
+    (``Â²`` the spectrum of ``A²``, real as ``A²`` is even): no inverse transform of the
+    autocorrelation per image.
     """
     g = stack.shape[-2]
     shape = (g, g)
     lam = np.clip(np.fft.irfft2(data, s=shape, axes=(-2, -1)), 0.0, None)
     a2 = np.fft.irfft2(l2, s=shape) ** 2
-    auto = np.fft.irfft2(np.abs(np.fft.rfft2(lam, axes=(-2, -1))) ** 2, s=shape, axes=(-2, -1))
+    w_auto = np.real(np.fft.rfft2(a2)) * laplacian_weights(g)[1] / g ** 2
     total = lam.sum(axis=(-2, -1))
-    cross = np.einsum("kxy,xy->k", auto, a2)
+    cross = np.einsum("krc,rc->k", np.abs(np.fft.rfft2(lam, axes=(-2, -1))) ** 2, w_auto)
     nn = 2.0 * (cross - a2[0, 0] * total)
     filt = np.fft.irfft2(stack * l2, s=shape, axes=(-2, -1))
     sn = 4.0 * (np.einsum("kxy,kxy->k", lam, filt ** 2) - cross)
