@@ -118,6 +118,7 @@ class _Stack:
         self.hists, self.specs = tuple(hists), tuple(specs)
         self.refs = np.array([h.reference for h in self.hists])
         self.reach = BLUR_PIXELS / blur_rate(self.hists[0])  # a far plane's reach (m)
+        self.n_rays = tuple(h.n_on_grid for h in self.hists)  # a sum over all the counts
         self.grid = None if grid is None else np.asarray(grid, dtype=np.float64)
         self._data: dict[tuple[int, float], NDArray[np.complex128]] = {}
         self._grid_phases: dict[tuple[int, int | None], Phases] = {}
@@ -177,7 +178,7 @@ class _Stack:
             if fits is not None:
                 m[idx] = model_stack(h, ds[idx] - h.reference, fits[k],
                                      self._phases(k, ds[idx], at, ds))
-            s[idx] = corrected_energy(data[idx] - m[idx], h.n_on_grid)
+            s[idx] = corrected_energy(data[idx] - m[idx], self.n_rays[k])
         return data - m, m, s
 
     def _sigma(self, r: NDArray, m: NDArray, data: NDArray, fits: Fits | None,
@@ -251,7 +252,7 @@ def _curve(st: _Stack, grid: NDArray, known: Curve | None) -> Curve:
     for k, idx in parts:
         h = st.hists[k]                       # not st.data: the grid's data is kept by the caller
         data[idx] = refocus_spectra(st.specs[k], h, grid[idx] - h.reference)
-        s0[idx] = corrected_energy(data[idx], st.hists[k].n_on_grid)
+        s0[idx] = corrected_energy(data[idx], st.n_rays[k])
         sig0[idx] = sigma(data[idx])
     return data, s0, sig0
 
