@@ -66,13 +66,15 @@ def refocus_spectra(spec: NDArray[np.complex128], hist: RayHistogram, deltas: ND
     ``weights`` (A, A) scales each view (``None``: every ray counts once, a plain refocus).
     """
     deltas = np.atleast_1d(np.asarray(deltas, dtype=np.float64))
-    s = spec if weights is None else spec * weights[:, :, None, None]
     out = np.empty((deltas.size, *spec.shape[2:]), dtype=np.complex128)
-    by_row = s.transpose(2, 0, 1, 3)                    # (r, a, b, c): a view, no copy
+    by_row = spec.transpose(2, 0, 1, 3)                 # (r, a, b, c): a view, no copy
     for i in range(0, deltas.size, BATCH):
         ex, ey = shift_phases(hist, deltas[i:i + BATCH])
+        ey_r = ey.transpose(2, 0, 1)[:, None]                      # (r, 1, k, b)
+        if weights is not None:                # w_ab on the y phases, not on every view
+            ey_r = ey_r * weights[None, :, None, :]                # (r, a, k, b)
         # Σ_b: the y shifts, one (k × b)·(b × c) product per row and x bin (BLAS)
-        t = np.matmul(ey.transpose(2, 0, 1)[:, None], by_row)     # (r, a, k, c)
+        t = np.matmul(ey_r, by_row)                                # (r, a, k, c)
         out[i:i + BATCH] = np.einsum("kac,rakc->krc", ex, t)      # Σ_a: the x shifts
     return out
 
