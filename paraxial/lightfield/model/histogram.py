@@ -135,6 +135,19 @@ def _band(fine: NDArray[np.float64], g: int) -> NDArray[np.complex128]:
     return np.ascontiguousarray(out * shift)
 
 
+def _coarsen(fine: NDArray[np.float64], ov: int) -> NDArray[np.float64]:
+    """Each ``ov × ov`` block of fine pixels summed into one histogram pixel, as strided
+    sums per axis (a reduction over ``(…, g, ov, g, ov)``'s axes 3 and 5 is ~7x slower
+    here); the counts are integers, so the order of the sums changes nothing."""
+    rows = fine[..., 0::ov, :].copy()
+    for i in range(1, ov):
+        rows += fine[..., i::ov, :]
+    out = rows[..., 0::ov].copy()
+    for j in range(1, ov):
+        out += rows[..., j::ov]
+    return out
+
+
 def build_histogram(src: RaySource, reference: float, window: Window, *,
                     n_pixels: int = N_PIXELS, n_angles: int = N_ANGLES,
                     pilot: tuple[NDArray, NDArray] | None = None,
@@ -223,7 +236,7 @@ def build_histograms(src: RaySource, references: Sequence[float], window: Window
     hists = []
     for ref in refs:
         fine = counts.pop(0).reshape(a, a, cells + 1)[:, :, :cells].reshape(a, a, gf, gf)
-        hist = fine.reshape(a, a, g, ov, g, ov).sum(axis=(3, 5))
+        hist = _coarsen(fine, ov)
         spectra = _band(fine, g) if ov > 1 else None
         del fine
         hists.append(RayHistogram(np.ascontiguousarray(hist), cx, cy, (dx, dy), float(ref),
