@@ -124,15 +124,22 @@ HISTOGRAM_BYTES_PER_CELL = 24
 def _band(fine: NDArray[np.float64], g: int) -> NDArray[np.complex128]:
     """The ``rfft2`` of each fine view, cropped to the frequencies of a ``g``-px grid (``g``
     odd, so no Nyquist bin is cut in two), its samples moved from the first fine pixel's
-    centre of each histogram pixel to the pixel's own centre."""
+    centre of each histogram pixel to the pixel's own centre.
+
+    The ``rfft2`` as its two passes, the columns' cropped before the rows' transform (which
+    then runs on the kept columns only), by scipy.fft (several times numpy's on the
+    non-contiguous views); each half of the rows shifted into its place in the output.
+    """
     gf = fine.shape[-1]
-    spec = scipy.fft.rfft2(fine, axes=(-2, -1))     # ~2.5x numpy's on the (A, A, 162, 162) views
     h = g // 2
-    out = np.concatenate([spec[..., :h + 1, :h + 1], spec[..., -h:, :h + 1]], axis=-2)
+    spec = scipy.fft.fft(scipy.fft.rfft(fine, axis=-1)[..., :h + 1], axis=-2)
     k_row = np.fft.fftfreq(g, 1.0 / g)
     half = (gf // g - 1) / 2                       # fine pixels from first to centre
     shift = np.exp(2j * np.pi * half / gf * (k_row[:, None] + np.arange(h + 1)[None, :]))
-    return np.ascontiguousarray(out * shift)
+    out = np.empty((*fine.shape[:-2], g, h + 1), dtype=np.complex128)
+    np.multiply(spec[..., :h + 1, :], shift[:h + 1], out=out[..., :h + 1, :])
+    np.multiply(spec[..., -h:, :], shift[h + 1:], out=out[..., h + 1:, :])
+    return out
 
 
 def _coarsen(fine: NDArray[np.float64], ov: int) -> NDArray[np.float64]:
