@@ -183,8 +183,9 @@ def model_stack(hist: RayHistogram, deltas: NDArray, fit: LayerFit | None,
         phases = shift_phases(hist, deltas)
     out = np.zeros((deltas.size, *fit.pictures.shape[1:]), dtype=np.complex128)
     for di, pi, ci, bi in zip(fit.distances, fit.pictures, fit.weights, fit.blur, strict=True):
-        out += kernel_spectra(hist, deltas, ci, offset=hist.reference - float(di),
-                              phases=phases) * (pi * bi)
+        k = kernel_spectra(hist, deltas, ci, offset=hist.reference - float(di), phases=phases)
+        k *= pi * bi
+        out += k
     return out
 
 

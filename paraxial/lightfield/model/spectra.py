@@ -105,8 +105,9 @@ def kernel_spectra(hist: RayHistogram, deltas: NDArray, weights: NDArray | None 
     if offset != 0.0:
         ox, oy = shift_phases(hist, np.array([offset]))
         ex, ey = ex * ox, ey * oy
-    t = np.matmul(w, ey)                                  # (K, a, r)
-    return np.matmul(t.transpose(0, 2, 1), ex)
+    # Σ_a first, on the x phases (G//2 + 1 columns, fewer than the G rows), then Σ_b
+    u = np.matmul(w.T, ex)                                # (K, b, c)
+    return np.matmul(ey.transpose(0, 2, 1), u)
 
 
 def bin_blur(hist: RayHistogram, distances: NDArray) -> NDArray[np.float64]:
