@@ -105,8 +105,11 @@ def _fit_pictures(spec: NDArray, hist: RayHistogram, d: NDArray, c: NDArray, blu
                     for i, di in enumerate(d)]) * blur
     normal = np.empty((n, n, *rhs.shape[1:]), dtype=np.complex128)
     for i in range(n):
-        for j in range(n):
+        normal[i, i] = kernel_spectra(hist, [0.0], c[i] * c[i])[0]
+        for j in range(i + 1, n):
             normal[i, j] = kernel_spectra(hist, [d[i] - d[j]], c[i] * c[j])[0]
+            # K̂ at −δ, weights real: the conjugate (the same sums of conjugate terms)
+            normal[j, i] = np.conj(normal[i, j])
     normal *= blur[:, None] * blur[None, :]
     if p is None:
         lam = REGULARIZATION * float(np.max((c ** 2).sum(axis=(1, 2))))
