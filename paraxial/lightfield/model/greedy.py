@@ -172,14 +172,15 @@ class _Stack:
         """The residual stack at ``ds``, the model's stack there and the residual's score."""
         ds = np.atleast_1d(np.asarray(ds, dtype=np.float64))
         m = np.zeros_like(data)
-        s = np.empty(ds.size)
+        n_rays = np.empty(ds.size)                        # each depth's histogram's rays
         for k, idx in self._parts(ds, at):
             h = self.hists[k]
+            n_rays[idx] = self.n_rays[k]
             if fits is not None:
                 m[idx] = model_stack(h, ds[idx] - h.reference, fits[k],
                                      self._phases(k, ds[idx], at, ds))
-            s[idx] = corrected_energy(data[idx] - m[idx], self.n_rays[k])
-        return data - m, m, s
+        r = data - m                          # one pass over the stacks (no per-part copies)
+        return r, m, corrected_energy(r, n_rays)
 
     def _sigma(self, r: NDArray, m: NDArray, data: NDArray, fits: Fits | None,
                only: NDArray | None) -> NDArray:

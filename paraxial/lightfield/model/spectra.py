@@ -151,8 +151,10 @@ def score(stack: NDArray[np.complex128], n_rays: float,
     return corrected_energy(stack, n_rays), sigma(stack, data, only)
 
 
-def corrected_energy(stack: NDArray[np.complex128], n_rays: float) -> NDArray[np.float64]:
-    """:func:`energy` of each image less its shot-noise mean, ``n_rays·(1/G²) Σ_f L(f)²``."""
+def corrected_energy(stack: NDArray[np.complex128], n_rays: float | NDArray[np.float64]
+                     ) -> NDArray[np.float64]:
+    """:func:`energy` of each image less its shot-noise mean, ``n_rays·(1/G²) Σ_f L(f)²``
+    (``n_rays``: one count for all images, or one per image)."""
     g = stack.shape[-2]
     l2, mult = laplacian_weights(g)
     return energy(stack) - n_rays * float((l2 * mult).sum()) / g ** 2
