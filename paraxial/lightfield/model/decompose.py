@@ -147,12 +147,13 @@ def _fit_weights(spec: NDArray, hist: RayHistogram, d: NDArray, pics: NDArray,
             x = mult * np.conj(q[i]) * q[j]
             m = np.real(ey[0] @ x @ ex[0].T).T              # Σ_rc ex[a,c]·ey[b,r]·x[r,c]
             gram[:, :, i, j] = gram[:, :, j, i] = m
-    rhs = np.empty((a, a, n))
-    for i in range(n):
-        ex, ey = shift_phases(hist, np.array([hist.reference - d[i]]))
-        x = spec * (mult * np.conj(q[i]))
-        t = np.matmul(x, np.conj(ex[0])[:, None, :, None])[..., 0]   # Σ_c: (a, b, r)
-        rhs[:, :, i] = np.real(np.einsum("br,abr->ab", np.conj(ey[0]), t))
+    # Σ_rc conj(ex_i[a,c]·ey_i[b,r]·Q_i[r,c])·mult·H_ab[r,c], all layers at once: Σ_c as one
+    # (b × c)·(c × n) product per x bin and row (the views are not scaled per layer), then Σ_r
+    ex, ey = shift_phases(hist, hist.reference - d)                  # (n, a, c), (n, b, r)
+    z = np.ascontiguousarray((mult * np.conj(q)[:, None] * np.conj(ex)[:, :, None, :])
+                             .transpose(1, 2, 3, 0))                  # (a, r, c, n)
+    t = np.matmul(spec.transpose(0, 2, 1, 3), z)                      # Σ_c: (a, r, b, n)
+    rhs = np.real(np.einsum("ibr,arbi->abi", np.conj(ey), t))
     ridge = 1e-9 * np.trace(gram, axis1=-2, axis2=-1)[..., None, None] * np.eye(n) + 1e-300
     c = np.linalg.solve(gram + ridge, rhs[..., None])[..., 0]
     return np.moveaxis(np.clip(c, 0.0, None), -1, 0)
