@@ -118,7 +118,7 @@ class _Stack:
         self.hists, self.specs = tuple(hists), tuple(specs)
         self.refs = np.array([h.reference for h in self.hists])
         self.reach = BLUR_PIXELS / blur_rate(self.hists[0])  # a far plane's reach (m)
-        self.n_rays = tuple(h.n_on_grid for h in self.hists)  # a sum over all the counts
+        self.n_rays = tuple(h.n_on_grid for h in self.hists)  # each sums all counts: once
         self.grid = None if grid is None else np.asarray(grid, dtype=np.float64)
         self._data: dict[tuple[int, float], NDArray[np.complex128]] = {}
         self._grid_phases: dict[tuple[int, int | None], Phases] = {}
