@@ -66,8 +66,6 @@ def refocus_spectra(spec: NDArray[np.complex128], hist: RayHistogram, deltas: ND
     ``weights`` (A, A) scales each view (``None``: every ray counts once, a plain refocus).
     """
     deltas = np.atleast_1d(np.asarray(deltas, dtype=np.float64))
-    if weights is None and deltas.size > BATCH:
-        return _refocus_many(spec, hist, deltas)
     out = np.empty((deltas.size, *spec.shape[2:]), dtype=np.complex128)
     by_row = spec.transpose(2, 0, 1, 3)                 # (r, a, b, c): a view, no copy
     for i in range(0, deltas.size, BATCH):
@@ -79,23 +77,6 @@ def refocus_spectra(spec: NDArray[np.complex128], hist: RayHistogram, deltas: ND
         t = np.matmul(ey_r, by_row)                                # (r, a, k, c)
         # Σ_a: the x shifts (optimize: as a BLAS product, 2x the plain loop here)
         out[i:i + BATCH] = np.einsum("kac,rakc->krc", ex, t, optimize=True)
-    return out
-
-
-def _refocus_many(spec: NDArray[np.complex128], hist: RayHistogram, deltas: NDArray
-                  ) -> NDArray[np.complex128]:
-    """:func:`refocus_spectra` (no weights) at many depths: the views copied once as
-    ``(r, b, a·c)``, so that the y shifts' sum is one ``(k × b)·(b × a·c)`` product per row
-    (~1.4x faster at 400 depths here than one ``(k × b)·(b × c)`` per row and x bin; the
-    copy, ~1 ms, is not worth it for a few depths)."""
-    a, b, g, gc = spec.shape
-    rows = np.ascontiguousarray(spec.transpose(2, 1, 0, 3)).reshape(g, b, a * gc)
-    out = np.empty((deltas.size, g, gc), dtype=np.complex128)
-    for i in range(0, deltas.size, BATCH):
-        ex, ey = shift_phases(hist, deltas[i:i + BATCH])
-        ey_r = np.ascontiguousarray(ey.transpose(2, 0, 1))    # (r, k, b); BLAS wants it so
-        t = np.matmul(ey_r, rows).reshape(g, -1, a, gc)                  # (r, k, a, c)
-        out[i:i + BATCH] = np.einsum("kac,rkac->krc", ex, t)             # Σ_a: x shifts
     return out
 
 
