@@ -252,6 +252,21 @@ def test_histograms_at_several_planes_equal_one_histogram_each():
         build_histograms(src, [float("nan")], win)
 
 
+@given(n=st.integers(2, 70), a=st.integers(1, 6))
+@settings(max_examples=12, deadline=None)
+def test_any_pixel_count_gives_an_odd_grid_whose_views_keep_their_rays(n, a):
+    # odd n_pixels once made an even grid that the band crop could not shift (a NumPy
+    # broadcast error); the band-limited spectra's zero frequency is each view's ray count
+    src = InMemorySource(_field([0.004], seed=3, n_rays=20_000).lightfield)
+    h = build_histogram(src, 0.004, Window(0.0, 0.0, 0.014), n_pixels=n, n_angles=a)
+    assert h.grid % 2 == 1 and h.grid >= n
+    assert h.pixel == pytest.approx(0.014 / n)
+    spec = view_spectra(h)
+    assert spec.shape == (a, a, h.grid, h.grid // 2 + 1)
+    np.testing.assert_allclose(spec[:, :, 0, 0].real, h.counts.sum(axis=(2, 3)), rtol=1e-9,
+                               atol=1e-6)
+
+
 @given(px=st.integers(3, 400), spread=st.floats(0.0005, 0.05))
 @settings(max_examples=25, deadline=None)
 def test_on_grid_is_the_share_of_rays_inside_the_grid(px, spread):

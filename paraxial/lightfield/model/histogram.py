@@ -194,8 +194,9 @@ def build_histograms(src: RaySource, references: Sequence[float], window: Window
     refs = [finite_scalar("references", r) for r in references]
     if not refs:
         raise ValueError("references must hold at least one plane, got none")
-    # the enlarged grid, odd so that its band has no Nyquist bin
-    g = n + 2 * int(np.ceil(n * (MARGIN - 1) / 2)) + 1
+    # the enlarged grid, odd so that its band has no Nyquist bin (for any n_pixels)
+    g = n + 2 * int(np.ceil(n * (MARGIN - 1) / 2))
+    g += 1 - g % 2
     width = window.width * g / n
     gf = g * ov
     if pilot is None:
