@@ -103,11 +103,13 @@ def _spans(a: NDArray[np.float64]) -> float:
     return float(q[1] - q[0])
 
 
-def _resolved(a: NDArray[np.float64], span: float) -> bool:
-    """True if ``span`` covers at least :data:`MIN_SPAN_SPACINGS` float32 steps of ``a``."""
+def _resolved_span(a: NDArray[np.float64]) -> tuple[float, bool]:
+    """The trimmed span of ``a`` and whether it covers at least :data:`MIN_SPAN_SPACINGS`
+    float32 steps of its values (one percentile call for both)."""
     q = np.percentile(a, [TRIM, 100 - TRIM])
+    span = float(q[1] - q[0])
     step = float(np.spacing(np.float32(np.max(np.abs(q)))))
-    return span >= MIN_SPAN_SPACINGS * step
+    return span, span >= MIN_SPAN_SPACINGS * step
 
 
 def _check_spread(x: NDArray[np.float64], y: NDArray[np.float64],
@@ -116,14 +118,14 @@ def _check_spread(x: NDArray[np.float64], y: NDArray[np.float64],
     point or sharing one angle on an axis have no picture to find, only float32 rounding."""
     dth = []
     for name, a in angles.items():
-        s = _spans(a)
-        if not (s > 0 and _resolved(a, s)):
+        s, resolved = _resolved_span(a)
+        if not (s > 0 and resolved):
             raise ValueError(f"{name} has no spread (99 % of the rays share one angle on that "
                              f"axis, within {s:.3g} rad): a light field needs angular spread "
                              f"on both axes to refocus")
         dth.append(s)
-    sx, sy = _spans(x), _spans(y)
-    if not (_resolved(x, sx) or _resolved(y, sy)):
+    (sx, rx), (sy, ry) = _resolved_span(x), _resolved_span(y)
+    if not (rx or ry):
         raise ValueError(
             f"the rays have no positional spread in x or y (99 % of them at one point, within "
             f"{max(sx, sy):.3g} m, under {MIN_SPAN_SPACINGS} float32 steps): a field of rays "
