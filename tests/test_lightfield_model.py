@@ -22,6 +22,7 @@ from paraxial.lightfield.model.spectra import (
     laplacian_weights,
     refocus_spectra,
     score,
+    shift_phases,
     view_spectra,
 )
 from paraxial.lightfield.refocus import Window
@@ -70,6 +71,32 @@ def test_kernel_at_zero_lag_is_the_identity_and_bin_blur_vanishes_at_d_star():
     h = _hist(np.ones((4, 4, 16, 16)))
     np.testing.assert_allclose(kernel_spectra(h, [0.0])[0], 1.0, atol=1e-12)
     np.testing.assert_allclose(bin_blur(h, [0.0])[0], 1.0)
+
+
+@given(seed=st.integers(0, 2 ** 31 - 1), offset=st.floats(-0.05, 0.05))
+@settings(max_examples=15, deadline=None)
+def test_kernel_at_shifted_depths_is_the_kernel_of_the_summed_shift(seed, offset):
+    # the model stack reuses one grid's phases for every layer: exp(−2πi f θ (δ + o)) is
+    # the product of the phases of δ and of o, so a kernel at δ + o from δ's phases and the
+    # offset equals the kernel computed at δ + o directly (any weights)
+    g = np.random.default_rng(seed)
+    h = _hist(g.random((5, 5, 17, 17)))
+    w = g.random((5, 5))
+    deltas = g.uniform(-0.1, 0.1, 7)
+    direct = kernel_spectra(h, deltas + offset, w)
+    np.testing.assert_allclose(kernel_spectra(h, deltas, w, offset=offset), direct,
+                               atol=1e-10)
+    np.testing.assert_allclose(kernel_spectra(h, deltas, w, offset=offset,
+                                              phases=shift_phases(h, deltas)), direct,
+                               atol=1e-10)
+    # and the plain refocus of the views is the kernel of the views' own weights at δ
+    # when every view holds the same image
+    img = g.random((17, 17))
+    flat = RayHistogram(np.broadcast_to(img, (5, 5, 17, 17)) * w[:, :, None, None], h.theta_x,
+                        h.theta_y, h.bin_width, 0.0, h.window, 17, 1)
+    np.testing.assert_allclose(refocus_spectra(view_spectra(flat), flat, deltas),
+                               kernel_spectra(flat, deltas, w) * np.fft.rfft2(img),
+                               atol=1e-8)
 
 
 def _poisson_z(seed: int, draws: int, band: bool) -> np.ndarray:
