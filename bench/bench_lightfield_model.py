@@ -6,16 +6,18 @@ fields (``draw_spec(seed, n_pictures=0)``; tuning 20000-20019 measure the noise 
 ones from ``--check-noise``). Seeds used: 3150-3209 by the first stage (slices of 20,
 ``bench/results/stage1/``), 3210-3409 by the second (two sets of 100,
 ``bench/results/lightfield_model_3210.json``, ``_3310.json``; then the far planes' constants
-were chosen on them), 3410-3609 by the code as it stands (``_3410.json``, ``_3510.json``,
-with ``--max-planes 4``); noise 22000-22119. Next fresh: 3610 and 22120. See
+were chosen on them), 3410-3609 (``_3410.json``, ``_3510.json``, with ``--max-planes 4``;
+then the residual tests of docs/lightfield_model.md were tried on them), 3610-3809 by the
+code as it stands (``_3610.json``, ``_3710.json``, ``OPENBLAS_NUM_THREADS=1``); noise
+22000-22159. Next fresh: 3810 and 22160. See
 ``bench/bench_lightfield_family.py`` for the family bench's seeds.
 For each: recall of naive's detections, spurious pictures, noise fields with a detection,
 depth error over the finest depth of field (the naive sweep's, 200² px), seconds and passes
 over the rays. The naive curves are cached in ``bench/.cache`` (100 fields: ~25 min on 2
 shared cores, ~12 with the cache).
 
-Usage: python bench/bench_lightfield_model.py [--first-seed 3610] [--fields 100]
-       [--noise-fields 20] [--check-noise 22120] [--no-realism] [--max-planes 4] [--out FILE]
+Usage: python bench/bench_lightfield_model.py [--first-seed 3810] [--fields 100]
+       [--noise-fields 20] [--check-noise 22160] [--no-realism] [--max-planes 4] [--out FILE]
 """
 
 from __future__ import annotations
@@ -44,7 +46,7 @@ from paraxial.lightfield.truth import match_depths, pairing_radius
 HERE = Path(__file__).resolve().parent
 #: Noise seeds: tuning (the family's tuning noise set) and a fresh check block.
 TUNING_NOISE = 20_000
-CHECK_NOISE = 22_120
+CHECK_NOISE = 22_160
 
 
 def _timed(f: Any) -> tuple[Any, float]:
@@ -163,7 +165,7 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--first-seed", type=int, default=3610)
+    ap.add_argument("--first-seed", type=int, default=3810)
     ap.add_argument("--fields", type=int, default=100)
     ap.add_argument("--noise-fields", type=int, default=20)
     ap.add_argument("--check-noise", type=int, default=CHECK_NOISE,
