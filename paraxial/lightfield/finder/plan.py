@@ -99,8 +99,7 @@ def _pilot(p: RayBundle) -> tuple[NDArray[np.float64], ...]:
 
 
 def _spans(a: NDArray[np.float64]) -> float:
-    q = np.percentile(a, [TRIM, 100 - TRIM])
-    return float(q[1] - q[0])
+    return _resolved_span(a)[0]
 
 
 def _resolved_span(a: NDArray[np.float64]) -> tuple[float, bool]:

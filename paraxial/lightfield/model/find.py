@@ -45,7 +45,8 @@ class ModelResult:
     depth_of_field : float
         The model's DoF (m): its pixel over θ_rms.
     passes : int
-        Full passes over the rays (the histogram; one more with ``render``).
+        Full passes over the rays: the histogram, one more for the far planes' histograms
+        when they were built, one more with ``render``.
     pilot_rays : int
         Rays of the spread subset the plan and the angle bins read.
     seconds : dict

@@ -70,8 +70,6 @@ class RayHistogram:
         Pixels across ``window``.
     n_rays : int
         Rays read (on the grid or not).
-    passes : int
-        Passes over the rays made to build it (1).
     spectra : ndarray of complex, shape (A, A, G, G//2 + 1), optional
         Band-limited spectra of the views (counted :data:`OVERSAMPLE` times finer, cropped
         to the grid's band); ``None``: the ``rfft2`` of ``counts``.
@@ -85,7 +83,6 @@ class RayHistogram:
     window: Window
     n_pixels: int
     n_rays: int
-    passes: int = 1
     spectra: NDArray[np.complex128] | None = None
 
     @property
