@@ -99,6 +99,27 @@ def test_kernel_at_shifted_depths_is_the_kernel_of_the_summed_shift(seed, offset
                                atol=1e-8)
 
 
+@pytest.mark.parametrize("mean", [0.5, 40.0, 3e4])
+def test_band_in_single_precision_is_far_below_the_shot_noise(mean):
+    # _band transforms in float32; against the band's definition in float64 (a direct DFT
+    # of each 34² fine view at the 17² grid's frequencies, sampled at each coarse pixel's
+    # centre, half a fine pixel from its first fine pixel), its error must stay below 1e-7
+    # of a view's n rays (its largest coefficient) and 1e-3 of its shot noise sqrt(n) at
+    # every frequency, here up to n = 3.5e7 (a centre shift of the wrong sign fails)
+    from paraxial.lightfield.model.histogram import _band
+    counts = np.random.default_rng(7).poisson(mean, (2, 3, 34, 34)).astype(np.float64)
+    k_row = np.fft.fftfreq(17, 1.0 / 17)
+    k_col = np.arange(9)
+    pos = np.arange(34) - 0.5                      # fine pixel centres from the coarse centre
+    f_row = np.exp(-2j * np.pi * np.outer(k_row, pos) / 34)
+    f_col = np.exp(-2j * np.pi * np.outer(pos, k_col) / 34)
+    ref = f_row @ counts @ f_col
+    err = np.abs(_band(counts, 17) - ref).max(axis=(-2, -1))
+    n = counts.sum(axis=(-2, -1))
+    assert np.all(err < 1e-7 * n)
+    assert np.all(err < 1e-3 * np.sqrt(n))
+
+
 def _poisson_z(seed: int, draws: int, band: bool) -> np.ndarray:
     """z-scores of the corrected score of Poisson counts of a smooth λ, at two depths per
     draw: plain 16² px counts, or counts binned twice finer and cropped to the 17² grid's

@@ -5,8 +5,9 @@ Every ray is propagated to the reference plane ``d*`` (where the rays are most c
 ``(θx bin, θy bin, row, column)``: :data:`N_ANGLES` angle bins per axis over the central
 angle span, and a spatial grid of :data:`N_PIXELS` pixels across the search window,
 enlarged by :data:`MARGIN` so that blurred light stays on it (the spectra are periodic).
-One ``bincount`` per chunk; the rays are read once, whatever the number of pictures. Every
-later step works on this array (``N_ANGLES² · M²`` cells, ~1.6 M at the defaults).
+One unbuffered add (``np.add.at``) per sub-chunk; the rays are read once, whatever the
+number of pictures. Every later step works on this array (``N_ANGLES² · M²`` cells, ~1.6 M
+at the defaults).
 """
 
 from __future__ import annotations
@@ -46,7 +47,7 @@ ANGLE_TRIM = 0.5
 #: aliases reaching the band come from past 1.5 cycles/px, damped by the fine pixels to
 #: below 0.3 in amplitude (set a priori from that bound).
 OVERSAMPLE = 2
-#: Rays binned per ``bincount`` (a bound on the temporaries, not a model constant).
+#: Rays binned per add (a bound on the temporaries, not a model constant).
 SUB_CHUNK = 1 << 20
 
 
@@ -126,9 +127,17 @@ def _band(fine: NDArray[np.float64], g: int) -> NDArray[np.complex128]:
     The ``rfft2`` as its two passes, the columns' cropped before the rows' transform (which
     then runs on the kept columns only), by scipy.fft (several times numpy's on the
     non-contiguous views); each half of the rows shifted into its place in the output.
+
+    The transforms run in single precision (10x faster here: the fine views are hundreds of
+    MB at 32 angle bins). Their error, measured on Poisson views: at most 3e-8 of a view's
+    largest coefficient (its ray count n), against a shot noise of √n at every frequency
+    (tests/test_lightfield_model.py). The counts are integers, exact in float32 below
+    2²⁴ a fine pixel, which a view of fewer rays always is; beyond it they stay float64.
     """
     gf = fine.shape[-1]
     h = g // 2
+    if float(fine.max(initial=0.0)) < 2.0 ** 24:
+        fine = fine.astype(np.float32)
     spec = scipy.fft.fft(scipy.fft.rfft(fine, axis=-1)[..., :h + 1], axis=-2)
     k_row = np.fft.fftfreq(g, 1.0 / g)
     half = (gf // g - 1) / 2                       # fine pixels from first to centre
@@ -232,7 +241,10 @@ def build_histograms(src: RaySource, references: Sequence[float], window: Window
                                   y + dt(ref) * ty - dt(window.center_y), width, gf)
                 flat[out] = cells                # beyond the binned angles: not counted
                 flat += view
-                cnt += np.bincount(flat, minlength=cnt.size)
+                # unbuffered adds into the counts: a bincount would allocate and add a
+                # whole histogram (16·A² MB) per sub-chunk; the counts are integers, so
+                # the order of the adds changes nothing
+                np.add.at(cnt, flat, 1.0)
     centres = np.arange(a) + 0.5
     # each bin stands for its rays' mean angle (the bin's centre where it holds none): a
     # peaked angle law fills its central bins unevenly
