@@ -17,7 +17,8 @@ over the rays. The naive curves are cached in ``bench/.cache`` (100 fields: ~25 
 shared cores, ~12 with the cache).
 
 Usage: python bench/bench_lightfield_model.py [--first-seed 3810] [--fields 100]
-       [--noise-fields 20] [--check-noise 22160] [--no-realism] [--max-planes 4] [--out FILE]
+       [--noise-fields 20] [--check-noise 22160] [--no-realism] [--max-planes 4]
+       [--n-angles 32] [--out FILE]
 """
 
 from __future__ import annotations
@@ -55,11 +56,21 @@ def _timed(f: Any) -> tuple[Any, float]:
     return out, time.perf_counter() - t0
 
 
+#: The model finder's optional variants: name, and its options from the command line's.
+VARIANTS = ("planes", "angles")
+
+
+def _variants(max_planes: int, n_angles: int) -> list[tuple[str, dict[str, int]]]:
+    """``("planes", {max_planes})`` when ``max_planes`` > 1, ``("angles", {n_angles})`` when
+    ``n_angles`` > 0: the model finder's variants run beside its defaults."""
+    return ([("planes", {"max_planes": max_planes})] if max_planes > 1 else []) + \
+        ([("angles", {"n_angles": n_angles})] if n_angles > 0 else [])
+
+
 def run_field(seed: int, cache: Path, k_naive: float, realism: bool = True,
-              max_planes: int = 0) -> dict[str, Any]:
+              max_planes: int = 0, n_angles: int = 0) -> dict[str, Any]:
     """The three finders on family member ``seed`` (``realism``: :func:`draw_spec`'s), and
-    the model finder with far planes as ``"planes"`` when ``max_planes`` > 1: one JSON-ready
-    row."""
+    the model finder's variants (:func:`_variants`): one JSON-ready row."""
     field = make_field(draw_spec(seed, realism=realism))
     curve, t_naive = cached_naive(field, cache)
     naive_d = [p.distance for p in naive_detect(curve, k_naive)]
@@ -67,9 +78,11 @@ def run_field(seed: int, cache: Path, k_naive: float, realism: bool = True,
     mod, t_model = _timed(lambda: find_pictures_model(field.lightfield))
     runs = [("naive", naive_d, t_naive), ("today", [f.distance for f in res.found], t_today),
             ("model", [la.distance for la in mod.layers], t_model)]
-    if max_planes > 1:
-        far, t_far = _timed(lambda: find_pictures_model(field.lightfield, max_planes=max_planes))
-        runs.append(("planes", [la.distance for la in far.layers], t_far))
+    found_by = {}
+    for name, options in _variants(max_planes, n_angles):
+        found_by[name], t_var = _timed(lambda o=options: find_pictures_model(field.lightfield,
+                                                                            **o))
+        runs.append((name, [la.distance for la in found_by[name].layers], t_var))
     truth = [t.distance for t in field.truth]
     reach = max(curve.depth_of_field, float(curve.distance[1] - curve.distance[0]))
     row: dict[str, Any] = {"seed": seed, "n_rays": field.spec.n_rays, "truth": truth,
@@ -77,8 +90,8 @@ def run_field(seed: int, cache: Path, k_naive: float, realism: bool = True,
                            "shares": [t.n_rays / field.spec.n_rays for t in field.truth]}
     for name, found, secs in runs:
         row[name] = {**judge(truth, found, reach), "found": found, "seconds": secs}
-    if max_planes > 1:
-        row["planes"]["references"] = list(far.decomposition.references)
+    if "planes" in found_by:
+        row["planes"]["references"] = list(found_by["planes"].decomposition.references)
     row["model"]["uncertainty"] = [la.uncertainty for la in mod.layers]
     row["model"]["passes"] = mod.passes
     row["model"]["covered"] = [abs(e) <= 2 * mod.layers[i].uncertainty for i, _, e in
@@ -87,27 +100,27 @@ def run_field(seed: int, cache: Path, k_naive: float, realism: bool = True,
     return row
 
 
-def noise_run(seeds: range, max_planes: int = 0) -> dict[str, Any]:
+def noise_run(seeds: range, max_planes: int = 0, n_angles: int = 0) -> dict[str, Any]:
     """The model finder on pure-noise family fields: detections and the first test's z (and
-    the detections with far planes when ``max_planes`` > 1)."""
+    the detections of its variants, :func:`_variants`)."""
     out = []
     for s in seeds:
         lf = make_field(draw_spec(s, n_pictures=0)).lightfield
         r = find_pictures_model(lf)
         d = r.decomposition
         z = np.max(d.first_score / d.first_noise)
-        far = (len(find_pictures_model(lf, max_planes=max_planes).layers)
-               if max_planes > 1 else None)
-        out.append({"seed": s, "n_rays": len(lf), "detections": len(r.layers),
-                    "detections_planes": far,
+        var = {f"detections_{name}": len(find_pictures_model(lf, **o).layers)
+               for name, o in _variants(max_planes, n_angles)}
+        out.append({"seed": s, "n_rays": len(lf), "detections": len(r.layers), **var,
                     "max_z": float(z), "threshold": d.threshold,
                     "z_mad": float(1.4826 * np.median(np.abs(d.first_score / d.first_noise
                                                              - np.median(d.first_score /
                                                                          d.first_noise))))})
     return {"seeds": [seeds.start, seeds.stop - 1], "fields": out,
             "fields_with_detection": sum(f["detections"] > 0 for f in out),
-            "fields_with_detection_planes": (sum(bool(f["detections_planes"]) for f in out)
-                                             if max_planes > 1 else None),
+            **{f"fields_with_detection_{name}": sum(bool(f[f"detections_{name}"])
+                                                    for f in out)
+               for name, _ in _variants(max_planes, n_angles)},
             "median_z_spread": float(np.median([f["z_mad"] for f in out]))}
 
 
@@ -132,7 +145,7 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
     """Per finder: recall of naive's detections, spurious, depth error, speed."""
     out: dict[str, Any] = {}
     n_naive = sum(sum(r["naive"]["hit"]) for r in rows)
-    for who in [w for w in ("today", "model", "planes") if w in rows[0]]:
+    for who in [w for w in ("today", "model", *VARIANTS) if w in rows[0]]:
         both = sum(h and g for r in rows for h, g in zip(r[who]["hit"], r["naive"]["hit"],
                                                           strict=True))
         found = sum(len(r[who]["found"]) for r in rows)
@@ -177,6 +190,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--max-planes", type=int, default=0,
                     help="also run the model finder with far planes (max_planes=N > 1), "
                          "as 'planes'")
+    ap.add_argument("--n-angles", type=int, default=0,
+                    help="also run the model finder with n_angles=N angle bins per axis, "
+                         "as 'angles'")
     ap.add_argument("--cache", type=Path, default=HERE / ".cache")
     ap.add_argument("--out", type=Path, default=None,
                     help="default bench/results/lightfield_model_FIRST-SEED.json")
@@ -187,10 +203,10 @@ def main(argv: list[str] | None = None) -> int:
     cal = calibrate(args.cache)
     data: dict[str, Any] = {"calibration": cal}
     data["noise_tuning"] = noise_run(range(TUNING_NOISE, TUNING_NOISE + args.noise_fields),
-                                     args.max_planes)
+                                     args.max_planes, args.n_angles)
     data["noise_check"] = noise_run(range(args.check_noise,
                                           args.check_noise + args.noise_fields),
-                                    args.max_planes)
+                                    args.max_planes, args.n_angles)
     print(f"noise fields with a model detection: tuning "
           f"{data['noise_tuning']['fields_with_detection']}/{args.noise_fields}, check "
           f"{data['noise_check']['fields_with_detection']}/{args.noise_fields} "
@@ -198,7 +214,7 @@ def main(argv: list[str] | None = None) -> int:
     rows = []
     for s in range(args.first_seed, args.first_seed + args.fields):
         rows.append(run_field(s, args.cache, cal["k"], realism=not args.no_realism,
-                              max_planes=args.max_planes))
+                              max_planes=args.max_planes, n_angles=args.n_angles))
         r = rows[-1]
         print(f"  seed {s}: {r['n_rays'] / 1e6:.1f} M rays, {r['n_pictures']} pictures; hits "
               f"naive {sum(r['naive']['hit'])} today {sum(r['today']['hit'])} model "
@@ -216,7 +232,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"embedded: model {e['model_seconds']:.2f} s, today {e['today_seconds']:.2f} s, "
               f"naive {e['naive_seconds']:.1f} s: {e['model_ratio']:.1f}x / "
               f"{e['today_ratio']:.1f}x", flush=True)
-    for who in [w for w in ("today", "model", "planes") if w in data["summary"]]:
+    for who in [w for w in ("today", "model", *VARIANTS) if w in data["summary"]]:
         s = data["summary"][who]
         print(f"{who}: recall of naive {s['recall_of_naive']:.1%}, of truth "
               f"{s['recall_of_truth']:.1%}; below naive {s['fields_below_naive']}; spurious "
