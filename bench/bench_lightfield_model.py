@@ -7,17 +7,18 @@ ones from ``--check-noise``). Seeds used: 3150-3209 by the first stage (slices o
 ``bench/results/stage1/``), 3210-3409 by the second (two sets of 100,
 ``bench/results/lightfield_model_3210.json``, ``_3310.json``; then the far planes' constants
 were chosen on them), 3410-3609 (``_3410.json``, ``_3510.json``, with ``--max-planes 4``;
-then the residual tests of docs/lightfield_model.md were tried on them), 3610-3809 by the
-code as it stands (``_3610.json``, ``_3710.json``, ``OPENBLAS_NUM_THREADS=1``); noise
-22000-22159. Next fresh: 3810 and 22160. See
+then the tests of docs/lightfield_model_trials.md were tried on them), 3610-3809 by the
+code before its histogram's float32 band (``_3610.json``, ``_3710.json``,
+``OPENBLAS_NUM_THREADS=1``), 3810-4009 by the code as it stands, with ``--n-angles 32``
+(``_3810.json``, ``_3910.json``); noise 22000-22199. Next fresh: 4010 and 22200. See
 ``bench/bench_lightfield_family.py`` for the family bench's seeds.
 For each: recall of naive's detections, spurious pictures, noise fields with a detection,
 depth error over the finest depth of field (the naive sweep's, 200² px), seconds and passes
 over the rays. The naive curves are cached in ``bench/.cache`` (100 fields: ~25 min on 2
 shared cores, ~12 with the cache).
 
-Usage: python bench/bench_lightfield_model.py [--first-seed 3810] [--fields 100]
-       [--noise-fields 20] [--check-noise 22160] [--no-realism] [--max-planes 4]
+Usage: python bench/bench_lightfield_model.py [--first-seed 4010] [--fields 100]
+       [--noise-fields 20] [--check-noise 22200] [--no-realism] [--max-planes 4]
        [--n-angles 32] [--out FILE]
 """
 
@@ -47,7 +48,7 @@ from paraxial.lightfield.truth import match_depths, pairing_radius
 HERE = Path(__file__).resolve().parent
 #: Noise seeds: tuning (the family's tuning noise set) and a fresh check block.
 TUNING_NOISE = 20_000
-CHECK_NOISE = 22_160
+CHECK_NOISE = 22_200
 
 
 def _timed(f: Any) -> tuple[Any, float]:
@@ -178,7 +179,7 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--first-seed", type=int, default=3810)
+    ap.add_argument("--first-seed", type=int, default=4010)
     ap.add_argument("--fields", type=int, default=100)
     ap.add_argument("--noise-fields", type=int, default=20)
     ap.add_argument("--check-noise", type=int, default=CHECK_NOISE,

@@ -121,7 +121,7 @@ def test_a_faint_picture_beside_a_bright_one_is_found(finder):
 
 
 _FAR_ONE_PLANE = ("with d* alone the three pictures' focus peaks are flattened by the angle "
-                  "bins (blur over BLUR_PIXELS) into one; docs/lightfield_model.md "
+                  "bins (blur over BLUR_PIXELS) into one; docs/lightfield_model_trials.md "
                   "'Far planes'")
 
 

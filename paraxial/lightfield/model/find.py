@@ -94,7 +94,7 @@ def find_pictures_model(lf: LightField | RayBundle | RaySource, *, alpha: float 
         Most reference planes, ``d*`` included (:mod:`~paraxial.lightfield.model.references`):
         1 (the default) refers every depth to ``d*``; more lets a residual peak far from
         ``d*``, where the angle bins blur its picture, get a histogram of its own, at one
-        more pass over the rays (docs/lightfield_model.md, "Far planes": it finds pictures
+        more pass over the rays (docs/lightfield_model_trials.md, "Far planes": it finds pictures
         far from ``d*`` that one plane misses, and costs time on about half the family).
     render : bool
         Colour renders of the found pictures at :data:`RENDER_PIXELS`.
