@@ -19,7 +19,7 @@ shared cores, ~12 with the cache).
 
 Usage: python bench/bench_lightfield_model.py [--first-seed 4010] [--fields 100]
        [--noise-fields 20] [--check-noise 22200] [--no-realism] [--max-planes 4]
-       [--n-angles 32] [--out FILE]
+       [--n-angles 32] [--weight-nodes 2] [--out FILE]
 """
 
 from __future__ import annotations
@@ -57,19 +57,25 @@ def _timed(f: Any) -> tuple[Any, float]:
     return out, time.perf_counter() - t0
 
 
-#: The model finder's optional variants: name, and its options from the command line's.
-VARIANTS = ("planes", "angles")
+#: The model finder's optional variants beside its defaults: far planes, and the options
+#: (angle bins, position nodes) given on the command line ("angles" in the files 3810 and
+#: 3910, which had angle bins only).
+VARIANTS = ("planes", "options", "angles")
 
 
-def _variants(max_planes: int, n_angles: int) -> list[tuple[str, dict[str, int]]]:
-    """``("planes", {max_planes})`` when ``max_planes`` > 1, ``("angles", {n_angles})`` when
-    ``n_angles`` > 0: the model finder's variants run beside its defaults."""
+def _variants(max_planes: int, n_angles: int, weight_nodes: int = 0
+              ) -> list[tuple[str, dict[str, int]]]:
+    """``("planes", {max_planes})`` when ``max_planes`` > 1, and ``("options", {n_angles,
+    weight_nodes})`` with those of the two given (> 0)."""
+    options = {k: v for k, v in (("n_angles", n_angles), ("weight_nodes", weight_nodes))
+               if v > 0}
     return ([("planes", {"max_planes": max_planes})] if max_planes > 1 else []) + \
-        ([("angles", {"n_angles": n_angles})] if n_angles > 0 else [])
+        ([("options", options)] if options else [])
 
 
 def run_field(seed: int, cache: Path, k_naive: float, realism: bool = True,
-              max_planes: int = 0, n_angles: int = 0) -> dict[str, Any]:
+              max_planes: int = 0, n_angles: int = 0, weight_nodes: int = 0
+              ) -> dict[str, Any]:
     """The three finders on family member ``seed`` (``realism``: :func:`draw_spec`'s), and
     the model finder's variants (:func:`_variants`): one JSON-ready row."""
     field = make_field(draw_spec(seed, realism=realism))
@@ -80,7 +86,7 @@ def run_field(seed: int, cache: Path, k_naive: float, realism: bool = True,
     runs = [("naive", naive_d, t_naive), ("today", [f.distance for f in res.found], t_today),
             ("model", [la.distance for la in mod.layers], t_model)]
     found_by = {}
-    for name, options in _variants(max_planes, n_angles):
+    for name, options in _variants(max_planes, n_angles, weight_nodes):
         found_by[name], t_var = _timed(lambda o=options: find_pictures_model(field.lightfield,
                                                                             **o))
         runs.append((name, [la.distance for la in found_by[name].layers], t_var))
@@ -101,7 +107,8 @@ def run_field(seed: int, cache: Path, k_naive: float, realism: bool = True,
     return row
 
 
-def noise_run(seeds: range, max_planes: int = 0, n_angles: int = 0) -> dict[str, Any]:
+def noise_run(seeds: range, max_planes: int = 0, n_angles: int = 0, weight_nodes: int = 0
+              ) -> dict[str, Any]:
     """The model finder on pure-noise family fields: detections and the first test's z (and
     the detections of its variants, :func:`_variants`)."""
     out = []
@@ -111,7 +118,7 @@ def noise_run(seeds: range, max_planes: int = 0, n_angles: int = 0) -> dict[str,
         d = r.decomposition
         z = np.max(d.first_score / d.first_noise)
         var = {f"detections_{name}": len(find_pictures_model(lf, **o).layers)
-               for name, o in _variants(max_planes, n_angles)}
+               for name, o in _variants(max_planes, n_angles, weight_nodes)}
         out.append({"seed": s, "n_rays": len(lf), "detections": len(r.layers), **var,
                     "max_z": float(z), "threshold": d.threshold,
                     "z_mad": float(1.4826 * np.median(np.abs(d.first_score / d.first_noise
@@ -121,7 +128,7 @@ def noise_run(seeds: range, max_planes: int = 0, n_angles: int = 0) -> dict[str,
             "fields_with_detection": sum(f["detections"] > 0 for f in out),
             **{f"fields_with_detection_{name}": sum(bool(f[f"detections_{name}"])
                                                     for f in out)
-               for name, _ in _variants(max_planes, n_angles)},
+               for name, _ in _variants(max_planes, n_angles, weight_nodes)},
             "median_z_spread": float(np.median([f["z_mad"] for f in out]))}
 
 
@@ -193,7 +200,10 @@ def main(argv: list[str] | None = None) -> int:
                          "as 'planes'")
     ap.add_argument("--n-angles", type=int, default=0,
                     help="also run the model finder with n_angles=N angle bins per axis, "
-                         "as 'angles'")
+                         "as 'options' (with --weight-nodes if given)")
+    ap.add_argument("--weight-nodes", type=int, default=0,
+                    help="also run the model finder with weight_nodes=N position nodes, "
+                         "as 'options' (with --n-angles if given)")
     ap.add_argument("--cache", type=Path, default=HERE / ".cache")
     ap.add_argument("--out", type=Path, default=None,
                     help="default bench/results/lightfield_model_FIRST-SEED.json")
@@ -204,10 +214,10 @@ def main(argv: list[str] | None = None) -> int:
     cal = calibrate(args.cache)
     data: dict[str, Any] = {"calibration": cal}
     data["noise_tuning"] = noise_run(range(TUNING_NOISE, TUNING_NOISE + args.noise_fields),
-                                     args.max_planes, args.n_angles)
+                                     args.max_planes, args.n_angles, args.weight_nodes)
     data["noise_check"] = noise_run(range(args.check_noise,
                                           args.check_noise + args.noise_fields),
-                                    args.max_planes, args.n_angles)
+                                    args.max_planes, args.n_angles, args.weight_nodes)
     print(f"noise fields with a model detection: tuning "
           f"{data['noise_tuning']['fields_with_detection']}/{args.noise_fields}, check "
           f"{data['noise_check']['fields_with_detection']}/{args.noise_fields} "
@@ -215,7 +225,8 @@ def main(argv: list[str] | None = None) -> int:
     rows = []
     for s in range(args.first_seed, args.first_seed + args.fields):
         rows.append(run_field(s, args.cache, cal["k"], realism=not args.no_realism,
-                              max_planes=args.max_planes, n_angles=args.n_angles))
+                              max_planes=args.max_planes, n_angles=args.n_angles,
+                              weight_nodes=args.weight_nodes))
         r = rows[-1]
         print(f"  seed {s}: {r['n_rays'] / 1e6:.1f} M rays, {r['n_pictures']} pictures; hits "
               f"naive {sum(r['naive']['hit'])} today {sum(r['today']['hit'])} model "

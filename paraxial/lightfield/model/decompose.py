@@ -17,6 +17,8 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.stats import norm
 
+from ... import limits
+from ..._validate import positive_int
 from ..separate import check_iterations
 from .histogram import RayHistogram
 from .spectra import (
@@ -45,6 +47,16 @@ REGULARIZATION = 3e-3
 EXCLUDE_DOF = 0.25
 #: Most layers (a bound, the family holds at most 8 pictures).
 MAX_LAYERS = 12
+#: Nodes per axis of each layer's angle weights over the grid: 1, one share per angle bin
+#: everywhere (the default); 2, bilinear in position, for a cone that turns across the field
+#: (an exit pupil at a finite distance, vignetting). Opt-in: measured with 32 angle bins in
+#: docs/lightfield_model_trials.md.
+WEIGHT_NODES = 1
+#: Most nodes per axis (a bound: the refit's normal matrix grows as the nodes' fourth power).
+MAX_WEIGHT_NODES = 3
+#: Projected-gradient steps of the non-negative weight fit with position nodes, from the
+#: shared weights (a bound: 200 changed the views' residual by < 1e-4 against 400, seed 3436).
+WEIGHT_ITERATIONS = 200
 
 
 @dataclass(frozen=True)
@@ -73,23 +85,51 @@ class LayerFit:
     distances : ndarray, shape (n,)
     pictures : ndarray of complex, shape (n, G, G//2 + 1)
         Spectra of the non-negative pictures ``P_i``.
-    weights : ndarray, shape (n, A, A)
-        Each layer's share in each angle bin (its own cone and angle law).
+    weights : ndarray, shape (n, A, A) or (n, T, A, A)
+        Each layer's share in each angle bin (its own cone and angle law); with position
+        nodes, one set per node (:func:`position_windows`).
     blur : ndarray, shape (n, G, G//2 + 1)
         The angle bins' own blur at each depth (:func:`~.spectra.bin_blur`).
+    components : ndarray of complex, shape (n, T, G, G//2 + 1), optional
+        With position nodes: the blurred spectra of each picture times each node's window,
+        ``B̂_i·F(W_t·P_i)``; view ``ab`` of layer ``i`` is then ``Σ_t c_i,t,ab`` times
+        component ``t``, shifted.
     """
 
     distances: NDArray[np.float64]
     pictures: NDArray[np.complex128]
     weights: NDArray[np.float64]
     blur: NDArray[np.float64]
+    components: NDArray[np.complex128] | None = None
 
     def without(self, i: int) -> LayerFit | None:
         """The fit less layer ``i`` (``None`` if none is left)."""
         if self.distances.size <= 1:
             return None
-        return LayerFit(*(np.delete(a, i, axis=0) for a in
-                          (self.distances, self.pictures, self.weights, self.blur)))
+        return LayerFit(*(None if a is None else np.delete(a, i, axis=0) for a in
+                          (self.distances, self.pictures, self.weights, self.blur,
+                           self.components)))
+
+
+def check_nodes(nodes: int) -> int:
+    """``nodes`` as an int in ``1..MAX_WEIGHT_NODES``, or a ValueError naming
+    ``weight_nodes``."""
+    n = positive_int("weight_nodes", nodes)
+    if n > MAX_WEIGHT_NODES:
+        raise ValueError(f"weight_nodes must be 1..{MAX_WEIGHT_NODES}, got {nodes!r}")
+    return n
+
+
+def position_windows(g: int, nodes: int) -> NDArray[np.float64]:
+    """``nodes²`` bilinear hats over the ``g``-px grid, shape ``(nodes², g, g)``: a partition
+    of unity, non-negative, so that weights ``c_t ≥ 0`` on them give a layer a share
+    ``Σ_t c_t·W_t(x) ≥ 0`` that varies linearly between nodes (one window of ones for 1)."""
+    if nodes == 1:
+        return np.ones((1, g, g))
+    x = np.linspace(0.0, 1.0, g)
+    hat = np.clip(1.0 - np.abs(x[None, :] - np.linspace(0.0, 1.0, nodes)[:, None]) *
+                  (nodes - 1), 0.0, None)                       # (nodes, g)
+    return np.einsum("jr,kc->jkrc", hat, hat).reshape(nodes * nodes, g, g)
 
 
 def _real(x: NDArray, g: int) -> NDArray:
@@ -97,36 +137,55 @@ def _real(x: NDArray, g: int) -> NDArray:
 
 
 def _fit_pictures(spec: NDArray, hist: RayHistogram, d: NDArray, c: NDArray, blur: NDArray,
-                  p: NDArray | None, iterations: int) -> NDArray:
+                  p: NDArray | None, iterations: int,
+                  windows: NDArray | None = None) -> NDArray:
     """Non-negative pictures (real, (n, G, G)) given the angle weights ``c``: least squares
-    over every view, Tikhonov start (or ``p``), projected FISTA."""
+    over every view, Tikhonov start (or ``p``), projected FISTA.
+
+    With ``windows`` (T, G, G) (:func:`position_windows`), ``c`` is (n, T, A, A) and layer
+    ``i`` is the sum of its components ``W_t·P_i`` with weights ``c_i,t``: the same solve on
+    the ``n·T`` components, its gradient taken back to each picture through its windows
+    (started from ``p``)."""
     n, g = d.size, hist.grid
-    rhs = np.stack([refocus_spectra(spec, hist, [di - hist.reference], c[i])[0]
-                    for i, di in enumerate(d)]) * blur
-    normal = np.empty((n, n, *rhs.shape[1:]), dtype=np.complex128)
-    for i in range(n):
-        normal[i, i] = kernel_spectra(hist, [0.0], c[i] * c[i])[0]
-        for j in range(i + 1, n):
-            normal[i, j] = kernel_spectra(hist, [d[i] - d[j]], c[i] * c[j])[0]
+    if windows is None:
+        cc, dd, bb = c, d, blur
+    else:
+        t_n = windows.shape[0]
+        cc, dd, bb = c.reshape(n * t_n, *c.shape[2:]), np.repeat(d, t_n), \
+            np.repeat(blur, t_n, axis=0)
+    m = dd.size
+    rhs = np.stack([refocus_spectra(spec, hist, [di - hist.reference], cc[i])[0]
+                    for i, di in enumerate(dd)]) * bb
+    normal = np.empty((m, m, *rhs.shape[1:]), dtype=np.complex128)
+    for i in range(m):
+        normal[i, i] = kernel_spectra(hist, [0.0], cc[i] * cc[i])[0]
+        for j in range(i + 1, m):
+            normal[i, j] = kernel_spectra(hist, [dd[i] - dd[j]], cc[i] * cc[j])[0]
             # K̂ at −δ, weights real: the conjugate (the same sums of conjugate terms)
             normal[j, i] = np.conj(normal[i, j])
-    normal *= blur[:, None] * blur[None, :]
+    normal *= bb[:, None] * bb[None, :]
     if p is None:
         lam = REGULARIZATION * float(np.max((c ** 2).sum(axis=(1, 2))))
         start = np.linalg.solve(np.moveaxis(normal, (0, 1), (-2, -1)) + lam * np.eye(n),
                                 np.moveaxis(rhs, 0, -1)[..., None])[..., 0]
         p = np.clip(_real(np.moveaxis(start, -1, 0), g), 0.0, None)
-    step = 1.0 / (n * float(np.max((c ** 2).sum(axis=(1, 2)))))   # Gershgorin bound
+    # Gershgorin: ‖A‖² ≤ n·max_i Σ_ab max_x c_i,ab(x)², the windows being a partition of unity
+    top = c if windows is None else c.max(axis=1)
+    step = 1.0 / (n * float(np.max((top ** 2).sum(axis=(1, 2)))))
     y, t = p.copy(), 1.0
     for _ in range(iterations):
-        y_f = np.fft.rfft2(y, axes=(-2, -1))
-        # the normal matrix times y per frequency, as n column updates on (n, G, G//2 + 1)
-        # contiguous arrays (a batched n × n matmul is slower, its transposes too)
+        y_f = (np.fft.rfft2(y, axes=(-2, -1)) if windows is None else
+               np.fft.rfft2(y[:, None] * windows, axes=(-2, -1)).reshape(m, *rhs.shape[1:]))
+        # the normal matrix times y per frequency, as m column updates on (m, G, G//2 + 1)
+        # contiguous arrays (a batched m × m matmul is slower, its transposes too)
         grad_f = normal[:, 0] * y_f[0]
-        for j in range(1, n):
+        for j in range(1, m):
             grad_f += normal[:, j] * y_f[j]
         grad_f -= rhs
-        p_new = np.clip(y - step * _real(grad_f, g), 0.0, None)
+        grad = _real(grad_f, g)
+        if windows is not None:
+            grad = (grad.reshape(n, -1, g, g) * windows).sum(axis=1)
+        p_new = np.clip(y - step * grad, 0.0, None)
         t_new = (1.0 + np.sqrt(1.0 + 4.0 * t * t)) / 2.0
         y = p_new + ((t - 1.0) / t_new) * (p_new - p)
         p, t = p_new, t_new
@@ -134,9 +193,11 @@ def _fit_pictures(spec: NDArray, hist: RayHistogram, d: NDArray, c: NDArray, blu
 
 
 def _fit_weights(spec: NDArray, hist: RayHistogram, d: NDArray, pics: NDArray,
-                 blur: NDArray) -> NDArray:
+                 blur: NDArray, start: NDArray | None = None) -> NDArray:
     """Each layer's non-negative share per angle bin given the pictures: per view, the
-    ``n × n`` least squares of ``H_ab ≈ Σ_i c_i,ab Q_i,ab`` (clipped at 0)."""
+    ``n × n`` least squares of ``H_ab ≈ Σ_i c_i,ab Q_i,ab`` (clipped at 0; with ``start``,
+    (n, A, A), non-negative least squares by projected FISTA from it: the components of one
+    layer's position nodes overlap, and clipping their free solution is no solution)."""
     n, a = d.size, hist.theta_x.size
     _, mult = laplacian_weights(hist.grid)
     q = pics * blur
@@ -154,16 +215,36 @@ def _fit_weights(spec: NDArray, hist: RayHistogram, d: NDArray, pics: NDArray,
                              .transpose(1, 2, 3, 0))                  # (a, r, c, n)
     t = np.matmul(spec.transpose(0, 2, 1, 3), z)                      # Σ_c: (a, r, b, n)
     rhs = np.real(np.einsum("ibr,arbi->abi", np.conj(ey), t))
+    if start is not None:
+        return np.moveaxis(_nonnegative(gram, rhs, np.moveaxis(start, 0, -1)), -1, 0)
     ridge = 1e-9 * np.trace(gram, axis1=-2, axis2=-1)[..., None, None] * np.eye(n) + 1e-300
     c = np.linalg.solve(gram + ridge, rhs[..., None])[..., 0]
     return np.moveaxis(np.clip(c, 0.0, None), -1, 0)
 
 
+def _nonnegative(gram: NDArray, rhs: NDArray, x: NDArray) -> NDArray:
+    """``argmin ½xᵀGx − bᵀx`` over ``x ≥ 0`` for every view at once (``gram`` (…, n, n),
+    ``rhs`` and the start ``x`` (…, n)): projected FISTA, step ``1/λ_max`` per view."""
+    step = 1.0 / np.maximum(np.linalg.eigvalsh(gram)[..., -1], 1e-300)
+    y, t = x.copy(), 1.0
+    for _ in range(WEIGHT_ITERATIONS):
+        x_new = np.clip(y - step[..., None] * (np.einsum("...ij,...j->...i", gram, y) - rhs),
+                        0.0, None)
+        t_new = (1.0 + np.sqrt(1.0 + 4.0 * t * t)) / 2.0
+        y = x_new + ((t - 1.0) / t_new) * (x_new - x)
+        x, t = x_new, t_new
+    return x
+
+
 def fit_layers(spec: NDArray[np.complex128], hist: RayHistogram, distances: NDArray, *,
-               iterations: int = ITERATIONS, rounds: int = ROUNDS) -> LayerFit:
+               iterations: int = ITERATIONS, rounds: int = ROUNDS,
+               nodes: int = WEIGHT_NODES) -> LayerFit:
     """Non-negative layers at ``distances`` (m): pictures and angle weights, alternately
-    (``rounds`` times), starting from the rays' shared angle weights."""
+    (``rounds`` times), starting from the rays' shared angle weights; with ``nodes`` > 1
+    position nodes per axis (:func:`position_windows`), one more round with weights per
+    node, started from the shared ones."""
     iterations = check_iterations(iterations, default=ITERATIONS, about="per round")
+    nodes = check_nodes(nodes)
     d = np.asarray(distances, dtype=np.float64)
     blur = bin_blur(hist, d)
     c = np.repeat(hist.angle_weights[None], d.size, axis=0)
@@ -172,7 +253,18 @@ def fit_layers(spec: NDArray[np.complex128], hist: RayHistogram, distances: NDAr
         pics = np.fft.rfft2(p, axes=(-2, -1))
         c = _fit_weights(spec, hist, d, pics, blur)
         p = _fit_pictures(spec, hist, d, c, blur, p, iterations // 2)
-    return LayerFit(d, np.fft.rfft2(p, axes=(-2, -1)), c, blur)
+    if nodes == 1:
+        return LayerFit(d, np.fft.rfft2(p, axes=(-2, -1)), c, blur)
+    w = position_windows(hist.grid, nodes)
+    t_n, m = w.shape[0], d.size * w.shape[0]
+    limits.check_memory(f"the model's refit with weight_nodes={nodes} ({d.size} layers, "
+                        f"{m} components)", 16.0 * m * m * blur[0].size)
+    q = np.fft.rfft2(p[:, None] * w, axes=(-2, -1)).reshape(m, *blur.shape[1:])
+    c = _fit_weights(spec, hist, np.repeat(d, t_n), q, np.repeat(blur, t_n, axis=0),
+                     start=np.repeat(c, t_n, axis=0)).reshape(d.size, t_n, *c.shape[1:])
+    p = _fit_pictures(spec, hist, d, c, blur, p, iterations // 2, windows=w)
+    return LayerFit(d, np.fft.rfft2(p, axes=(-2, -1)), c, blur,
+                    np.fft.rfft2(p[:, None] * w, axes=(-2, -1)) * blur[:, None])
 
 
 def model_stack(hist: RayHistogram, deltas: NDArray, fit: LayerFit | None,
@@ -186,10 +278,17 @@ def model_stack(hist: RayHistogram, deltas: NDArray, fit: LayerFit | None,
     if phases is None:
         phases = shift_phases(hist, deltas)
     out = np.zeros((deltas.size, *fit.pictures.shape[1:]), dtype=np.complex128)
-    for di, pi, ci, bi in zip(fit.distances, fit.pictures, fit.weights, fit.blur, strict=True):
-        k = kernel_spectra(hist, deltas, ci, offset=hist.reference - float(di), phases=phases)
-        k *= pi * bi
-        out += k
+    if fit.components is None:
+        parts = [(di, [pi * bi], [ci]) for di, pi, ci, bi in
+                 zip(fit.distances, fit.pictures, fit.weights, fit.blur, strict=True)]
+    else:                                      # each node's component with its own weights
+        parts = list(zip(fit.distances, fit.components, fit.weights, strict=True))
+    for di, comps, weights in parts:
+        for q, ci in zip(comps, weights, strict=True):
+            k = kernel_spectra(hist, deltas, ci, offset=hist.reference - float(di),
+                               phases=phases)
+            k *= q
+            out += k
     return out
 
 

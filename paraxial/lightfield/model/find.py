@@ -12,7 +12,7 @@ from ..finder.plan import PILOT_RAYS, ray_geometry
 from ..finder.records import FoundImage
 from ..io import LightField
 from ..source import RaySource, as_source
-from .decompose import Layer
+from .decompose import WEIGHT_NODES, Layer, check_nodes
 from .greedy import Decomposition, decompose, first_curve, scan_grid
 from .histogram import N_ANGLES, N_PIXELS, build_histogram, build_histograms
 from .references import far_references
@@ -73,7 +73,8 @@ class ModelResult:
 def find_pictures_model(lf: LightField | RayBundle | RaySource, *, alpha: float = ALPHA,
                         n_pixels: int = N_PIXELS, n_angles: int = N_ANGLES,
                         noise_scale: float = NOISE_SCALE, max_planes: int = 1,
-                        render: bool = False) -> ModelResult:
+                        weight_nodes: int = WEIGHT_NODES, render: bool = False
+                        ) -> ModelResult:
     """Find the pictures of ``lf`` as the layers of a model of its focal stack.
 
     See :mod:`paraxial.lightfield.model`. Rays are read once for the histogram (plus a
@@ -96,6 +97,11 @@ def find_pictures_model(lf: LightField | RayBundle | RaySource, *, alpha: float 
         ``d*``, where the angle bins blur its picture, get a histogram of its own, at one
         more pass over the rays (docs/lightfield_model_trials.md, "Far planes": it finds pictures
         far from ``d*`` that one plane misses, and costs time on about half the family).
+    weight_nodes : int
+        Nodes per axis (1-3) of each layer's angle weights over the grid: 1 (the default)
+        gives a layer one share per angle bin everywhere; 2 lets it vary bilinearly with
+        position, for cones that turn across the field (an exit pupil at a finite distance),
+        at more time (docs/lightfield_model_trials.md).
     render : bool
         Colour renders of the found pictures at :data:`RENDER_PIXELS`.
     """
@@ -107,6 +113,7 @@ def find_pictures_model(lf: LightField | RayBundle | RaySource, *, alpha: float 
         raise ValueError(f"noise_scale must be > 0, got {noise_scale!r}")
     n_pixels, n_angles = positive_int("n_pixels", n_pixels), positive_int("n_angles", n_angles)
     max_planes = positive_int("max_planes", max_planes)
+    weight_nodes = check_nodes(weight_nodes)
     t0 = time.perf_counter()
     src = as_source(lf)
     pilot = src.spread(PILOT_RAYS)                    # read once: the plan's and the bins'
@@ -121,14 +128,15 @@ def find_pictures_model(lf: LightField | RayBundle | RaySource, *, alpha: float 
     spec = view_spectra(hist)
     first = first_curve([hist], [spec], grid)          # kept for the far planes' round
     dec = decompose([hist], [spec], grid, dof, alpha=alpha, scale=noise_scale, first=first,
-                    leftover=max_planes > 1)
+                    leftover=max_planes > 1, weight_nodes=weight_nodes)
     far = far_references(hist, *dec.leftover, pilot, max_planes) if max_planes > 1 else []
     if far:
         hists = [hist, *build_histograms(src, far, geo.window, n_pixels=n_pixels,
                                          n_angles=n_angles, pilot=angles)]
         specs = [spec, *(view_spectra(h) for h in hists[1:])]
         dec = decompose(hists, specs, grid, dof, alpha=alpha, scale=noise_scale, first=first,
-                        start=[la.distance for la in dec.layers], far_only=True)
+                        start=[la.distance for la in dec.layers], far_only=True,
+                        weight_nodes=weight_nodes)
     t3 = time.perf_counter()
     win = geo.window
     images = (src.refocus_many([la.distance for la in dec.layers], win.width, RENDER_PIXELS,

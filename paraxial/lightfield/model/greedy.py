@@ -90,8 +90,9 @@ Fits = tuple[LayerFit, ...]
 
 
 def fit_all(st: _Stack, distances: NDArray) -> Fits:
-    """The layers at ``distances`` fitted in every histogram of ``st`` (one fit each)."""
-    return tuple(fit_layers(sp, h, np.asarray(distances)) for h, sp in
+    """The layers at ``distances`` fitted in every histogram of ``st`` (one fit each, with
+    the stack's position nodes)."""
+    return tuple(fit_layers(sp, h, np.asarray(distances), nodes=st.nodes) for h, sp in
                  zip(st.hists, st.specs, strict=True))
 
 
@@ -114,8 +115,9 @@ class _Stack:
     """
 
     def __init__(self, hists: Sequence[RayHistogram], specs: Sequence[NDArray],
-                 grid: NDArray | None = None) -> None:
+                 grid: NDArray | None = None, nodes: int = 1) -> None:
         self.hists, self.specs = tuple(hists), tuple(specs)
+        self.nodes = nodes                       # position nodes of the layers' weights
         self.refs = np.array([h.reference for h in self.hists])
         self.reach = BLUR_PIXELS / blur_rate(self.hists[0])  # a far plane's reach (m)
         self.n_rays = tuple(h.n_on_grid for h in self.hists)  # each sums all counts: once
@@ -262,15 +264,16 @@ def decompose(hists: Sequence[RayHistogram], specs: Sequence[NDArray[np.complex1
               grid: NDArray, dof: float, *, alpha: float, scale: float,
               first: Curve | None = None,
               start: Sequence[float] = (), far_only: bool = False,
-              leftover: bool = True) -> Decomposition:
+              leftover: bool = True, weight_nodes: int = 1) -> Decomposition:
     """Run the greedy decomposition on the depth ``grid`` (m, :func:`scan_grid`), each depth
     from the histogram :meth:`_Stack.nearest_each` names (``first``: :func:`first_curve` of
     the first histogram alone, if the caller has it; the depths other histograms see are
     recomputed), from the layers at ``start`` (m) on; ``far_only``: new
     layers only at depths seen from another histogram than the first; ``leftover``: find the
-    final residual's peaks (else :attr:`Decomposition.leftover` is empty)."""
+    final residual's peaks (else :attr:`Decomposition.leftover` is empty); ``weight_nodes``:
+    the layers' position nodes per axis (:func:`~.decompose.fit_layers`)."""
     step = float(grid[1] - grid[0]) if grid.size > 1 else STEP_DOF * dof
-    st = _Stack(hists, specs, grid)
+    st = _Stack(hists, specs, grid, weight_nodes)
     data, s0, sig0 = _curve(st, grid, first)
     k = threshold(alpha, grid.size, scale)
     dist = [float(d) for d in start]
