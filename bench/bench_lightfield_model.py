@@ -10,15 +10,17 @@ were chosen on them), 3410-3609 (``_3410.json``, ``_3510.json``, with ``--max-pl
 then the tests of docs/lightfield_model_trials.md were tried on them), 3610-3809 by the
 code before its histogram's float32 band (``_3610.json``, ``_3710.json``,
 ``OPENBLAS_NUM_THREADS=1``), 3810-4009 by the code as it stands, with ``--n-angles 32``
-(``_3810.json``, ``_3910.json``); noise 22000-22199. Next fresh: 4010 and 22200. See
+(``_3810.json``, ``_3910.json``), 4010-4209 with ``--n-angles 32 --weight-nodes 2``
+(``_4010.json``, ``_4110.json``, no embedded field); noise 22000-22239. Next fresh: 4210 and
+22240. See
 ``bench/bench_lightfield_family.py`` for the family bench's seeds.
 For each: recall of naive's detections, spurious pictures, noise fields with a detection,
 depth error over the finest depth of field (the naive sweep's, 200² px), seconds and passes
 over the rays. The naive curves are cached in ``bench/.cache`` (100 fields: ~25 min on 2
 shared cores, ~12 with the cache).
 
-Usage: python bench/bench_lightfield_model.py [--first-seed 4010] [--fields 100]
-       [--noise-fields 20] [--check-noise 22200] [--no-realism] [--max-planes 4]
+Usage: python bench/bench_lightfield_model.py [--first-seed 4210] [--fields 100]
+       [--noise-fields 20] [--check-noise 22240] [--no-realism] [--max-planes 4]
        [--n-angles 32] [--weight-nodes 2] [--out FILE]
 """
 
@@ -48,7 +50,7 @@ from paraxial.lightfield.truth import match_depths, pairing_radius
 HERE = Path(__file__).resolve().parent
 #: Noise seeds: tuning (the family's tuning noise set) and a fresh check block.
 TUNING_NOISE = 20_000
-CHECK_NOISE = 22_200
+CHECK_NOISE = 22_240
 
 
 def _timed(f: Any) -> tuple[Any, float]:
@@ -186,7 +188,7 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--first-seed", type=int, default=4010)
+    ap.add_argument("--first-seed", type=int, default=4210)
     ap.add_argument("--fields", type=int, default=100)
     ap.add_argument("--noise-fields", type=int, default=20)
     ap.add_argument("--check-noise", type=int, default=CHECK_NOISE,
