@@ -98,3 +98,26 @@ def test_weight_nodes_are_refused_by_name_out_of_range():
     for bad in (0, 4, 2.5):
         with pytest.raises((ValueError, TypeError), match="weight_nodes"):
             find_pictures_model(lf, weight_nodes=bad)
+
+
+def test_component_normal_is_the_kernels_pair_by_pair():
+    # the batched normal matrix of the refit with position nodes equals, block by block, the
+    # kernel of each pair of components at their layers' depth difference
+    from paraxial.lightfield.model.decompose import _component_normal
+    from paraxial.lightfield.model.spectra import kernel_spectra
+    from paraxial.lightfield.refocus import Window
+    g = np.random.default_rng(3)
+    a, t_n, grid = 4, 4, 9
+    th = (np.arange(a) - 1.5) * 0.01
+    hist = RayHistogram(np.zeros((a, a, grid, grid)), th, th.copy(), (0.01, 0.01), 0.0,
+                        Window(0.0, 0.0, 0.01), grid, 1)
+    d = np.array([-0.01, 0.004, 0.02])
+    c = g.random((3, t_n, a, a))
+    out = _component_normal(hist, d, c)
+    for i in range(3):
+        for j in range(3):
+            for t in range(t_n):
+                for s in range(t_n):
+                    ref = kernel_spectra(hist, [d[i] - d[j]], c[i, t] * c[j, s])[0]
+                    np.testing.assert_allclose(out[i * t_n + t, j * t_n + s], ref,
+                                               rtol=1e-12, atol=1e-12)

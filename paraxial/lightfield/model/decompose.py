@@ -149,21 +149,23 @@ def _fit_pictures(spec: NDArray, hist: RayHistogram, d: NDArray, c: NDArray, blu
     n, g = d.size, hist.grid
     if windows is None:
         cc, dd, bb = c, d, blur
+        rhs = np.stack([refocus_spectra(spec, hist, [di - hist.reference], cc[i])[0]
+                        for i, di in enumerate(dd)]) * bb
+        normal = np.empty((n, n, *rhs.shape[1:]), dtype=np.complex128)
+        for i in range(n):
+            normal[i, i] = kernel_spectra(hist, [0.0], cc[i] * cc[i])[0]
+            for j in range(i + 1, n):
+                normal[i, j] = kernel_spectra(hist, [dd[i] - dd[j]], cc[i] * cc[j])[0]
+                # K̂ at −δ, weights real: the conjugate (the same sums of conjugate terms)
+                normal[j, i] = np.conj(normal[i, j])
     else:
         t_n = windows.shape[0]
-        cc, dd, bb = c.reshape(n * t_n, *c.shape[2:]), np.repeat(d, t_n), \
-            np.repeat(blur, t_n, axis=0)
-    m = dd.size
-    rhs = np.stack([refocus_spectra(spec, hist, [di - hist.reference], cc[i])[0]
-                    for i, di in enumerate(dd)]) * bb
-    normal = np.empty((m, m, *rhs.shape[1:]), dtype=np.complex128)
-    for i in range(m):
-        normal[i, i] = kernel_spectra(hist, [0.0], cc[i] * cc[i])[0]
-        for j in range(i + 1, m):
-            normal[i, j] = kernel_spectra(hist, [dd[i] - dd[j]], cc[i] * cc[j])[0]
-            # K̂ at −δ, weights real: the conjugate (the same sums of conjugate terms)
-            normal[j, i] = np.conj(normal[i, j])
+        dd, bb = np.repeat(d, t_n), np.repeat(blur, t_n, axis=0)
+        rhs = np.stack([refocus_spectra(spec, hist, [di - hist.reference], ci)[0]
+                        for di, ci in zip(dd, c.reshape(-1, *c.shape[2:]), strict=True)]) * bb
+        normal = _component_normal(hist, d, c)
     normal *= bb[:, None] * bb[None, :]
+    m = dd.size
     if p is None:
         lam = REGULARIZATION * float(np.max((c ** 2).sum(axis=(1, 2))))
         start = np.linalg.solve(np.moveaxis(normal, (0, 1), (-2, -1)) + lam * np.eye(n),
@@ -192,6 +194,24 @@ def _fit_pictures(spec: NDArray, hist: RayHistogram, d: NDArray, c: NDArray, blu
     return p
 
 
+def _component_normal(hist: RayHistogram, d: NDArray, c: NDArray) -> NDArray[np.complex128]:
+    """The refit's normal matrix over the ``n·T`` components of layers with position nodes
+    (``c`` (n, T, A, A)), unblurred: per pair of layers one shift's phases and the ``T × T``
+    kernels :func:`~.spectra.kernel_spectra` would give one by one, as batched products."""
+    n, t_n = c.shape[:2]
+    g = hist.grid
+    out = np.empty((n * t_n, n * t_n, g, g // 2 + 1), dtype=np.complex128)
+    for i in range(n):
+        for j in range(i, n):
+            ex, ey = shift_phases(hist, np.array([d[i] - d[j]]))
+            w = c[i][:, None] * c[j][None, :]                          # (T, T, a, b)
+            k = np.matmul(ey[0].T, np.matmul(w.swapaxes(-1, -2), ex[0]))  # (T, T, r, c)
+            out[i * t_n:(i + 1) * t_n, j * t_n:(j + 1) * t_n] = k
+            if j > i:       # K̂ at −δ, weights real: the conjugate, the pairs transposed
+                out[j * t_n:(j + 1) * t_n, i * t_n:(i + 1) * t_n] = np.conj(k.swapaxes(0, 1))
+    return out
+
+
 def _fit_weights(spec: NDArray, hist: RayHistogram, d: NDArray, pics: NDArray,
                  blur: NDArray, start: NDArray | None = None) -> NDArray:
     """Each layer's non-negative share per angle bin given the pictures: per view, the
@@ -202,9 +222,13 @@ def _fit_weights(spec: NDArray, hist: RayHistogram, d: NDArray, pics: NDArray,
     _, mult = laplacian_weights(hist.grid)
     q = pics * blur
     gram = np.empty((a, a, n, n))
+    phases: dict[float, tuple[NDArray, NDArray]] = {}   # per shift: position nodes share one
     for i in range(n):
         for j in range(i, n):
-            ex, ey = shift_phases(hist, np.array([d[i] - d[j]]))
+            key = float(d[i] - d[j])
+            if key not in phases:
+                phases[key] = shift_phases(hist, np.array([key]))
+            ex, ey = phases[key]
             x = mult * np.conj(q[i]) * q[j]
             m = np.real(ey[0] @ x @ ex[0].T).T              # Σ_rc ex[a,c]·ey[b,r]·x[r,c]
             gram[:, :, i, j] = gram[:, :, j, i] = m
