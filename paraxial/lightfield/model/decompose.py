@@ -147,23 +147,11 @@ def _fit_pictures(spec: NDArray, hist: RayHistogram, d: NDArray, c: NDArray, blu
     the ``n·T`` components, its gradient taken back to each picture through its windows
     (started from ``p``)."""
     n, g = d.size, hist.grid
-    if windows is None:
-        cc, dd, bb = c, d, blur
-        rhs = np.stack([refocus_spectra(spec, hist, [di - hist.reference], cc[i])[0]
-                        for i, di in enumerate(dd)]) * bb
-        normal = np.empty((n, n, *rhs.shape[1:]), dtype=np.complex128)
-        for i in range(n):
-            normal[i, i] = kernel_spectra(hist, [0.0], cc[i] * cc[i])[0]
-            for j in range(i + 1, n):
-                normal[i, j] = kernel_spectra(hist, [dd[i] - dd[j]], cc[i] * cc[j])[0]
-                # K̂ at −δ, weights real: the conjugate (the same sums of conjugate terms)
-                normal[j, i] = np.conj(normal[i, j])
-    else:
-        t_n = windows.shape[0]
-        dd, bb = np.repeat(d, t_n), np.repeat(blur, t_n, axis=0)
-        rhs = np.stack([refocus_spectra(spec, hist, [di - hist.reference], ci)[0]
-                        for di, ci in zip(dd, c.reshape(-1, *c.shape[2:]), strict=True)]) * bb
-        normal = _component_normal(hist, d, c)
+    t_n = 1 if windows is None else windows.shape[0]
+    dd, bb = np.repeat(d, t_n), np.repeat(blur, t_n, axis=0)
+    rhs = np.stack([refocus_spectra(spec, hist, [di - hist.reference], ci)[0]
+                    for di, ci in zip(dd, c.reshape(-1, *c.shape[-2:]), strict=True)]) * bb
+    normal = _component_normal(hist, d, c if windows is not None else c[:, None])
     normal *= bb[:, None] * bb[None, :]
     m = dd.size
     if p is None:
@@ -195,9 +183,10 @@ def _fit_pictures(spec: NDArray, hist: RayHistogram, d: NDArray, c: NDArray, blu
 
 
 def _component_normal(hist: RayHistogram, d: NDArray, c: NDArray) -> NDArray[np.complex128]:
-    """The refit's normal matrix over the ``n·T`` components of layers with position nodes
-    (``c`` (n, T, A, A)), unblurred: per pair of layers one shift's phases and the ``T × T``
-    kernels :func:`~.spectra.kernel_spectra` would give one by one, as batched products."""
+    """The refit's normal matrix over the ``n·T`` components of the layers (``c`` (n, T, A,
+    A); T = 1 without position nodes), unblurred: per pair of layers one shift's phases and
+    the ``T × T`` kernels :func:`~.spectra.kernel_spectra` would give one by one, as batched
+    products."""
     n, t_n = c.shape[:2]
     g = hist.grid
     out = np.empty((n * t_n, n * t_n, g, g // 2 + 1), dtype=np.complex128)
