@@ -12,8 +12,7 @@ code before its histogram's float32 band (``_3610.json``, ``_3710.json``,
 ``OPENBLAS_NUM_THREADS=1``), 3810-4009 by the code as it stands, with ``--n-angles 32``
 (``_3810.json``, ``_3910.json``), 4010-4209 with ``--n-angles 32 --weight-nodes 2``
 (``_4010.json``, ``_4110.json``, no embedded field); noise 22000-22239. Next fresh: 4210 and
-22240. See
-``bench/bench_lightfield_family.py`` for the family bench's seeds.
+22240. See ``bench/bench_lightfield_family.py`` for the family bench's seeds.
 For each: recall of naive's detections, spurious pictures, noise fields with a detection,
 depth error over the finest depth of field (the naive sweep's, 200² px), seconds and passes
 over the rays. The naive curves are cached in ``bench/.cache`` (100 fields: ~25 min on 2
@@ -60,9 +59,9 @@ def _timed(f: Any) -> tuple[Any, float]:
 
 
 #: The model finder's optional variants beside its defaults: far planes, and the options
-#: (angle bins, position nodes) given on the command line ("angles" in the files 3810 and
-#: 3910, which had angle bins only).
-VARIANTS = ("planes", "options", "angles")
+#: (angle bins, position nodes) given on the command line (named "angles" in the files 3810
+#: and 3910, written when the options held angle bins only).
+VARIANTS = ("planes", "options")
 
 
 def _variants(max_planes: int, n_angles: int, weight_nodes: int = 0
