@@ -115,7 +115,7 @@ def noise_run(seeds: range, max_planes: int = 0, n_angles: int = 0, weight_nodes
     out = []
     for s in seeds:
         lf = make_field(draw_spec(s, n_pictures=0)).lightfield
-        r = find_pictures_model(lf)
+        r = find_pictures_model(lf, full_curve=True)
         d = r.decomposition
         z = np.max(d.first_score / d.first_noise)
         var = {f"detections_{name}": len(find_pictures_model(lf, **o).layers)

@@ -45,6 +45,10 @@ REGULARIZATION = 3e-3
 #: is small, and a wider mask hid close pairs: chosen with MODEL_ERROR on tuning seeds
 #: 1000-1039 (1.0, 0.75, 0.5, 0.25; see paraxial/lightfield/model/greedy.py).
 EXCLUDE_DOF = 0.25
+#: Components of the refit from which its FISTA product is one batched matrix product per
+#: frequency instead of a loop of column updates (a speed switch, measured: the loop is
+#: faster below about 10 components, the product 2x faster at 48; not a model constant).
+BATCHED_COMPONENTS = 10
 #: Most layers (a bound, the family holds at most 8 pictures).
 MAX_LAYERS = 12
 #: Nodes per axis of each layer's angle weights over the grid: 1, one share per angle bin
@@ -149,8 +153,7 @@ def _fit_pictures(spec: NDArray, hist: RayHistogram, d: NDArray, c: NDArray, blu
     n, g = d.size, hist.grid
     t_n = 1 if windows is None else windows.shape[0]
     dd, bb = np.repeat(d, t_n), np.repeat(blur, t_n, axis=0)
-    rhs = np.stack([refocus_spectra(spec, hist, [di - hist.reference], ci)[0]
-                    for di, ci in zip(dd, c.reshape(-1, *c.shape[-2:]), strict=True)]) * bb
+    rhs = refocus_spectra(spec, hist, dd - hist.reference, c.reshape(-1, *c.shape[-2:])) * bb
     normal = _component_normal(hist, d, c if windows is not None else c[:, None])
     normal *= bb[:, None] * bb[None, :]
     m = dd.size
@@ -162,15 +165,22 @@ def _fit_pictures(spec: NDArray, hist: RayHistogram, d: NDArray, c: NDArray, blu
     # Gershgorin: ‖A‖² ≤ n·max_i Σ_ab max_x c_i,ab(x)², the windows being a partition of unity
     top = c if windows is None else c.max(axis=1)
     step = 1.0 / (n * float(np.max((top ** 2).sum(axis=(1, 2)))))
+    # the normal matrix times y per frequency: for few components as m column updates on
+    # (m, G, G//2 + 1) contiguous arrays, for many as one batched m × m product per
+    # frequency (faster from about 10 components on, its transposes included)
+    by_freq = (np.ascontiguousarray(normal.reshape(m, m, -1).transpose(2, 0, 1))
+               if m > BATCHED_COMPONENTS else None)
     y, t = p.copy(), 1.0
     for _ in range(iterations):
         y_f = (np.fft.rfft2(y, axes=(-2, -1)) if windows is None else
                np.fft.rfft2(y[:, None] * windows, axes=(-2, -1)).reshape(m, *rhs.shape[1:]))
-        # the normal matrix times y per frequency, as m column updates on (m, G, G//2 + 1)
-        # contiguous arrays (a batched m × m matmul is slower, its transposes too)
-        grad_f = normal[:, 0] * y_f[0]
-        for j in range(1, m):
-            grad_f += normal[:, j] * y_f[j]
+        if by_freq is None:
+            grad_f = normal[:, 0] * y_f[0]
+            for j in range(1, m):
+                grad_f += normal[:, j] * y_f[j]
+        else:
+            grad_f = np.matmul(by_freq, y_f.reshape(m, -1).T[..., None])[..., 0].T
+            grad_f = grad_f.reshape(rhs.shape)
         grad_f -= rhs
         grad = _real(grad_f, g)
         if windows is not None:
@@ -241,7 +251,7 @@ def _nonnegative(gram: NDArray, rhs: NDArray, x: NDArray) -> NDArray:
     step = 1.0 / np.maximum(np.linalg.eigvalsh(gram)[..., -1], 1e-300)
     y, t = x.copy(), 1.0
     for _ in range(WEIGHT_ITERATIONS):
-        x_new = np.clip(y - step[..., None] * (np.einsum("...ij,...j->...i", gram, y) - rhs),
+        x_new = np.clip(y - step[..., None] * (np.matmul(gram, y[..., None])[..., 0] - rhs),
                         0.0, None)
         t_new = (1.0 + np.sqrt(1.0 + 4.0 * t * t)) / 2.0
         y = x_new + ((t - 1.0) / t_new) * (x_new - x)

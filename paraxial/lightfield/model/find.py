@@ -73,8 +73,8 @@ class ModelResult:
 def find_pictures_model(lf: LightField | RayBundle | RaySource, *, alpha: float = ALPHA,
                         n_pixels: int = N_PIXELS, n_angles: int = N_ANGLES,
                         noise_scale: float = NOISE_SCALE, max_planes: int = 1,
-                        weight_nodes: int = WEIGHT_NODES, render: bool = False
-                        ) -> ModelResult:
+                        weight_nodes: int = WEIGHT_NODES, render: bool = False,
+                        full_curve: bool = False) -> ModelResult:
     """Find the pictures of ``lf`` as the layers of a model of its focal stack.
 
     See :mod:`paraxial.lightfield.model`. Rays are read once for the histogram (plus a
@@ -104,6 +104,10 @@ def find_pictures_model(lf: LightField | RayBundle | RaySource, *, alpha: float 
         at more time (docs/lightfield_model_trials.md).
     render : bool
         Colour renders of the found pictures at :data:`RENDER_PIXELS`.
+    full_curve : bool
+        The first focus curve's σ (``decomposition.first_noise``) at every depth of the
+        grid, for its z spread on noise fields; by default only at its peaks and their
+        bases, all the search reads (NaN elsewhere; the same decisions).
     """
     alpha = finite_scalar("alpha", alpha)
     if not 0 < alpha < 1:
@@ -126,7 +130,7 @@ def find_pictures_model(lf: LightField | RayBundle | RaySource, *, alpha: float 
     grid = scan_grid(geo.d_range, dof)
     t2 = time.perf_counter()
     spec = view_spectra(hist)
-    first = first_curve([hist], [spec], grid)          # kept for the far planes' round
+    first = first_curve([hist], [spec], grid, full=bool(full_curve))  # kept for the far planes
     dec = decompose([hist], [spec], grid, dof, alpha=alpha, scale=noise_scale, first=first,
                     leftover=max_planes > 1, weight_nodes=weight_nodes)
     far = far_references(hist, *dec.leftover, pilot, max_planes) if max_planes > 1 else []

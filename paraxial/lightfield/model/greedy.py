@@ -65,7 +65,9 @@ class Decomposition:
     grid : ndarray
         The depth grid (m) tested.
     first_score, first_noise : ndarray
-        The stack's focus score and σ on ``grid`` before any layer (the focus curve).
+        The stack's focus score and σ on ``grid`` before any layer (the focus curve; the σ
+        at its peaks and their bases only, NaN elsewhere, unless asked in full:
+        :func:`first_curve`).
     threshold : float
         The stopping test's threshold (σ).
     iterations : int
@@ -236,27 +238,35 @@ Curve = tuple[NDArray, NDArray, NDArray]
 
 
 def first_curve(hists: Sequence[RayHistogram], specs: Sequence[NDArray[np.complex128]],
-                grid: NDArray, known: Curve | None = None) -> Curve:
+                grid: NDArray, known: Curve | None = None, *, full: bool = False) -> Curve:
     """The data stack on ``grid``, its focus score and σ (the focus curve), each depth from
     the histogram :meth:`_Stack.nearest_each` names; ``known``: the same from the first
-    histogram alone, whose depths seen from it are kept (returned as is if all are)."""
-    return _curve(_Stack(hists, specs), grid, known)
+    histogram alone, whose depths seen from it are kept (returned as is if all are).
+
+    The σ, the costly part, is computed at the score's peaks and their bases, all the first
+    test reads (NaN elsewhere); ``full``: at every depth (the noise fields' z spread)."""
+    return _curve(_Stack(hists, specs), grid, known, full)
 
 
-def _curve(st: _Stack, grid: NDArray, known: Curve | None) -> Curve:
+def _curve(st: _Stack, grid: NDArray, known: Curve | None, full: bool = False) -> Curve:
     parts = [(k, idx) for k, idx in st._parts(grid, None) if known is None or k != 0]
     if known is not None and not parts:
         return known
     if known is None:
         data, s0, sig0 = (np.empty((grid.size, *st.specs[0].shape[2:]), dtype=np.complex128),
-                          np.empty(grid.size), np.empty(grid.size))
+                          np.empty(grid.size), np.full(grid.size, np.nan))
     else:
         data, s0, sig0 = (a.copy() for a in known)
     for k, idx in parts:
         h = st.hists[k]                       # not st.data: the grid's data is kept by the caller
         data[idx] = refocus_spectra(st.specs[k], h, grid[idx] - h.reference)
         s0[idx] = corrected_energy(data[idx], st.n_rays[k])
-        sig0[idx] = sigma(data[idx])
+        sig0[idx] = np.nan                    # a far plane's depths: their σ is recomputed
+    peaks, base, _ = peak_bases(s0)
+    need = np.arange(grid.size) if full else np.union1d(peaks, base).astype(np.intp)
+    need = need[np.isnan(sig0[need])]
+    if need.size:
+        sig0[need] = sigma(data[need])
     return data, s0, sig0
 
 

@@ -119,7 +119,7 @@ def _edges(theta: NDArray, n: int) -> tuple[float, float]:
 HISTOGRAM_BYTES_PER_CELL = 24
 
 
-def _band(fine: NDArray[np.float64], g: int) -> NDArray[np.complex128]:
+def _band(fine: NDArray[np.integer], g: int) -> NDArray[np.complex128]:
     """The ``rfft2`` of each fine view, cropped to the frequencies of a ``g``-px grid (``g``
     odd, so no Nyquist bin is cut in two), its samples moved from the first fine pixel's
     centre of each histogram pixel to the pixel's own centre.
@@ -132,12 +132,11 @@ def _band(fine: NDArray[np.float64], g: int) -> NDArray[np.complex128]:
     MB at 32 angle bins). Their error, measured on Poisson views: at most 3e-8 of a view's
     largest coefficient (its ray count n), against a shot noise of √n at every frequency
     (tests/test_lightfield_model.py). The counts are integers, exact in float32 below
-    2²⁴ a fine pixel, which a view of fewer rays always is; beyond it they stay float64.
+    2²⁴ a fine pixel, which a view of fewer rays always is; beyond it they go to float64.
     """
     gf = fine.shape[-1]
     h = g // 2
-    if float(fine.max(initial=0.0)) < 2.0 ** 24:
-        fine = fine.astype(np.float32)
+    fine = fine.astype(np.float32 if float(fine.max(initial=0)) < 2.0 ** 24 else np.float64)
     spec = scipy.fft.fft(scipy.fft.rfft(fine, axis=-1)[..., :h + 1], axis=-2)
     k_row = np.fft.fftfreq(g, 1.0 / g)
     half = (gf // g - 1) / 2                       # fine pixels from first to centre
@@ -148,7 +147,7 @@ def _band(fine: NDArray[np.float64], g: int) -> NDArray[np.complex128]:
     return out
 
 
-def _coarsen(fine: NDArray[np.float64], ov: int) -> NDArray[np.float64]:
+def _coarsen(fine: NDArray[np.integer], ov: int) -> NDArray[np.integer]:
     """Each ``ov × ov`` block of fine pixels summed into one histogram pixel, as strided
     sums per axis (a reduction over ``(…, g, ov, g, ov)``'s axes 3 and 5 is ~7x slower
     here); the counts are integers, so the order of the sums changes nothing."""
@@ -210,13 +209,18 @@ def build_histograms(src: RaySource, references: Sequence[float], window: Window
         pilot = (p.theta_x, p.theta_y)
     (x0, dx), (y0, dy) = (_edges(np.asarray(t, dtype=np.float64), a) for t in pilot)
     cells = gf * gf
-    # the counts (8 B a cell) and, later, their half-plane spectra (complex, 16 B a cell for
-    # about half the cells) and one working copy of those: charged 24 B a cell
+    # the integer counts (4 B a cell), their single-precision copy for the band's
+    # transforms and the transforms' own outputs (about 8 B a cell), the band's spectra
+    # (2 B a fine cell): charged 24 B a cell, as when the counts were float64
     limits.check_memory(f"the model finder's ray histograms ({len(refs)} planes, "
                         f"n_angles={a}: {a}² angle bins, n_pixels={n}: {g}² px with the "
                         f"margin, oversample={ov})",
                         HISTOGRAM_BYTES_PER_CELL * len(refs) * a * a * (cells + 1))
-    counts = [np.zeros(a * a * (cells + 1)) for _ in refs]
+    # integer counts, 4 B a cell where no cell can overflow (fewer rays than 2³¹): half the
+    # memory traffic of float64 in the adds, the coarsening and the band's cast
+    dtype = np.int32 if len(src) < 2 ** 31 else np.int64
+    counts = [np.zeros(a * a * (cells + 1), dtype=dtype) for _ in refs]
+    one = np.ones(1, dtype=dtype)       # the adds' fast path: a value of the counts' own type
     # per axis: rays and their summed angle in each bin (the bins' centroids)
     moments = np.zeros((2, 2, a))
     for chunk in src.chunks(color=False):
@@ -244,7 +248,7 @@ def build_histograms(src: RaySource, references: Sequence[float], window: Window
                 # unbuffered adds into the counts: a bincount would allocate and add a
                 # whole histogram (16·A² MB) per sub-chunk; the counts are integers, so
                 # the order of the adds changes nothing
-                np.add.at(cnt, flat, 1.0)
+                np.add.at(cnt, flat, one)
     centres = np.arange(a) + 0.5
     # each bin stands for its rays' mean angle (the bin's centre where it holds none): a
     # peaked angle law fills its central bins unevenly
@@ -256,6 +260,6 @@ def build_histograms(src: RaySource, references: Sequence[float], window: Window
         hist = _coarsen(fine, ov)
         spectra = _band(fine, g) if ov > 1 else None
         del fine
-        hists.append(RayHistogram(np.ascontiguousarray(hist), cx, cy, (dx, dy), float(ref),
+        hists.append(RayHistogram(hist.astype(np.float64), cx, cy, (dx, dy), float(ref),
                                   window, n, len(src), spectra=spectra))
     return tuple(hists)

@@ -63,16 +63,22 @@ def refocus_spectra(spec: NDArray[np.complex128], hist: RayHistogram, deltas: ND
                     weights: NDArray | None = None) -> NDArray[np.complex128]:
     """``Ĉ`` at ``d* + δ`` for each ``δ`` (m) in ``deltas``, shape ``(K, G, G//2 + 1)``.
 
-    ``weights`` (A, A) scales each view (``None``: every ray counts once, a plain refocus).
+    ``weights`` scales each view: (A, A) for every depth, or (K, A, A), one set per depth
+    (the refit's right-hand sides, all layers and their components in one pass over the
+    spectra); ``None``: every ray counts once, a plain refocus.
     """
     deltas = np.atleast_1d(np.asarray(deltas, dtype=np.float64))
+    if weights is not None and weights.ndim == 3 and weights.shape[0] != deltas.size:
+        raise ValueError(f"weights holds {weights.shape[0]} sets for {deltas.size} depths")
     out = np.empty((deltas.size, *spec.shape[2:]), dtype=np.complex128)
     by_row = spec.transpose(2, 0, 1, 3)                 # (r, a, b, c): a view, no copy
     for i in range(0, deltas.size, BATCH):
         ex, ey = shift_phases(hist, deltas[i:i + BATCH])
         ey_r = np.ascontiguousarray(ey.transpose(2, 0, 1))[:, None]   # (r, 1, k, b)
         if weights is not None:                # w_ab on the y phases, not on every view
-            ey_r = ey_r * weights[None, :, None, :]                # (r, a, k, b)
+            w = (weights[None, :, None, :] if weights.ndim == 2 else
+                 weights[i:i + BATCH].transpose(1, 0, 2)[None])    # (1, a, k|1, b)
+            ey_r = ey_r * w                                        # (r, a, k, b)
         # Σ_b: the y shifts, one (k × b)·(b × c) product per row and x bin (BLAS)
         t = np.matmul(ey_r, by_row)                                # (r, a, k, c)
         # Σ_a: the x shifts (optimize: as a BLAS product, 2x the plain loop here)
