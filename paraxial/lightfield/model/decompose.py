@@ -235,7 +235,7 @@ def _fit_weights(spec: NDArray, hist: RayHistogram, d: NDArray, pics: NDArray,
     # (b × c)·(c × n) product per x bin and row (the views are not scaled per layer), then Σ_r
     ex, ey = shift_phases(hist, hist.reference - d)                  # (n, a, c), (n, b, r)
     z = np.ascontiguousarray((mult * np.conj(q)[:, None] * np.conj(ex)[:, :, None, :])
-                             .transpose(1, 2, 3, 0))                  # (a, r, c, n)
+                             .transpose(1, 2, 3, 0), dtype=spec.dtype)  # (a, r, c, n)
     t = np.matmul(spec.transpose(0, 2, 1, 3), z)                      # Σ_c: (a, r, b, n)
     rhs = np.real(np.einsum("ibr,arbi->abi", np.conj(ey), t))
     if start is not None:

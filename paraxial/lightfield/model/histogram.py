@@ -141,7 +141,8 @@ def _band(fine: NDArray[np.integer], g: int) -> NDArray[np.complex128]:
     k_row = np.fft.fftfreq(g, 1.0 / g)
     half = (gf // g - 1) / 2                       # fine pixels from first to centre
     shift = np.exp(2j * np.pi * half / gf * (k_row[:, None] + np.arange(h + 1)[None, :]))
-    out = np.empty((*fine.shape[:-2], g, h + 1), dtype=np.complex128)
+    shift = shift.astype(spec.dtype)
+    out = np.empty((*fine.shape[:-2], g, h + 1), dtype=spec.dtype)
     np.multiply(spec[..., :h + 1, :], shift[:h + 1], out=out[..., :h + 1, :])
     np.multiply(spec[..., -h:, :], shift[h + 1:], out=out[..., h + 1:, :])
     return out

@@ -73,16 +73,18 @@ def refocus_spectra(spec: NDArray[np.complex128], hist: RayHistogram, deltas: ND
     out = np.empty((deltas.size, *spec.shape[2:]), dtype=np.complex128)
     by_row = spec.transpose(2, 0, 1, 3)                 # (r, a, b, c): a view, no copy
     for i in range(0, deltas.size, BATCH):
-        ex, ey = shift_phases(hist, deltas[i:i + BATCH])
+        ex, ey = (e.astype(spec.dtype, copy=False) for e in shift_phases(hist, deltas[i:i + BATCH]))
         ey_r = np.ascontiguousarray(ey.transpose(2, 0, 1))[:, None]   # (r, 1, k, b)
         if weights is not None:                # w_ab on the y phases, not on every view
             w = (weights[None, :, None, :] if weights.ndim == 2 else
                  weights[i:i + BATCH].transpose(1, 0, 2)[None])    # (1, a, k|1, b)
-            ey_r = ey_r * w                                        # (r, a, k, b)
+            ey_r = ey_r * w.astype(by_row.real.dtype, copy=False)  # (r, a, k, b)
         # Σ_b: the y shifts, one (k × b)·(b × c) product per row and x bin (BLAS)
         t = np.matmul(ey_r, by_row)                                # (r, a, k, c)
-        # Σ_a: the x shifts (optimize: as a BLAS product, 2x the plain loop here)
-        out[i:i + BATCH] = np.einsum("kac,rakc->krc", ex, t, optimize=True)
+        # Σ_a: the x shifts (in double precision a BLAS product is 2x the plain loop here,
+        # in single precision the plain loop is 1.5x the product)
+        out[i:i + BATCH] = np.einsum("kac,rakc->krc", ex, t,
+                                     optimize=bool(spec.dtype == np.complex128))
     return out
 
 
