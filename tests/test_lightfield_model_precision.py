@@ -42,7 +42,8 @@ def test_refocus_with_a_weight_set_per_depth_is_one_refocus_per_depth(histogram)
     deltas = np.array([-0.03, -0.01, 0.0, 0.02, 0.05])
     w = rng.random((deltas.size, *h.angle_weights.shape))
     both = refocus_spectra(spec, h, deltas, w)
-    one_by_one = np.stack([refocus_spectra(spec, h, [d], wi)[0] for d, wi in zip(deltas, w)])
+    one_by_one = np.stack([refocus_spectra(spec, h, [d], wi)[0]
+                           for d, wi in zip(deltas, w, strict=True)])
     np.testing.assert_allclose(both, one_by_one, rtol=1e-6, atol=1e-6 * np.abs(both).max())
     assert not np.allclose(refocus_spectra(spec, h, deltas, w[::-1]), both)
     with pytest.raises(ValueError, match="weights"):
