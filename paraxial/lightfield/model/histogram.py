@@ -73,7 +73,7 @@ class RayHistogram:
         Rays read (on the grid or not).
     spectra : ndarray of complex, shape (A, A, G, G//2 + 1), optional
         Band-limited spectra of the views (counted :data:`OVERSAMPLE` times finer, cropped
-        to the grid's band); ``None``: the ``rfft2`` of ``counts``.
+        to the grid's band; single precision); ``None``: the ``rfft2`` of ``counts``.
     """
 
     counts: NDArray[np.float64]
@@ -84,7 +84,7 @@ class RayHistogram:
     window: Window
     n_pixels: int
     n_rays: int
-    spectra: NDArray[np.complex128] | None = None
+    spectra: NDArray[np.complexfloating] | None = None
 
     @property
     def grid(self) -> int:
@@ -119,7 +119,8 @@ def _edges(theta: NDArray, n: int) -> tuple[float, float]:
 HISTOGRAM_BYTES_PER_CELL = 24
 
 
-def _band(fine: NDArray[np.integer], g: int) -> NDArray[np.complex128]:
+def _band(fine: NDArray[np.integer], g: int, max_count: float | None = None
+          ) -> NDArray[np.complex64]:
     """The ``rfft2`` of each fine view, cropped to the frequencies of a ``g``-px grid (``g``
     odd, so no Nyquist bin is cut in two), its samples moved from the first fine pixel's
     centre of each histogram pixel to the pixel's own centre.
@@ -133,10 +134,13 @@ def _band(fine: NDArray[np.integer], g: int) -> NDArray[np.complex128]:
     largest coefficient (its ray count n), against a shot noise of √n at every frequency
     (tests/test_lightfield_model.py). The counts are integers, exact in float32 below
     2²⁴ a fine pixel, which a view of fewer rays always is; beyond it they go to float64.
+    ``max_count``: a bound on every count if the caller has one (the ray count), else the
+    counts' maximum is read.
     """
     gf = fine.shape[-1]
     h = g // 2
-    fine = fine.astype(np.float32 if float(fine.max(initial=0)) < 2.0 ** 24 else np.float64)
+    top = float(fine.max(initial=0)) if max_count is None or max_count >= 2 ** 24 else max_count
+    fine = fine.astype(np.float32 if top < 2.0 ** 24 else np.float64)
     spec = scipy.fft.fft(scipy.fft.rfft(fine, axis=-1)[..., :h + 1], axis=-2)
     k_row = np.fft.fftfreq(g, 1.0 / g)
     half = (gf // g - 1) / 2                       # fine pixels from first to centre
@@ -259,7 +263,7 @@ def build_histograms(src: RaySource, references: Sequence[float], window: Window
     for ref in refs:
         fine = counts.pop(0).reshape(a, a, cells + 1)[:, :, :cells].reshape(a, a, gf, gf)
         hist = _coarsen(fine, ov)
-        spectra = _band(fine, g) if ov > 1 else None
+        spectra = _band(fine, g, len(src)) if ov > 1 else None
         del fine
         hists.append(RayHistogram(hist.astype(np.float64), cx, cy, (dx, dy), float(ref),
                                   window, n, len(src), spectra=spectra))

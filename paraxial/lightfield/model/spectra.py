@@ -31,9 +31,10 @@ from .histogram import RayHistogram
 BATCH = 32
 
 
-def view_spectra(hist: RayHistogram) -> NDArray[np.complex128]:
+def view_spectra(hist: RayHistogram) -> NDArray[np.complexfloating]:
     """Spectrum of every angle view, shape ``(A, A, G, G//2 + 1)``: the histogram's
-    band-limited spectra where it has them, else the ``rfft2`` of its counts."""
+    band-limited spectra where it has them (single precision), else the ``rfft2`` of its
+    counts (double)."""
     if hist.spectra is not None:
         return hist.spectra
     return np.fft.rfft2(hist.counts, axes=(-2, -1))
