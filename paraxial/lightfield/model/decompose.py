@@ -14,6 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.fft
 from numpy.typing import NDArray
 from scipy.stats import norm
 
@@ -168,12 +169,18 @@ def _fit_pictures(spec: NDArray, hist: RayHistogram, d: NDArray, c: NDArray, blu
     # the normal matrix times y per frequency: for few components as m column updates on
     # (m, G, G//2 + 1) contiguous arrays, for many as one batched m × m product per
     # frequency (faster from about 10 components on, its transposes included)
+    # The iterations run in single precision (2x less memory traffic, scipy's float32
+    # transforms 1.6x numpy's float64 ones); the set-up above stays in double.
+    normal, rhs = normal.astype(np.complex64), rhs.astype(np.complex64)
+    windows = None if windows is None else windows.astype(np.float32)
+    step = np.float32(step)
     by_freq = (np.ascontiguousarray(normal.reshape(m, m, -1).transpose(2, 0, 1))
                if m > BATCHED_COMPONENTS else None)
+    p = p.astype(np.float32)
     y, t = p.copy(), 1.0
     for _ in range(iterations):
-        y_f = (np.fft.rfft2(y, axes=(-2, -1)) if windows is None else
-               np.fft.rfft2(y[:, None] * windows, axes=(-2, -1)).reshape(m, *rhs.shape[1:]))
+        y_f = (scipy.fft.rfft2(y, axes=(-2, -1)) if windows is None else
+               scipy.fft.rfft2(y[:, None] * windows, axes=(-2, -1)).reshape(m, *rhs.shape[1:]))
         if by_freq is None:
             grad_f = normal[:, 0] * y_f[0]
             for j in range(1, m):
@@ -182,14 +189,14 @@ def _fit_pictures(spec: NDArray, hist: RayHistogram, d: NDArray, c: NDArray, blu
             grad_f = np.matmul(by_freq, y_f.reshape(m, -1).T[..., None])[..., 0].T
             grad_f = grad_f.reshape(rhs.shape)
         grad_f -= rhs
-        grad = _real(grad_f, g)
+        grad = scipy.fft.irfft2(grad_f, s=(g, g), axes=(-2, -1))
         if windows is not None:
             grad = (grad.reshape(n, -1, g, g) * windows).sum(axis=1)
         p_new = np.clip(y - step * grad, 0.0, None)
         t_new = (1.0 + np.sqrt(1.0 + 4.0 * t * t)) / 2.0
-        y = p_new + ((t - 1.0) / t_new) * (p_new - p)
+        y = p_new + np.float32((t - 1.0) / t_new) * (p_new - p)
         p, t = p_new, t_new
-    return p
+    return p.astype(np.float64)
 
 
 def _component_normal(hist: RayHistogram, d: NDArray, c: NDArray) -> NDArray[np.complex128]:
