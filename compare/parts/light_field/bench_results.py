@@ -24,7 +24,7 @@ RESULTS = Path(__file__).resolve().parents[3] / "bench" / "results"
 RESOLUTION_JSON = RESULTS / "lightfield_resolution.json"
 #: The model bench's result files for the code as it stands (its two fresh sets of 100), read
 #: for the speed figure; earlier slices (the first stage's) lie in bench/results/stage1/.
-SPEED_JSONS: tuple[str, ...] = ("lightfield_model_4010.json", "lightfield_model_4110.json")
+SPEED_JSONS: tuple[str, ...] = ("lightfield_model_4210.json", "lightfield_model_4310.json")
 #: Finders of the resolution bench, in the order shown.
 FINDERS: tuple[str, ...] = ("naive", "today", "model")
 #: Fraction of cases a separation must be resolved in to count as resolved.
