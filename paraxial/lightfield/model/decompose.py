@@ -166,17 +166,17 @@ def _fit_pictures(spec: NDArray, hist: RayHistogram, d: NDArray, c: NDArray, blu
     # Gershgorin: ‖A‖² ≤ n·max_i Σ_ab max_x c_i,ab(x)², the windows being a partition of unity
     top = c if windows is None else c.max(axis=1)
     step = 1.0 / (n * float(np.max((top ** 2).sum(axis=(1, 2)))))
-    # the normal matrix times y per frequency: for few components as m column updates on
-    # (m, G, G//2 + 1) contiguous arrays, for many as one batched m × m product per
-    # frequency (faster from about 10 components on, its transposes included)
-    # The iterations run in single precision (2x less memory traffic, scipy's float32
-    # transforms 1.6x numpy's float64 ones); the set-up above stays in double.
+    # the iterations run in single precision (half the memory traffic, scipy's float32
+    # transforms 1.6x numpy's float64 ones); the set-up above stays in double
     normal, rhs = normal.astype(np.complex64), rhs.astype(np.complex64)
     windows = None if windows is None else windows.astype(np.float32)
     step = np.float32(step)
+    p = p.astype(np.float32)
+    # the normal matrix times y per frequency: for few components as m column updates on
+    # (m, G, G//2 + 1) contiguous arrays, for many as one batched m × m product per
+    # frequency (faster from about 10 components on, its transposes included)
     by_freq = (np.ascontiguousarray(normal.reshape(m, m, -1).transpose(2, 0, 1))
                if m > BATCHED_COMPONENTS else None)
-    p = p.astype(np.float32)
     y, t = p.copy(), 1.0
     for _ in range(iterations):
         y_f = (scipy.fft.rfft2(y, axes=(-2, -1)) if windows is None else
@@ -287,8 +287,9 @@ def fit_layers(spec: NDArray[np.complex128], hist: RayHistogram, distances: NDAr
         return LayerFit(d, np.fft.rfft2(p, axes=(-2, -1)), c, blur)
     w = position_windows(hist.grid, nodes)
     t_n, m = w.shape[0], d.size * w.shape[0]
+    # the refit's normal matrix in double (16 B an entry) beside its single-precision copy
     limits.check_memory(f"the model's refit with weight_nodes={nodes} ({d.size} layers, "
-                        f"{m} components)", 16.0 * m * m * blur[0].size)
+                        f"{m} components)", 24.0 * m * m * blur[0].size)
     q = np.fft.rfft2(p[:, None] * w, axes=(-2, -1)).reshape(m, *blur.shape[1:])
     c = _fit_weights(spec, hist, np.repeat(d, t_n), q, np.repeat(blur, t_n, axis=0),
                      start=np.repeat(c, t_n, axis=0)).reshape(d.size, t_n, *c.shape[1:])
