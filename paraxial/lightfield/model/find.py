@@ -88,7 +88,9 @@ def find_pictures_model(lf: LightField | RayBundle | RaySource, *, alpha: float 
     alpha : float
         Family-wise false-alarm rate of the stopping test on a field with no picture.
     n_pixels, n_angles : int
-        Histogram pixels across the window and angle bins per axis.
+        Histogram pixels across the window and angle bins per axis. 32 angle bins (with
+        ``weight_nodes=2``) found 3.4-8.6 points more of the naive sweep's detections on
+        four fresh family sets, at about a fifth of the speed.
     noise_scale : float
         Scale (>= 1 widens) of the test's σ.
     max_planes : int
@@ -100,8 +102,9 @@ def find_pictures_model(lf: LightField | RayBundle | RaySource, *, alpha: float 
     weight_nodes : int
         Nodes per axis (1-3) of each layer's angle weights over the grid: 1 (the default)
         gives a layer one share per angle bin everywhere; 2 lets it vary bilinearly with
-        position, for cones that turn across the field (an exit pupil at a finite distance),
-        at more time (docs/lightfield_model_trials.md).
+        position, for cones that turn across the field (an exit pupil at a finite distance):
+        on 200 fresh family fields it cut the spurious pictures from 51 to 20 at the same
+        recall, at about half the speed (docs/lightfield_model_trials.md).
     render : bool
         Colour renders of the found pictures at :data:`RENDER_PIXELS`.
     full_curve : bool
