@@ -266,7 +266,7 @@ def _nonnegative(gram: NDArray, rhs: NDArray, x: NDArray) -> NDArray:
     return x
 
 
-def fit_layers(spec: NDArray[np.complex128], hist: RayHistogram, distances: NDArray, *,
+def fit_layers(spec: NDArray[np.complexfloating], hist: RayHistogram, distances: NDArray, *,
                iterations: int = ITERATIONS, rounds: int = ROUNDS,
                nodes: int = WEIGHT_NODES) -> LayerFit:
     """Non-negative layers at ``distances`` (m): pictures and angle weights, alternately

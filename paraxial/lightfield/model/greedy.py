@@ -237,7 +237,7 @@ def scan_grid(d_range: tuple[float, float], dof: float) -> NDArray[np.float64]:
 Curve = tuple[NDArray, NDArray, NDArray]
 
 
-def first_curve(hists: Sequence[RayHistogram], specs: Sequence[NDArray[np.complex128]],
+def first_curve(hists: Sequence[RayHistogram], specs: Sequence[NDArray[np.complexfloating]],
                 grid: NDArray, known: Curve | None = None, *, full: bool = False) -> Curve:
     """The data stack on ``grid``, its focus score and σ (the focus curve), each depth from
     the histogram :meth:`_Stack.nearest_each` names; ``known``: the same from the first
@@ -270,7 +270,7 @@ def _curve(st: _Stack, grid: NDArray, known: Curve | None, full: bool = False) -
     return data, s0, sig0
 
 
-def decompose(hists: Sequence[RayHistogram], specs: Sequence[NDArray[np.complex128]],
+def decompose(hists: Sequence[RayHistogram], specs: Sequence[NDArray[np.complexfloating]],
               grid: NDArray, dof: float, *, alpha: float, scale: float,
               first: Curve | None = None,
               start: Sequence[float] = (), far_only: bool = False,

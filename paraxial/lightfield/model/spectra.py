@@ -60,7 +60,7 @@ def shift_phases(hist: RayHistogram, deltas: NDArray) -> Phases:
     return ex, ey
 
 
-def refocus_spectra(spec: NDArray[np.complex128], hist: RayHistogram, deltas: NDArray,
+def refocus_spectra(spec: NDArray[np.complexfloating], hist: RayHistogram, deltas: NDArray,
                     weights: NDArray | None = None) -> NDArray[np.complex128]:
     """``Ĉ`` at ``d* + δ`` for each ``δ`` (m) in ``deltas``, shape ``(K, G, G//2 + 1)``.
 
@@ -74,7 +74,9 @@ def refocus_spectra(spec: NDArray[np.complex128], hist: RayHistogram, deltas: ND
     out = np.empty((deltas.size, *spec.shape[2:]), dtype=np.complex128)
     by_row = spec.transpose(2, 0, 1, 3)                 # (r, a, b, c): a view, no copy
     for i in range(0, deltas.size, BATCH):
-        ex, ey = (e.astype(spec.dtype, copy=False) for e in shift_phases(hist, deltas[i:i + BATCH]))
+        # the phases in the spectra's own precision (single for the band-limited views)
+        ex, ey = (e.astype(spec.dtype, copy=False)
+                  for e in shift_phases(hist, deltas[i:i + BATCH]))
         ey_r = np.ascontiguousarray(ey.transpose(2, 0, 1))[:, None]   # (r, 1, k, b)
         if weights is not None:                # w_ab on the y phases, not on every view
             w = (weights[None, :, None, :] if weights.ndim == 2 else
