@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from compare.parts.light_field.bench_report import (
+    FRONTIER_PNG,
     RESOLUTION_PNG,
     SPEED_PNG,
     _limits,
@@ -188,9 +189,10 @@ def test_the_part_includes_both_figures_when_the_files_exist(tmp_path):
     res = _resolution_json(tmp_path / "lightfield_resolution.json")
     speed = _model_json(tmp_path / "lightfield_model_x.json", SPEED)
     sec = family_section(tmp_path, bench_json=BENCH_JSON, resolution_json=res,
-                         speed_jsons=[speed])
+                         speed_jsons=[speed], frontier_jsons=[tmp_path / "none.json"])
     figs = {f.path: f for f in sec.figures}
-    assert RESOLUTION_PNG in figs and SPEED_PNG in figs
+    assert RESOLUTION_PNG in figs and SPEED_PNG in figs and FRONTIER_PNG in figs
+    assert "not run" in figs[FRONTIER_PNG].caption        # its file was not given
     assert (tmp_path / RESOLUTION_PNG).is_file() and (tmp_path / SPEED_PNG).is_file()
     assert "not run" not in figs[RESOLUTION_PNG].caption
     assert "model finder 2 at share 0.5, 3 at share 0.1 (spurious 3)" in \

@@ -1,4 +1,5 @@
-"""Figures for two light-field benches: close-pair resolution and speed over the family.
+"""Figures for three light-field benches: close-pair resolution, speed over the family and
+the trade-off frontier (the naive sweep's detections against speed).
 
 Figures only (and the two numbers the speed figure prints): the bench results are read and
 summarised in ``compare/parts/light_field/bench_results.py``.
@@ -15,7 +16,7 @@ from numpy.typing import ArrayLike
 
 from ._save import new_figure, save_figure
 
-__all__ = ["plot_not_run", "plot_resolution", "plot_speed"]
+__all__ = ["plot_frontier", "plot_not_run", "plot_resolution", "plot_speed"]
 
 #: Colours of the finders, in the order given (pass ``colours`` to choose).
 PALETTE: tuple[str, ...] = ("tab:blue", "tab:orange", "tab:green", "0.4")
@@ -168,3 +169,69 @@ def plot_speed(path: str | os.PathLike[str], n_rays: ArrayLike,
     if title:
         ax.set_title(title)
     return save_figure(fig, path), stats
+
+
+#: Markers of the frontier's points, cycled within each kind.
+FRONTIER_MARKERS = ("o", "s", "^", "D", "v", "P")
+
+
+def plot_frontier(path: str | os.PathLike[str],
+                  points: Sequence[tuple[str, str, float, float]], *,
+                  recall_target: float = 0.99, speed_targets: Sequence[float] = (5.0, 15.0),
+                  colours: Mapping[str, str] | None = None, title: str = ""
+                  ) -> Path:
+    """Each finder or variant as a point: its median speed-up over the reference sweep
+    against the share of the sweep's detections it also makes, the targets shaded; the
+    legend names each point with its numbers.
+
+    Parameters
+    ----------
+    points : sequence of (str, str, float, float)
+        ``(label, kind, speed-up (× > 0), recall (0-1))``; ``kind`` picks the colour.
+    recall_target : float
+        Least recall asked (0-1], shaded above.
+    speed_targets : sequence of float
+        Speed-ups asked (×), drawn as dotted verticals.
+    colours : mapping of str to str, optional
+        Matplotlib colour per kind (default: :data:`PALETTE` in the order kinds appear).
+    """
+    if not points:
+        raise ValueError("points must hold at least one (label, kind, speed, recall), "
+                         "got none")
+    for label, _, speed, recall in points:
+        if not (np.isfinite(speed) and speed > 0 and 0 <= recall <= 1):
+            raise ValueError(f"point {label!r}: speed must be > 0 and recall in [0, 1], got "
+                             f"{speed!r} and {recall!r}")
+    kinds = list(dict.fromkeys(k for _, k, _, _ in points))
+    colours = dict(colours or {})
+    for i, k in enumerate(kinds):
+        colours.setdefault(k, PALETTE[i % len(PALETTE)])
+    fig = new_figure(figsize=(10.4, 4.9))    # wide: the legend beside the axes
+    ax = fig.subplots()
+    ax.axhspan(100 * recall_target, 100.5, color="0.88", zorder=0)
+    for t in speed_targets:
+        ax.axvline(t, color="tab:red", ls=":", lw=1.2)
+    count: dict[str, int] = {}
+    for label, kind, speed, recall in points:
+        m = FRONTIER_MARKERS[count.get(kind, 0) % len(FRONTIER_MARKERS)]
+        count[kind] = count.get(kind, 0) + 1
+        ax.plot(speed, 100 * recall, m, color=colours[kind], ms=8, ls="none",
+                label=f"{label}: {100 * recall:.1f} %, {speed:.1f}×")
+    lo = min(s for _, _, s, _ in points)
+    hi = max(max(s for _, _, s, _ in points), *speed_targets)
+    ax.set_xscale("log")
+    ax.set_xlim(lo / 1.6, hi * 1.6)
+    xs = [v for v in (0.5, 1, 2, 5, 10, 20, 50, 100) if lo / 1.6 <= v <= hi * 1.6]
+    ax.set_xticks(xs, [f"{v:g}×" for v in xs])
+    ax.minorticks_off()
+    low = min(100 * r for _, _, _, r in points)
+    ax.set_ylim(max(0.0, low - 6), 100.5)
+    ax.text(hi * 1.5, 100 * recall_target - 0.4, f"target ≥ {100 * recall_target:g} %",
+            ha="right", va="top", fontsize=10, color="0.25")
+    ax.set_xlabel("speed-up over the 200-step sweep, median over fields")
+    ax.set_ylabel("the sweep's detections also made (%)")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(loc="center left", bbox_to_anchor=(1.02, 0.5), fontsize=10, frameon=False)
+    if title:
+        ax.set_title(title)
+    return save_figure(fig, path)

@@ -1,10 +1,14 @@
-"""Part 4's two bench figures: close-pair resolution and speed over the family.
+"""Part 4's three bench figures: close-pair resolution, speed over the family and the
+trade-off frontier.
 
-Both read committed bench results (nothing is run here): the resolution bench's
+All read committed bench results (nothing is run here): the resolution bench's
 (:data:`~compare.parts.light_field.bench_results.RESOLUTION_JSON`, written by
-``bench/bench_lightfield_resolution.py``) and every slice of the model bench's
-(``bench/results/lightfield_model*.json``, ``bench/bench_lightfield_model.py``). Where a file is
-absent the figure says "not run" and how to run it.
+``bench/bench_lightfield_resolution.py``), the model bench's two fresh sets
+(:data:`~compare.parts.light_field.bench_results.SPEED_JSONS`,
+``bench/bench_lightfield_model.py``) and the frontier bench's
+(:data:`~compare.parts.light_field.bench_results.FRONTIER_JSONS`,
+``bench/bench_lightfield_frontier.py``). Where a file is absent the figure says "not run" and
+how to run it.
 """
 
 from __future__ import annotations
@@ -17,18 +21,29 @@ from typing import Any
 from compare.parts import Figure
 from compare.parts.light_field.bench_results import (
     FINDERS,
+    FRONTIER_JSONS,
+    RECALL_TARGET,
     RESOLUTION_JSON,
     RESULTS,
     SPEED_JSONS,
     SPEED_TARGETS,
+    frontier_rows,
+    frontier_summary,
     speed_rows,
     speed_stats,
+    today_on,
 )
 
 RESOLUTION_PNG = "lightfield_resolution.png"
 SPEED_PNG = "lightfield_speed.png"
+FRONTIER_PNG = "lightfield_frontier.png"
 #: Shown names of the finders.
 NAMES = {"naive": "naive 200-step sweep", "today": "today's finder", "model": "model finder"}
+#: Shown names of the frontier bench's variants (bench/bench_lightfield_frontier.py).
+FRONTIER_NAMES = {"naive_steps100": "naive, 100 steps", "naive_half_rays": "naive, half the rays",
+                  "naive_px100": "naive, 100² px", "model": "model finder",
+                  "model_nodes2": "model, 2 nodes", "model_24_nodes2": "model, 24 bins, 2 nodes",
+                  "model_32_nodes2": "model, 32 bins, 2 nodes", "today": "today's finder"}
 
 
 def _limits(summary: dict[str, Any]) -> str:
@@ -129,3 +144,53 @@ def speed_figure(out_dir: Path, paths: Sequence[Path] | None = None
            + ". Seconds on a shared 2-core machine: compare within a run only.")
     return Figure(SPEED_PNG, cap), {"speed": {w: {**stats[NAMES[w]], "ranges": ranges[w]}
                                               for w in ("today", "model")}}
+
+
+def frontier_figure(out_dir: Path, paths: Sequence[Path] | None = None,
+                    model_paths: Sequence[Path] | None = None
+                    ) -> tuple[Figure, dict[str, Any]]:
+    """The frontier figure from the frontier bench's files (default :data:`FRONTIER_JSONS`),
+    with today's finder on the same seeds from the model bench's (default
+    :data:`SPEED_JSONS`), or a "not run" one, and its metrics."""
+    from paraxial.plotting.lightfield_bench import plot_frontier, plot_not_run
+
+    files = [RESULTS / n for n in FRONTIER_JSONS] if paths is None else [Path(p) for p in paths]
+    files = [p for p in files if p.is_file()]
+    if not files:
+        plot_not_run(out_dir / FRONTIER_PNG, "the trade-off frontier",
+                     f"no {' or '.join(FRONTIER_JSONS)}: run python "
+                     f"bench/bench_lightfield_frontier.py")
+        return Figure(FRONTIER_PNG, f"The trade-off frontier: not run (no bench/results/"
+                                    f"{' or '.join(FRONTIER_JSONS)})."), {"frontier": None}
+    rows, kinds = frontier_rows(files)
+    summary = frontier_summary(rows, list(kinds))
+    models = ([RESULTS / n for n in SPEED_JSONS] if model_paths is None
+              else [Path(p) for p in model_paths])
+    today = today_on({int(r["seed"]) for r in rows}, models)
+    entries = [(n, kinds[n], summary[n]) for n in kinds]
+    if today is not None:
+        summary["today"] = today
+        entries.append(("today", "today", today))
+    seeds = sorted(int(r["seed"]) for r in rows)
+    plot_frontier(out_dir / FRONTIER_PNG,
+                  [(FRONTIER_NAMES.get(n, n), k, s["speed_median"], s["recall_of_naive"])
+                   for n, k, s in entries],
+                  recall_target=RECALL_TARGET,
+                  speed_targets=sorted({t for _, _, t in SPEED_TARGETS}),
+                  colours={"naive": "tab:orange", "model": "tab:blue", "today": "tab:green"},
+                  title=f"what the sweep's detections cost ({len(rows)} fields, "
+                        f"{seeds[0]}-{seeds[-1]})")
+    meeting = [FRONTIER_NAMES.get(n, n) for n, _, s in entries
+               if s["recall_of_naive"] >= RECALL_TARGET
+               and s["speed_median"] >= min(t for _, _, t in SPEED_TARGETS)]
+    cap = (f"The trade-off frontier ({', '.join(p.name for p in files)}): on {len(rows)} "
+           f"family fields ({seeds[0]}–{seeds[-1]}), the share of the naive 200-step 200² px "
+           f"sweep's {summary['naive_hits']} detections of true pictures that each variant "
+           f"also makes, against its median speed-up over the sweep (the sweep's seconds "
+           f"from its own first run of each field). "
+           + "; ".join(f"{FRONTIER_NAMES.get(n, n)}: {100 * s['recall_of_naive']:.1f} %, "
+                       f"{s['spurious']} spurious, median {s['speed_median']:.1f}×"
+                       for n, _, s in entries)
+           + ". Reaching the target (≥ 99 % at ≥ 5×): "
+           + (", ".join(meeting) if meeting else "none") + ".")
+    return Figure(FRONTIER_PNG, cap), {"frontier": summary}

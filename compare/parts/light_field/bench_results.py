@@ -164,3 +164,68 @@ def speed_stats(rows: Sequence[dict[str, Any]], finder: str) -> dict[str, Any]:
                               "median": float(np.median(sel)) if sel.size else None,
                               "meeting": int((sel >= target).sum())})
     return out
+
+
+#: The frontier bench's result files (``bench/bench_lightfield_frontier.py``: the naive
+#: sweep's cheaper variants and the model finder's on the same fields), pooled.
+FRONTIER_JSONS: tuple[str, ...] = ("lightfield_frontier_4210.json",
+                                   "lightfield_frontier_4310.json")
+#: Least share of the naive sweep's detections issue 34 asks of a finder.
+RECALL_TARGET = 0.99
+
+
+def frontier_summary(rows: Sequence[dict[str, Any]], names: Sequence[str]
+                     ) -> dict[str, Any]:
+    """Per variant in ``names``: the share of the reference sweep's detections it also
+    makes, its true and spurious pictures, and its speed-up over the reference (median,
+    worst, and how many fields of each target range reach the target).
+
+    Each row has ``n_rays``, ``naive`` and every name, each with ``hit`` (one bool per true
+    picture), ``spurious`` and ``seconds``.
+    """
+    if not rows:
+        raise ValueError("rows must hold at least one field, got none")
+    n_naive = sum(sum(r["naive"]["hit"]) for r in rows)
+    n = np.array([r["n_rays"] for r in rows], dtype=np.float64)
+    out: dict[str, Any] = {"naive_hits": n_naive, "fields": len(rows)}
+    for name in names:
+        both = sum(h and g for r in rows for h, g in zip(r[name]["hit"], r["naive"]["hit"],
+                                                          strict=True))
+        true = sum(sum(r[name]["hit"]) for r in rows)
+        spur = sum(int(r[name]["spurious"]) for r in rows)
+        q = np.array([r["naive"]["seconds"] / r[name]["seconds"] for r in rows])
+        reach = []
+        for lo, hi, target in SPEED_TARGETS:
+            sel = q[(n >= lo) & (n < hi)]
+            reach.append({"n_rays": [lo, hi if np.isfinite(hi) else None], "target": target,
+                          "fields": int(sel.size), "meeting": int((sel >= target).sum())})
+        out[name] = {"recall_of_naive": both / max(n_naive, 1), "true_found": true,
+                     "spurious": spur, "spurious_rate": spur / max(true + spur, 1),
+                     "speed_median": float(np.median(q)), "speed_worst": float(q.min()),
+                     "ranges": reach}
+    return out
+
+
+def frontier_rows(paths: Sequence[Path]) -> tuple[list[dict[str, Any]], dict[str, str]]:
+    """The rows of the frontier bench's files, pooled, and each variant's kind
+    (``"naive"`` or ``"model"``) from the files; only variants every file holds."""
+    rows: list[dict[str, Any]] = []
+    kinds: dict[str, str] | None = None
+    for p in paths:
+        data = json.loads(Path(p).read_text())
+        mine = {k: v["kind"] for k, v in data["variants"].items()}
+        kinds = mine if kinds is None else {k: v for k, v in kinds.items() if k in mine}
+        rows += data["rows"]
+    return rows, kinds or {}
+
+
+def today_on(seeds: set[int], paths: Sequence[Path]) -> dict[str, Any] | None:
+    """Today's finder on ``seeds``, from the model bench's files ``paths`` (their rows with
+    a ``today`` entry), summarised as :func:`frontier_summary` does; None where none is
+    there."""
+    rows = []
+    for p in paths:
+        if Path(p).is_file():
+            rows += [r for r in json.loads(Path(p).read_text()).get("rows", [])
+                     if r["seed"] in seeds and "today" in r]
+    return frontier_summary(rows, ["today"])["today"] if rows else None

@@ -19,7 +19,11 @@ from pathlib import Path
 from typing import Any
 
 from compare.parts import Figure
-from compare.parts.light_field.bench_report import resolution_figure, speed_figure
+from compare.parts.light_field.bench_report import (
+    frontier_figure,
+    resolution_figure,
+    speed_figure,
+)
 from compare.parts.light_field.bench_results import RESOLUTION_JSON
 from compare.parts.light_field.family import (
     TARGET_DEPTH_ERROR_DOF,
@@ -110,10 +114,14 @@ def _table(data: dict[str, Any]) -> list[dict[str, Any]]:
 
 def family_section(out_dir: Path, *, bench_json: Path = BENCH_JSON,
                    resolution_json: Path = RESOLUTION_JSON,
-                   speed_jsons: Sequence[Path] | None = None) -> FamilySection:
+                   speed_jsons: Sequence[Path] | None = None,
+                   frontier_jsons: Sequence[Path] | None = None) -> FamilySection:
     """Read the benchmark's results (or run the slice) and write the plots and the table;
-    add the resolution figure (from ``resolution_json``) and the speed figure (from
-    ``speed_jsons``, default :data:`~compare.parts.light_field.bench_results.SPEED_JSONS`)."""
+    add the resolution figure (from ``resolution_json``), the speed figure (from
+    ``speed_jsons``, default :data:`~compare.parts.light_field.bench_results.SPEED_JSONS`) and
+    the frontier figure (from ``frontier_jsons``, default
+    :data:`~compare.parts.light_field.bench_results.FRONTIER_JSONS`, with today's finder from
+    the speed files)."""
     sec = FamilySection()
     if bench_json.exists():
         data = json.loads(bench_json.read_text())
@@ -155,7 +163,8 @@ def family_section(out_dir: Path, *, bench_json: Path = BENCH_JSON,
           f"({faint['counts'][0]}), more: {pct(faint['finder'][1])} ({faint['counts'][1]}).")
     sec.metrics = {"origin": origin, "summary": s}
     for fig, met in (resolution_figure(out_dir, resolution_json),
-                     speed_figure(out_dir, speed_jsons)):
+                     speed_figure(out_dir, speed_jsons),
+                     frontier_figure(out_dir, frontier_jsons, speed_jsons)):
         sec.figures.append(fig)
         sec.metrics |= met
     return sec
