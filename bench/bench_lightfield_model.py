@@ -11,15 +11,17 @@ then the tests of docs/lightfield_model_trials.md were tried on them), 3610-3809
 code before its histogram's float32 band (``_3610.json``, ``_3710.json``,
 ``OPENBLAS_NUM_THREADS=1``), 3810-4009 by the code as it stands, with ``--n-angles 32``
 (``_3810.json``, ``_3910.json``), 4010-4209 with ``--n-angles 32 --weight-nodes 2``
-(``_4010.json``, ``_4110.json``, no embedded field); noise 22000-22239. Next fresh: 4210 and
-22240. See ``bench/bench_lightfield_family.py`` for the family bench's seeds.
+(``_4010.json``, ``_4110.json``, no embedded field), 4210-4409 by the code as it stands
+(``_4210.json``, ``_4310.json``, Part 4's speed figure; then the variants of
+``bench/bench_lightfield_frontier.py`` ran on them); noise 22000-22279. Next fresh: 4410 and
+22280. See ``bench/bench_lightfield_family.py`` for the family bench's seeds.
 For each: recall of naive's detections, spurious pictures, noise fields with a detection,
 depth error over the finest depth of field (the naive sweep's, 200² px), seconds and passes
 over the rays. The naive curves are cached in ``bench/.cache`` (100 fields: ~25 min on 2
 shared cores, ~12 with the cache).
 
-Usage: python bench/bench_lightfield_model.py [--first-seed 4210] [--fields 100]
-       [--noise-fields 20] [--check-noise 22240] [--no-realism] [--max-planes 4]
+Usage: python bench/bench_lightfield_model.py [--first-seed 4410] [--fields 100]
+       [--noise-fields 20] [--check-noise 22280] [--no-realism] [--max-planes 4]
        [--n-angles 32] [--weight-nodes 2] [--out FILE]
 """
 
@@ -49,7 +51,7 @@ from paraxial.lightfield.truth import match_depths, pairing_radius
 HERE = Path(__file__).resolve().parent
 #: Noise seeds: tuning (the family's tuning noise set) and a fresh check block.
 TUNING_NOISE = 20_000
-CHECK_NOISE = 22_240
+CHECK_NOISE = 22_280
 
 
 def _timed(f: Any) -> tuple[Any, float]:
@@ -187,7 +189,7 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--first-seed", type=int, default=4210)
+    ap.add_argument("--first-seed", type=int, default=4410)
     ap.add_argument("--fields", type=int, default=100)
     ap.add_argument("--noise-fields", type=int, default=20)
     ap.add_argument("--check-noise", type=int, default=CHECK_NOISE,
