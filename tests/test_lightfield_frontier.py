@@ -96,6 +96,7 @@ def test_frontier_figure_caption_and_legibility(tmp_path):
     assert "fast: 100.0 %, 2 spurious, median 15.0×" in cap
     assert "today's finder: 100.0 %, 0 spurious, median 1.5×" in cap
     assert cap.endswith("Reaching the target (≥ 99 % at ≥ 5×): fast.")
+    assert "Today's finder's seconds come from the model bench's runs" in cap
     assert "extra" not in cap
     assert met["frontier"]["fast"]["recall_of_naive"] == 1.0
     lay = figure_layout(tmp_path / FRONTIER_PNG)
@@ -104,6 +105,8 @@ def test_frontier_figure_caption_and_legibility(tmp_path):
     only_cheap = _frontier_file(tmp_path / "c.json", ROWS, {"cheap": "naive"})
     fig, _ = frontier_figure(tmp_path, [only_cheap], [model])
     assert fig.caption.endswith("Reaching the target (≥ 99 % at ≥ 5×): none.")
+    fig, met = frontier_figure(tmp_path, [only_cheap], [tmp_path / "absent.json"])
+    assert "today" not in met["frontier"] and "Today's finder" not in fig.caption
 
 
 def test_frontier_not_run_and_bad_points(tmp_path):

@@ -85,7 +85,8 @@ def test_embedded_light_field_part(tmp_path):
     assert {f.path for f in result.figures} == {"focus_curve.png", "found.png", "raw.png",
                                                 "separated.png", "family_recall.png",
                                                 "lightfield_resolution.png",
-                                                "lightfield_speed.png"}
+                                                "lightfield_speed.png",
+                                                "lightfield_frontier.png"}
     assert (tmp_path / "family_table.json").exists()
     assert checks["separation_gain"].passed, checks["separation_gain"].value
     assert (tmp_path / result.metrics["movie"]).is_file()

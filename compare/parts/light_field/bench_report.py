@@ -41,7 +41,8 @@ FRONTIER_PNG = "lightfield_frontier.png"
 NAMES = {"naive": "naive 200-step sweep", "today": "today's finder", "model": "model finder"}
 #: Shown names of the frontier bench's variants (bench/bench_lightfield_frontier.py).
 FRONTIER_NAMES = {"naive_steps100": "naive, 100 steps", "naive_half_rays": "naive, half the rays",
-                  "naive_px100": "naive, 100² px", "model": "model finder",
+                  "naive_px100": "naive, 100² px", "naive_px64": "naive, 64² px",
+                  "model": "model finder",
                   "model_nodes2": "model, 2 nodes", "model_24_nodes2": "model, 24 bins, 2 nodes",
                   "model_32_nodes2": "model, 32 bins, 2 nodes", "today": "today's finder"}
 
@@ -191,6 +192,8 @@ def frontier_figure(out_dir: Path, paths: Sequence[Path] | None = None,
            + "; ".join(f"{FRONTIER_NAMES.get(n, n)}: {100 * s['recall_of_naive']:.1f} %, "
                        f"{s['spurious']} spurious, median {s['speed_median']:.1f}×"
                        for n, _, s in entries)
+           + (". Today's finder's seconds come from the model bench's runs of those seeds, "
+              "the others' from this bench's (compare speeds within a run)" if today else "")
            + ". Reaching the target (≥ 99 % at ≥ 5×): "
            + (", ".join(meeting) if meeting else "none") + ".")
     return Figure(FRONTIER_PNG, cap), {"frontier": summary}
