@@ -168,7 +168,9 @@ def frontier_figure(out_dir: Path, paths: Sequence[Path] | None = None,
     models = ([RESULTS / n for n in SPEED_JSONS] if model_paths is None
               else [Path(p) for p in model_paths])
     today = today_on({int(r["seed"]) for r in rows}, models)
-    entries = [(n, kinds[n], summary[n]) for n in kinds]
+    order = list(FRONTIER_NAMES)                 # the names' order, unknown ones last
+    entries = [(n, kinds[n], summary[n]) for n in
+               sorted(kinds, key=lambda n: order.index(n) if n in order else len(order))]
     if today is not None:
         summary["today"] = today
         entries.append(("today", "today", today))
