@@ -37,10 +37,11 @@ import numpy as np
 
 from compare.parts.light_field import family
 from compare.parts.light_field.bench_report import frontier_figure
-from compare.parts.light_field.bench_results import frontier_summary
+from compare.parts.light_field.bench_results import frontier_summary, hits_of_naive
 from paraxial.bundle import RayBundle
 from paraxial.lightfield import draw_spec, make_field
 from paraxial.lightfield.finder import ray_geometry
+from paraxial.lightfield.finder.plan import RayGeometry
 from paraxial.lightfield.io import LightField
 from paraxial.lightfield.model import find_pictures_model
 from paraxial.lightfield.model.decompose import threshold
@@ -68,14 +69,15 @@ def _kept(lf: LightField, keep: float, seed: int) -> LightField:
     return LightField(RayBundle(r.x[mask], r.y[mask], r.theta_x[mask], r.theta_y[mask]))
 
 
-def _naive_variant(lf: LightField, seed: int, cal: dict[str, Any], n_steps: int = NAIVE_STEPS,
-                   n_pixels: int = NAIVE_PIXELS, keep: float = 1.0
+def _naive_variant(lf: LightField, geo: RayGeometry, seed: int, cal: dict[str, Any],
+                   n_steps: int = NAIVE_STEPS, n_pixels: int = NAIVE_PIXELS, keep: float = 1.0
                    ) -> tuple[list[float], float]:
-    geo = ray_geometry(lf)                          # the reference's own range and window
+    """One cheaper sweep over ``geo``'s range and window (the reference's): its detections
+    (m) at its own threshold, and its seconds."""
     sub = _kept(lf, keep, seed) if keep < 1.0 else lf
     t0 = time.perf_counter()
     curve = family.reference_naive_curve(sub, geo.d_range, geo.window, n_steps=n_steps,
-                                  n_pixels=n_pixels)
+                                         n_pixels=n_pixels)
     secs = time.perf_counter() - t0
     k = threshold(cal["alpha"], n_steps, max(cal["noise_scale"], 1.0))
     return [p.distance for p in naive_detect(curve, k)], secs
@@ -92,10 +94,12 @@ def run_field(seed: int, cache: Path, cal: dict[str, Any], names: list[str]
     naive_d = [p.distance for p in naive_detect(curve, cal["k"])]
     row: dict[str, Any] = {"seed": seed, "n_rays": field.spec.n_rays, "truth": truth,
                            "naive": {**family.judge(truth, naive_d, reach), "seconds": t_naive}}
+    geo: RayGeometry | None = None          # the reference's range and window, found once
     for name in names:
         kind, options = VARIANTS[name]
         if kind == "naive":
-            found, secs = _naive_variant(field.lightfield, seed, cal, **options)
+            geo = geo or ray_geometry(field.lightfield)
+            found, secs = _naive_variant(field.lightfield, geo, seed, cal, **options)
         else:
             t0 = time.perf_counter()
             res = find_pictures_model(field.lightfield, **options)
@@ -163,9 +167,8 @@ def main(argv: list[str] | None = None) -> int:
             rows[-1] = old | {n: rows[-1][n] for n in names}
         r = rows[-1]
         print(f"  seed {s}: {r['n_rays'] / 1e6:.1f} M rays; naive hits "
-              f"{sum(r['naive']['hit'])}; " + ", ".join(
-                  f"{n} {sum(h and g for h, g in zip(r[n]['hit'], r['naive']['hit'], strict=True))}"
-                  for n in names), flush=True)
+              f"{sum(r['naive']['hit'])}; "
+              + ", ".join(f"{n} {hits_of_naive(r, n)}" for n in names), flush=True)
     variants = {**(base["variants"] if base is not None else {}),
                 **{n: {"kind": VARIANTS[n][0], "options": VARIANTS[n][1]} for n in names}}
     summary = frontier_summary(rows, list(variants))

@@ -35,6 +35,7 @@ from typing import Any
 
 import numpy as np
 
+from compare.parts.light_field.bench_results import hits_of_naive
 from compare.parts.light_field.family import (
     cached_naive,
     calibrate,
@@ -157,8 +158,7 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
     out: dict[str, Any] = {}
     n_naive = sum(sum(r["naive"]["hit"]) for r in rows)
     for who in [w for w in ("today", "model", *VARIANTS) if w in rows[0]]:
-        both = sum(h and g for r in rows for h, g in zip(r[who]["hit"], r["naive"]["hit"],
-                                                          strict=True))
+        both = sum(hits_of_naive(r, who) for r in rows)
         found = sum(len(r[who]["found"]) for r in rows)
         spur = sum(r[who]["spurious"] for r in rows)
         errs = [e / r["naive_dof"] for r in rows for e in r[who]["error"] if np.isfinite(e)]

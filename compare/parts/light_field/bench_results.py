@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 RESULTS = Path(__file__).resolve().parents[3] / "bench" / "results"
 #: Where the resolution bench writes its results.
@@ -154,16 +155,28 @@ def speed_stats(rows: Sequence[dict[str, Any]], finder: str) -> dict[str, Any]:
         raise ValueError("rows must hold at least one field, got none")
     q = np.array([r[finder] for r in rows], dtype=np.float64)
     n = np.array([r["n_rays"] for r in rows], dtype=np.float64)
-    out: dict[str, Any] = {"fields": int(q.size), "median": float(np.median(q)),
-                           "worst": float(q.min()), "ranges": []}
+    return {"fields": int(q.size), "median": float(np.median(q)), "worst": float(q.min()),
+            "ranges": target_ranges(q, n)}
+
+
+def target_ranges(speedups: NDArray[np.float64], n_rays: NDArray[np.float64]
+                  ) -> list[dict[str, Any]]:
+    """Per target range of :data:`SPEED_TARGETS`: its ``n_rays`` bounds (None for no upper
+    one), target, fields, their worst and median speed-up and how many reach the target."""
+    out = []
     for lo, hi, target in SPEED_TARGETS:
-        sel = q[(n >= lo) & (n < hi)]
-        out["ranges"].append({"n_rays": [lo, hi if np.isfinite(hi) else None],
-                              "target": target, "fields": int(sel.size),
-                              "worst": float(sel.min()) if sel.size else None,
-                              "median": float(np.median(sel)) if sel.size else None,
-                              "meeting": int((sel >= target).sum())})
+        sel = speedups[(n_rays >= lo) & (n_rays < hi)]
+        out.append({"n_rays": [lo, hi if np.isfinite(hi) else None], "target": target,
+                    "fields": int(sel.size),
+                    "worst": float(sel.min()) if sel.size else None,
+                    "median": float(np.median(sel)) if sel.size else None,
+                    "meeting": int((sel >= target).sum())})
     return out
+
+
+def hits_of_naive(row: dict[str, Any], name: str) -> int:
+    """How many of the naive sweep's hits in ``row`` finder ``name`` also made."""
+    return sum(h and g for h, g in zip(row[name]["hit"], row["naive"]["hit"], strict=True))
 
 
 #: The frontier bench's result files (``bench/bench_lightfield_frontier.py``: the naive
@@ -189,20 +202,14 @@ def frontier_summary(rows: Sequence[dict[str, Any]], names: Sequence[str]
     n = np.array([r["n_rays"] for r in rows], dtype=np.float64)
     out: dict[str, Any] = {"naive_hits": n_naive, "fields": len(rows)}
     for name in names:
-        both = sum(h and g for r in rows for h, g in zip(r[name]["hit"], r["naive"]["hit"],
-                                                          strict=True))
+        both = sum(hits_of_naive(r, name) for r in rows)
         true = sum(sum(r[name]["hit"]) for r in rows)
         spur = sum(int(r[name]["spurious"]) for r in rows)
         q = np.array([r["naive"]["seconds"] / r[name]["seconds"] for r in rows])
-        reach = []
-        for lo, hi, target in SPEED_TARGETS:
-            sel = q[(n >= lo) & (n < hi)]
-            reach.append({"n_rays": [lo, hi if np.isfinite(hi) else None], "target": target,
-                          "fields": int(sel.size), "meeting": int((sel >= target).sum())})
         out[name] = {"recall_of_naive": both / max(n_naive, 1), "true_found": true,
                      "spurious": spur, "spurious_rate": spur / max(true + spur, 1),
                      "speed_median": float(np.median(q)), "speed_worst": float(q.min()),
-                     "ranges": reach}
+                     "ranges": target_ranges(q, n)}
     return out
 
 
